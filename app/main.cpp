@@ -1,2 +1,70 @@
+// ppi: the command-line driver. Parses flags, runs one subcommand, maps failures to exit codes:
+// 0 ok, 1 runtime failure, 2 bad input or usage. Errors go to stderr.
+#include <fmt/format.h>
+
 #include <cstdio>
-int main() { std::puts("ppi"); }
+#include <iostream>
+#include <map>
+
+#include "app/command.hpp"
+#include "runtime/diagnostic.hpp"
+
+namespace ppi::cli {
+
+void say(const GlobalOptions& g, const std::string& text) {
+  if (!g.quiet && !g.json) std::cout << text << std::flush;
+}
+
+void emit_json(const nlohmann::json& j) { std::cout << j.dump(2) << std::endl; }
+
+}  // namespace ppi::cli
+
+int main(int argc, char** argv) {
+  using namespace ppi;
+  cli::GlobalOptions g;
+  CLI::App app{"ppi: nonparametric Bayesian policy priors for reinforcement learning in POMDPs"};
+  app.set_version_flag("--version", std::string("ppi ") + PPI_VERSION);
+  app.require_subcommand(1);
+  app.fallthrough();  // common flags may follow the subcommand name
+  app.add_option("--seed", g.seed, "Seed for every random stream (default 1)");
+  app.add_option("--threads", g.threads, "Worker threads; results do not depend on it")
+      ->check(CLI::Range(1, 1024));
+  app.add_option("--out", g.out_dir, "Directory to write results into");
+  app.add_flag("--quiet,-q", g.quiet, "Print nothing but errors");
+  app.add_flag("--json", g.json, "Print one JSON object on stdout, for scripts");
+
+  std::map<const CLI::App*, cli::Action> actions;
+  auto add = [&](const char* name, const char* help, auto adder) {
+    CLI::App* sub = app.add_subcommand(name, help);
+    actions[sub] = adder(*sub, g);
+  };
+  // solve: pending PBVI
+  // export: pending Cassandra writer
+  add("problems", "List the built-in problems", cli::add_problems_command);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "ppi: error: " << e.what() << "\n" << "Run 'ppi --help' for usage.\n";
+    return kExitBadInput;
+  }
+  try {
+    for (const CLI::App* sub : app.get_subcommands()) return actions.at(sub)();
+    return kExitBadInput;
+  } catch (const InputError& e) {
+    std::cerr << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const UsageError& e) {
+    std::cerr << "ppi: error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << fmt::format("ppi: error: {} (seed {})\n", e.what(), g.seed);
+    return kExitRuntime;
+  }
+}

@@ -2,11 +2,12 @@
 
 namespace ppi {
 namespace {
-template <class SparseRowOrCol>
-int sample_sparse(Rng& rng, const SparseRowOrCol& v) {
+// Draws a column index from row `row` of a row-major sparse matrix whose rows sum to 1.
+// (Iterate the matrix itself: an InnerIterator over a .row() block would start at row 0.)
+int sample_row(Rng& rng, const TransitionMatrix& m, int row) {
   double u = uniform01(rng);
   int last = -1;
-  for (typename SparseRowOrCol::InnerIterator it(v); it; ++it) {
+  for (TransitionMatrix::InnerIterator it(m, row); it; ++it) {
     if (it.value() <= 0) continue;
     last = static_cast<int>(it.index());
     u -= it.value();
@@ -23,7 +24,7 @@ void Simulator::reset() { state_ = sample_index(rng_, pomdp_.start, 1.0); }
 StepResult Simulator::step(int action) {
   StepResult r;
   r.reward = pomdp_.R(state_, action);
-  r.next_state = sample_sparse(rng_, pomdp_.T[action].row(state_));
+  r.next_state = sample_row(rng_, pomdp_.T[action], state_);
   // O is column-major; a row of it is reached through the transpose's column.
   double u = uniform01(rng_);
   const auto& O = pomdp_.O[action];

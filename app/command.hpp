@@ -1,0 +1,33 @@
+#pragma once
+// Shared pieces of the ppi subcommands: the common flags and how results reach the user.
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+namespace ppi::cli {
+
+/// Flags every subcommand accepts (before or after the subcommand name).
+struct GlobalOptions {
+  std::uint64_t seed = 1;
+  int threads = 1;
+  std::string out_dir;  ///< empty: write no files
+  bool quiet = false;
+  bool json = false;    ///< one JSON object on stdout instead of text
+};
+
+/// A subcommand registers its flags on `app` and returns the action to run after parsing.
+using Action = std::function<int()>;
+
+/// Prints `text` unless --quiet or --json is set.
+void say(const GlobalOptions& g, const std::string& text);
+/// Prints one JSON object on stdout (used with --json).
+void emit_json(const nlohmann::json& j);
+
+Action add_solve_command(CLI::App& app, const GlobalOptions& g);
+Action add_export_command(CLI::App& app, const GlobalOptions& g);
+Action add_problems_command(CLI::App& app, const GlobalOptions& g);
+
+}  // namespace ppi::cli

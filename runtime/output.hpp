@@ -1,0 +1,13 @@
+#pragma once
+// Result files are written atomically (temp file + rename) so an interrupted run never
+// leaves a torn file and nothing already written is lost.
+#include <filesystem>
+#include <string_view>
+
+namespace ppi {
+
+/// Writes `content` to `path` via a temporary file in the same directory and a rename.
+/// Creates missing parent directories. Throws std::runtime_error with the path on failure.
+void write_file_atomic(const std::filesystem::path& path, std::string_view content);
+
+}  // namespace ppi

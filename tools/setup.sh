@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# ppi set-up on Debian 12, as root (or with sudo available).
+#   tools/setup.sh run    install missing packages, build, run the default example
+#   tools/setup.sh test   install missing packages, build, run the whole test suite
+#   tools/setup.sh asan   the test suite again under AddressSanitizer + UBSan (build-asan/)
+# Idempotent: when every package is present and the build is current it only re-runs the job.
+set -euo pipefail
+mode=${1:-run}
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+cd "$root"
+
+packages=(g++ cmake ninja-build ccache pkg-config libeigen3-dev libboost-dev libboost-random-dev
+          catch2 libfmt-dev libcli11-dev nlohmann-json3-dev coinor-libclp-dev)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "ppi setup: installing ${missing[*]}"
+  sudo_cmd=""
+  [ "$(id -u)" -eq 0 ] || sudo_cmd="sudo"
+  $sudo_cmd apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+jobs=$(nproc 2>/dev/null || echo 2)
+configure_and_build() {  # dir, extra cmake args...
+  local dir=$1; shift
+  cmake -S "$root" -B "$root/$dir" -G Ninja -DPPI_WERROR=ON "$@" >/dev/null
+  cmake --build "$root/$dir" -j"$jobs"
+}
+
+case "$mode" in
+  run)
+    configure_and_build build -DCMAKE_BUILD_TYPE=Release
+    "$root/build/ppi" solve builtin:tiger
+    ;;
+  test)
+    configure_and_build build -DCMAKE_BUILD_TYPE=Release
+    ctest --test-dir "$root/build" --output-on-failure -j"$jobs"
+    ;;
+  asan)
+    configure_and_build build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPPI_SANITIZE=ON -DPPI_BUILD_BENCH=OFF
+    ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+      ctest --test-dir "$root/build-asan" --output-on-failure -j"$jobs" -L quick
+    ;;
+  *)
+    echo "usage: tools/setup.sh run|test|asan" >&2
+    exit 2
+    ;;
+esac
