@@ -1,0 +1,39 @@
+#pragma once
+// Runs the ppi executable built beside the tests and captures its streams and exit status.
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+struct RunResult {
+  int status = -1;
+  std::string out;
+  std::string err;
+};
+
+inline std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// `args` is appended to the command line as is (the shell splits it); stdin is /dev/null.
+inline RunResult run_ppi(const std::string& args) {
+  static int counter = 0;
+  const auto dir = std::filesystem::temp_directory_path();
+  const auto tag = std::to_string(::getpid()) + "_" + std::to_string(counter++);
+  const auto out = dir / ("ppi_out_" + tag), err = dir / ("ppi_err_" + tag);
+  const std::string cmd = std::string(PPI_EXE) + " " + args + " </dev/null >" + out.string() + " 2>" + err.string();
+  const int raw = std::system(cmd.c_str());
+  RunResult r;
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
+  r.out = slurp(out);
+  r.err = slurp(err);
+  std::filesystem::remove(out);
+  std::filesystem::remove(err);
+  return r;
+}
