@@ -158,11 +158,23 @@ struct StringHash {
   std::size_t operator()(std::string_view s) const { return std::hash<std::string_view>{}(s); }
 };
 
+/// Declared states, actions or observations. A count-only declaration keeps just the count; its
+/// names "0", "1", ... are made at the end, so a large count costs nothing until the file is valid.
 struct Names {
   std::vector<std::string> names;
   std::unordered_map<std::string, int, StringHash, std::equal_to<>> index;
   bool declared = false;
-  int size() const { return static_cast<int>(names.size()); }
+  bool numbered = false;
+  int count = 0;
+  int size() const { return count; }
+  std::string name(int i) const { return numbered ? std::to_string(i) : names[static_cast<std::size_t>(i)]; }
+  std::vector<std::string> take_names() {
+    if (numbered) {
+      names.reserve(static_cast<std::size_t>(count));
+      for (int i = 0; i < count; ++i) names.push_back(std::to_string(i));
+    }
+    return std::move(names);
+  }
 };
 
 /// One row of T (a, s → s') or O (a, s' → o): nonzeros sorted by column, and the position of the
@@ -287,21 +299,17 @@ class Reader {
       if (is_reserved_word(w.text))
         lex_.fail(w, fmt::format("'{}' is a reserved word and cannot name {} {}", w.text, article(kind), kind));
       if (!is_valid_name(w.text)) lex_.fail(w, fmt::format("'{}' is not a valid {} name", w.text, kind));
-      if (n.size() >= kMaxCount)
+      if (static_cast<long long>(n.names.size()) >= kMaxCount)
         lex_.fail(w, fmt::format("too many {}s (the limit is {})", kind, kMaxCount));
-      if (!n.index.emplace(std::string(w.text), n.size()).second)
+      if (!n.index.emplace(std::string(w.text), static_cast<int>(n.names.size())).second)
         lex_.fail(w, fmt::format("duplicate {} name '{}'", kind, w.text));
       n.names.emplace_back(w.text);
     }
-    if (count_token) {
-      if (n.names.empty()) {
-        n.names.reserve(static_cast<std::size_t>(count));
-        for (long long i = 0; i < count; ++i) n.names.push_back(std::to_string(i));
-      } else if (static_cast<long long>(n.names.size()) != count) {
-        lex_.fail(*count_token, fmt::format("{} declares {} but lists {}", keyword, plural(count, kind),
-                                            plural(static_cast<long long>(n.names.size()), "name")));
-      }
-    }
+    if (count_token && !n.names.empty() && static_cast<long long>(n.names.size()) != count)
+      lex_.fail(*count_token, fmt::format("{} declares {} but lists {}", keyword, plural(count, kind),
+                                          plural(static_cast<long long>(n.names.size()), "name")));
+    n.numbered = n.names.empty();
+    n.count = n.numbered ? static_cast<int>(count) : static_cast<int>(n.names.size());
     n.declared = true;
     check_size(t);
   }
@@ -740,15 +748,13 @@ class Reader {
         Row& row = t.row(a, r);
         if (row.line == 0)
           lex_.fail(eof, fmt::format("no {} probabilities are given for state '{}' under action '{}'", what,
-                                     states_.names[static_cast<std::size_t>(r)],
-                                     actions_.names[static_cast<std::size_t>(a)]));
+                                     states_.name(r), actions_.name(a)));
         double sum = 0.0;
         for (const auto& e : row.e) sum += e.second;
         if (std::abs(sum - 1.0) > kSumTolerance)
           lex_.fail(row.line, row.col,
                     fmt::format("{} row for state '{}' under action '{}' sums to {:.10g}, not 1", what,
-                                states_.names[static_cast<std::size_t>(r)],
-                                actions_.names[static_cast<std::size_t>(a)], sum));
+                                states_.name(r), actions_.name(a), sum));
         if (std::abs(sum - 1.0) > kExactTolerance)
           for (auto& e : row.e) e.second /= sum;
       }
@@ -788,9 +794,9 @@ class Reader {
       p.O.emplace_back(build(obs_, a));
     }
     p.start = std::move(*start_);
-    p.state_names = std::move(states_.names);
-    p.action_names = std::move(actions_.names);
-    p.observation_names = std::move(observations_.names);
+    p.state_names = states_.take_names();
+    p.action_names = actions_.take_names();
+    p.observation_names = observations_.take_names();
     p.validate();
     return p;
   }
