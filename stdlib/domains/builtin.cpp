@@ -1,25 +1,108 @@
 #include "stdlib/domains/builtin.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
+#include <algorithm>
+#include <charconv>
 #include <functional>
+#include <map>
 
 #include "runtime/diagnostic.hpp"
+#include "stdlib/domains/beach.hpp"
+#include "stdlib/domains/follow.hpp"
+#include "stdlib/domains/gridworld.hpp"
+#include "stdlib/domains/hallway.hpp"
+#include "stdlib/domains/image_search.hpp"
+#include "stdlib/domains/multicolored_gridworld.hpp"
+#include "stdlib/domains/network.hpp"
+#include "stdlib/domains/rocksample.hpp"
+#include "stdlib/domains/shuttle.hpp"
+#include "stdlib/domains/tag.hpp"
 #include "stdlib/domains/tiger.hpp"
 
 namespace ppi::domains {
 namespace {
 
+/// Parameter values after parsing and checking, defaults filled in.
+class Args {
+ public:
+  explicit Args(std::map<std::string, std::string> values) : values_(std::move(values)) {}
+  const std::string& word(const std::string& name) const { return values_.at(name); }
+  int integer(const std::string& name) const { return std::stoi(values_.at(name)); }
+
+ private:
+  std::map<std::string, std::string> values_;
+};
+
 struct Entry {
   BuiltinInfo info;
-  std::function<Pomdp()> make;
+  std::function<Pomdp(const Args&)> make;
 };
+
+// The state limit keeps rocksample within memory (T and O hold about 2·S entries per action).
+constexpr long long kMaxRockSampleStates = (1LL << 18) + 1;
 
 const std::vector<Entry>& entries() {
   static const std::vector<Entry> table = {
       {{"tiger", "2 states, 3 actions, 2 observations; listen or open a door",
-        "Kaelbling, Littman & Cassandra 1998; equals tiger.95.POMDP"},
-       [] { return tiger(); }},
+        "Kaelbling, Littman & Cassandra 1998; equals tiger.95.POMDP", {}},
+       [](const Args&) { return tiger(); }},
+      {{"network", "7 states, 4 actions, 2 observations; keep a loaded network up, reboot when it crashes",
+        "Littman's network monitoring problem (MLL 1996); equals network.POMDP", {}},
+       [](const Args&) { return network(); }},
+      {{"shuttle", "8 states, 3 actions, 5 observations; shuttle between two space stations",
+        "Chrisman, AAAI 1992; equals shuttle.95.POMDP", {}},
+       [](const Args&) { return shuttle(); }},
+      {{"gridworld", "26 states, 4 actions, 16 observations; 5x5 grid, noisy moves, walls observed",
+        "Doshi-Velez et al. NIPS 2010 adapted gridworld, from Finale Doshi-Velez's gridworld.mat",
+        {{"variant", "terminal26: absorbing terminal after the goal (the paper's 26 states); matlab25: the .mat",
+          "terminal26", {"terminal26", "matlab25"}}}},
+       [](const Args& a) {
+         return gridworld(a.word("variant") == "matlab25" ? GridworldVariant::kMatlab25 : GridworldVariant::kTerminal26);
+       }},
+      {{"multicolored-gridworld", "26 states, 4 actions, 64 observations; walls x an irrelevant colour",
+        "Doshi-Velez et al. NIPS 2010 Fig. 2, from Finale Doshi-Velez's robotColoredGridWorld.m",
+        {{"size", "side of the grid (the paper: 5; Finale's stored model: 10)", "5", {}, 5, 10},
+         {"colours", "what the colour depends on: the cell, the action taken, or nothing (random)", "cell",
+          {"cell", "action", "random"}}}},
+       [](const Args& a) {
+         const std::string& c = a.word("colours");
+         return multicolored_gridworld(a.integer("size"), c == "action"   ? ColourMode::kAction
+                                                          : c == "random" ? ColourMode::kRandom
+                                                                          : ColourMode::kCell);
+       }},
+      {{"follow", "26 states, 5 actions, 6 observations; keep a moving person in view",
+        "Doshi-Velez et al. NIPS 2010 adapted follow (after Ross et al. 2007), from follow.mat", {}},
+       [](const Args&) { return follow(); }},
+      {{"hallway", "60 states, 5 actions, 21 observations; find the goal in a corridor with alcoves",
+        "Littman, Cassandra & Kaelbling 1995; hallway.POMDP up to its 6-decimal rounding", {}},
+       [](const Args&) { return hallway(); }},
+      {{"hallway2", "92 states, 5 actions, 17 observations; find the goal in a larger maze",
+        "Littman, Cassandra & Kaelbling 1995; hallway2.POMDP up to its 6-decimal rounding", {}},
+       [](const Args&) { return hallway2(); }},
+      {{"beach", "100 states, 5 actions, 2 observations; keep a drifting beach ball in view",
+        "Doshi-Velez et al. NIPS 2010, from Finale Doshi-Velez's beach.pomdp + proc_beach.m", {}},
+       [](const Args&) { return beach(); }},
+      {{"rocksample", "n*n*2^k+1 states, 5+k actions, 2 observations; sample good rocks, exit east",
+        "Smith & Simmons, UAI 2004; rocksample(4,4) equals RockSample_4_4.pomdp",
+        {{"n", "side of the grid", "4", {}, 2, 20}, {"k", "number of rocks", "4", {}, 0, 17}}},
+       [](const Args& a) {
+         const int n = a.integer("n"), k = a.integer("k");
+         if (k >= n * n) throw UsageError(fmt::format("rocksample: k = {} rocks do not fit on {} cells", k, n * n));
+         if (static_cast<long long>(n) * n * (1LL << k) + 1 > kMaxRockSampleStates)
+           throw UsageError(fmt::format("rocksample({}, {}) would have {} states; the limit is {}", n, k,
+                                        static_cast<long long>(n) * n * (1LL << k) + 1, kMaxRockSampleStates));
+         return rocksample(n, k);
+       }},
+      {{"tag", "870 states, 5 actions, 30 observations; catch an opponent that runs away",
+        "Pineau, Gordon & Thrun, IJCAI 2003, in the encoding of SARSOP's TagAvoid.pomdp",
+        {{"variant", "rule: the opponent rule everywhere; sarsop: TagAvoid.pomdp exactly (3 irregular rows)",
+          "rule", {"rule", "sarsop"}}}},
+       [](const Args& a) { return tag(a.word("variant") == "sarsop" ? TagVariant::kSarsop : TagVariant::kRule); }},
+      {{"image-search", "16321 states, 10 actions, 5 observations; find a pixel with zoom and filters",
+        "Doshi-Velez et al. NIPS 2010, from Finale Doshi-Velez's image_hard.mat", {}},
+       [](const Args&) { return image_search(); }},
   };
   return table;
 }
@@ -36,6 +119,85 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
   return prev[b.size()];
 }
 
+std::string trim(std::string_view s) {
+  const auto first = s.find_first_not_of(" \t");
+  if (first == std::string_view::npos) return "";
+  return std::string(s.substr(first, s.find_last_not_of(" \t") - first + 1));
+}
+
+template <class Range, class Name>
+std::string hint(const std::string& wrong, const Range& candidates, Name name_of) {
+  std::string best;
+  std::size_t distance = std::string::npos;
+  for (const auto& c : candidates)
+    if (const std::size_t d = edit_distance(wrong, name_of(c)); d < distance) distance = d, best = name_of(c);
+  return !best.empty() && distance <= 3 ? fmt::format("; did you mean '{}'?", best) : "";
+}
+
+/// Checks one value against its parameter and returns it in canonical form.
+std::string check_value(const BuiltinInfo& info, const BuiltinParam& p, const std::string& value) {
+  if (!p.choices.empty()) {
+    if (std::find(p.choices.begin(), p.choices.end(), value) != p.choices.end()) return value;
+    throw UsageError(fmt::format("{}: {} must be one of {}, not '{}'{}", info.name, p.name, fmt::join(p.choices, ", "),
+                                 value, hint(value, p.choices, [](const std::string& c) { return c; })));
+  }
+  int v = 0;
+  const auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), v);
+  if (ec != std::errc() || end != value.data() + value.size())
+    throw UsageError(fmt::format("{}: {} must be a whole number, not '{}'", info.name, p.name, value));
+  if (v < p.min || v > p.max)
+    throw UsageError(fmt::format("{}: {} = {} is outside {}..{}", info.name, p.name, v, p.min, p.max));
+  return std::to_string(v);
+}
+
+/// Splits `NAME(a, b=c)` into the name and its argument list; checks them against the entry.
+Args parse_args(const BuiltinInfo& info, const std::string& arg_text) {
+  std::map<std::string, std::string> values;
+  std::vector<std::string> items;
+  if (!trim(arg_text).empty()) {
+    std::size_t from = 0;
+    while (true) {
+      const std::size_t comma = arg_text.find(',', from);
+      items.push_back(trim(std::string_view(arg_text).substr(from, comma - from)));
+      if (comma == std::string::npos) break;
+      from = comma + 1;
+    }
+  }
+  bool named_seen = false;
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    const std::string& item = items[i];
+    const std::size_t eq = item.find('=');
+    std::string name, value;
+    if (eq == std::string::npos) {
+      if (named_seen) throw UsageError(fmt::format("{}: a positional value follows a named one in '{}'", info.name, arg_text));
+      if (i >= info.params.size())
+        throw UsageError(fmt::format("{} takes {} parameter{}, got {}", info.name, info.params.size(),
+                                     info.params.size() == 1 ? "" : "s", items.size()));
+      name = info.params[i].name;
+      value = item;
+    } else {
+      named_seen = true;
+      name = trim(std::string_view(item).substr(0, eq));
+      value = trim(std::string_view(item).substr(eq + 1));
+    }
+    const auto p = std::find_if(info.params.begin(), info.params.end(), [&](const BuiltinParam& q) { return q.name == name; });
+    if (p == info.params.end()) {
+      const std::string known = info.params.empty() ? "it takes none" : fmt::format("it takes {}", fmt::join([&] {
+        std::vector<std::string> names;
+        for (const auto& q : info.params) names.push_back(q.name);
+        return names;
+      }(), ", "));
+      throw UsageError(fmt::format("{} has no parameter '{}' ({}){}", info.name, name.empty() ? item : name, known,
+                                   hint(name, info.params, [](const BuiltinParam& q) { return q.name; })));
+    }
+    if (values.count(name)) throw UsageError(fmt::format("{}: {} is given twice", info.name, name));
+    if (value.empty()) throw UsageError(fmt::format("{}: {} has no value", info.name, name));
+    values[name] = check_value(info, *p, value);
+  }
+  for (const auto& p : info.params) values.emplace(p.name, p.default_value);
+  return Args(std::move(values));
+}
+
 }  // namespace
 
 const std::vector<BuiltinInfo>& builtin_problems() {
@@ -47,17 +209,21 @@ const std::vector<BuiltinInfo>& builtin_problems() {
   return infos;
 }
 
-Pomdp make_builtin(const std::string& name) {
-  const Entry* closest = nullptr;
-  std::size_t best = std::string::npos;
-  for (const auto& e : entries()) {
-    if (e.info.name == name) return e.make();
-    const std::size_t d = edit_distance(name, e.info.name);
-    if (d < best) best = d, closest = &e;
+Pomdp make_builtin(const std::string& text) {
+  const std::string spec = trim(text);
+  const std::size_t open = spec.find('(');
+  const std::string name = trim(std::string_view(spec).substr(0, open));
+  std::string arg_text;
+  if (open != std::string::npos) {
+    if (spec.back() != ')' || spec.find('(', open + 1) != std::string::npos ||
+        spec.find(')') != spec.size() - 1)
+      throw UsageError(fmt::format("malformed built-in '{}': expected NAME or NAME(PARAM=VALUE, ...)", spec));
+    arg_text = spec.substr(open + 1, spec.size() - open - 2);
   }
-  std::string msg = fmt::format("unknown built-in problem '{}'", name);
-  if (closest && best <= 3) msg += fmt::format("; did you mean '{}'?", closest->info.name);
-  throw UsageError(msg);
+  for (const auto& e : entries())
+    if (e.info.name == name) return e.make(parse_args(e.info, arg_text));
+  throw UsageError(fmt::format("unknown built-in problem '{}'{}", name,
+                               hint(name, entries(), [](const Entry& e) { return e.info.name; })));
 }
 
 }  // namespace ppi::domains
