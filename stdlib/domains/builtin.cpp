@@ -45,23 +45,23 @@ constexpr long long kMaxRockSampleStates = (1LL << 18) + 1;
 
 const std::vector<Entry>& entries() {
   static const std::vector<Entry> table = {
-      {{"tiger", "2 states, 3 actions, 2 observations; listen or open a door",
+      {{"tiger", "listen or open a door",
         "Kaelbling, Littman & Cassandra 1998; equals tiger.95.POMDP", {}},
        [](const Args&) { return tiger(); }},
-      {{"network", "7 states, 4 actions, 2 observations; keep a loaded network up, reboot when it crashes",
+      {{"network", "keep a loaded network up, reboot when it crashes",
         "Littman's network monitoring problem (MLL 1996); equals network.POMDP", {}},
        [](const Args&) { return network(); }},
-      {{"shuttle", "8 states, 3 actions, 5 observations; shuttle between two space stations",
+      {{"shuttle", "shuttle between two space stations",
         "Chrisman, AAAI 1992; equals shuttle.95.POMDP", {}},
        [](const Args&) { return shuttle(); }},
-      {{"gridworld", "26 states, 4 actions, 16 observations; 5x5 grid, noisy moves, walls observed",
+      {{"gridworld", "5x5 grid with an obstacle and noisy moves; adjacent walls observed",
         "Doshi-Velez et al. NIPS 2010 adapted gridworld, from Finale Doshi-Velez's gridworld.mat",
         {{"variant", "terminal26: absorbing terminal after the goal (the paper's 26 states); matlab25: the .mat",
           "terminal26", {"terminal26", "matlab25"}}}},
        [](const Args& a) {
          return gridworld(a.word("variant") == "matlab25" ? GridworldVariant::kMatlab25 : GridworldVariant::kTerminal26);
        }},
-      {{"multicolored-gridworld", "26 states, 4 actions, 64 observations; walls x an irrelevant colour",
+      {{"multicolored-gridworld", "5x5 grid; adjacent walls observed with a colour irrelevant to planning",
         "Doshi-Velez et al. NIPS 2010 Fig. 2, from Finale Doshi-Velez's robotColoredGridWorld.m",
         {{"size", "side of the grid (the paper: 5; Finale's stored model: 10)", "5", {}, 5, 10},
          {"colours", "what the colour depends on: the cell, the action taken, or nothing (random)", "cell",
@@ -72,19 +72,19 @@ const std::vector<Entry>& entries() {
                                                           : c == "random" ? ColourMode::kRandom
                                                                           : ColourMode::kCell);
        }},
-      {{"follow", "26 states, 5 actions, 6 observations; keep a moving person in view",
+      {{"follow", "keep a moving person in view",
         "Doshi-Velez et al. NIPS 2010 adapted follow (after Ross et al. 2007), from follow.mat", {}},
        [](const Args&) { return follow(); }},
-      {{"hallway", "60 states, 5 actions, 21 observations; find the goal in a corridor with alcoves",
+      {{"hallway", "find the goal in a corridor with alcoves",
         "Littman, Cassandra & Kaelbling 1995; hallway.POMDP up to its 6-decimal rounding", {}},
        [](const Args&) { return hallway(); }},
-      {{"hallway2", "92 states, 5 actions, 17 observations; find the goal in a larger maze",
+      {{"hallway2", "find the goal in a larger maze",
         "Littman, Cassandra & Kaelbling 1995; hallway2.POMDP up to its 6-decimal rounding", {}},
        [](const Args&) { return hallway2(); }},
-      {{"beach", "100 states, 5 actions, 2 observations; keep a drifting beach ball in view",
+      {{"beach", "keep a drifting beach ball in view",
         "Doshi-Velez et al. NIPS 2010, from Finale Doshi-Velez's beach.pomdp + proc_beach.m", {}},
        [](const Args&) { return beach(); }},
-      {{"rocksample", "n*n*2^k+1 states, 5+k actions, 2 observations; sample good rocks, exit east",
+      {{"rocksample", "sample good rocks, exit east (n*n*2^k+1 states, 5+k actions)",
         "Smith & Simmons, UAI 2004; rocksample(4,4) equals RockSample_4_4.pomdp",
         {{"n", "side of the grid", "4", {}, 2, 20}, {"k", "number of rocks", "4", {}, 0, 17}}},
        [](const Args& a) {
@@ -95,12 +95,12 @@ const std::vector<Entry>& entries() {
                                         static_cast<long long>(n) * n * (1LL << k) + 1, kMaxRockSampleStates));
          return rocksample(n, k);
        }},
-      {{"tag", "870 states, 5 actions, 30 observations; catch an opponent that runs away",
+      {{"tag", "catch an opponent that runs away",
         "Pineau, Gordon & Thrun, IJCAI 2003, in the encoding of SARSOP's TagAvoid.pomdp",
         {{"variant", "rule: the opponent rule everywhere; sarsop: TagAvoid.pomdp exactly (3 irregular rows)",
           "rule", {"rule", "sarsop"}}}},
        [](const Args& a) { return tag(a.word("variant") == "sarsop" ? TagVariant::kSarsop : TagVariant::kRule); }},
-      {{"image-search", "16321 states, 10 actions, 5 observations; find a pixel with zoom and filters",
+      {{"image-search", "find a pixel with zoom and filters",
         "Doshi-Velez et al. NIPS 2010, from Finale Doshi-Velez's image_hard.mat", {}},
        [](const Args&) { return image_search(); }},
   };
@@ -166,6 +166,7 @@ Args parse_args(const BuiltinInfo& info, const std::string& arg_text) {
   bool named_seen = false;
   for (std::size_t i = 0; i < items.size(); ++i) {
     const std::string& item = items[i];
+    if (item.empty()) throw UsageError(fmt::format("{}: empty parameter in '({})'", info.name, arg_text));
     const std::size_t eq = item.find('=');
     std::string name, value;
     if (eq == std::string::npos) {
@@ -182,13 +183,11 @@ Args parse_args(const BuiltinInfo& info, const std::string& arg_text) {
     }
     const auto p = std::find_if(info.params.begin(), info.params.end(), [&](const BuiltinParam& q) { return q.name == name; });
     if (p == info.params.end()) {
-      const std::string known = info.params.empty() ? "it takes none" : fmt::format("it takes {}", fmt::join([&] {
-        std::vector<std::string> names;
-        for (const auto& q : info.params) names.push_back(q.name);
-        return names;
-      }(), ", "));
-      throw UsageError(fmt::format("{} has no parameter '{}' ({}){}", info.name, name.empty() ? item : name, known,
-                                   hint(name, info.params, [](const BuiltinParam& q) { return q.name; })));
+      std::vector<std::string> names;
+      for (const auto& q : info.params) names.push_back(q.name);
+      const std::string takes = names.empty() ? "it takes none" : fmt::format("it takes {}", fmt::join(names, ", "));
+      throw UsageError(fmt::format("{} has no parameter '{}' ({}){}", info.name, name, takes,
+                                   hint(name, names, [](const std::string& q) { return q; })));
     }
     if (values.count(name)) throw UsageError(fmt::format("{}: {} is given twice", info.name, name));
     if (value.empty()) throw UsageError(fmt::format("{}: {} has no value", info.name, name));

@@ -73,6 +73,7 @@ TEST_CASE("bad built-in names and parameters are usage errors that say what is w
   CHECK_THROWS_WITH(make_builtin("rocksample(n=4, n=5)"), Contains("n is given twice"));
   CHECK_THROWS_WITH(make_builtin("rocksample(n=4, 5)"), Contains("positional value follows a named one"));
   CHECK_THROWS_WITH(make_builtin("rocksample(n=)"), Contains("n has no value"));
+  CHECK_THROWS_WITH(make_builtin("rocksample(n=4,)"), Contains("rocksample: empty parameter in '(n=4,)'"));
   CHECK_THROWS_WITH(make_builtin("rocksample(2, 4)"), Contains("k = 4 rocks do not fit on 4 cells"));
   CHECK_THROWS_WITH(make_builtin("rocksample(20, 17)"), Contains("would have 52428801 states"));
   CHECK_THROWS_WITH(make_builtin("rocksample(4,4"), Contains("malformed built-in"));
