@@ -41,6 +41,11 @@ TEST_CASE("numbers in every usual form", "[cassandra]") {
   CHECK(p.R(0, 0) == -2.0);
   CHECK(p.R(1, 0) == 0.001);
   CHECK(p.R(2, 0) == 100.0);
+  // Too small for a double reads as 0; denormals are kept.
+  CHECK(read("discount: 1e-400 values: reward states: 1 actions: 1 observations: 1 T: 0 identity O: 0 uniform")
+            .discount == 0.0);
+  CHECK(read("discount: 1e-310 values: reward states: 1 actions: 1 observations: 1 T: 0 identity O: 0 uniform")
+            .discount == 1e-310);
 }
 
 TEST_CASE("comments, line breaks and spacing are free", "[cassandra]") {
