@@ -62,3 +62,24 @@ TEST_CASE("multicolored gridworld: walls times colour, no obstacle", "[domains]"
   const Pomdp random = domains::multicolored_gridworld(5, domains::ColourMode::kRandom);
   CHECK(o(random, north, state(random, "x2y3"), observation(random, "walls-none-c2")) == Approx(0.25));
 }
+
+// The paper: "go east until the agent hits a wall, then go south". In the fully observed MDP that
+// holds from the start and down the east wall; at (4,1) going south first is marginally better
+// (Q 30.00 vs 29.93: a south move can slip east, an east move only into the north wall).
+TEST_CASE("multicolored gridworld: the fully observed optimum goes east, then down the east wall", "[domains]") {
+  const Pomdp p = domains::multicolored_gridworld();
+  const int S = p.num_states(), A = p.num_actions();
+  Eigen::VectorXd v = Eigen::VectorXd::Zero(S);
+  Eigen::MatrixXd q(S, A);
+  for (int iteration = 0; iteration < 2000; ++iteration) {
+    for (int a = 0; a < A; ++a) q.col(a) = p.R.col(a) + p.discount * (p.T[a] * v);
+    v = q.rowwise().maxCoeff();
+  }
+  auto best = [&](const std::string& cell) {
+    Eigen::Index a;
+    q.row(state(p, cell)).maxCoeff(&a);
+    return p.action_names[static_cast<std::size_t>(a)];
+  };
+  for (const char* cell : {"x1y1", "x2y1", "x3y1"}) CHECK(best(cell) == "east");
+  for (const char* cell : {"x5y1", "x5y2", "x5y3", "x5y4"}) CHECK(best(cell) == "south");
+}
