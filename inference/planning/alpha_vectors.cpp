@@ -1,0 +1,189 @@
+#include "inference/planning/alpha_vectors.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <istream>
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <stdexcept>
+
+#include "runtime/belief.hpp"
+#include "runtime/diagnostic.hpp"
+
+namespace ppi {
+
+AlphaVectors::AlphaVectors(Eigen::MatrixXd vectors, std::vector<int> actions)
+    : vectors_(std::move(vectors)), actions_(std::move(actions)) {
+  if (static_cast<std::size_t>(vectors_.cols()) != actions_.size())
+    throw std::invalid_argument(fmt::format("alpha vectors: {} vectors but {} actions", vectors_.cols(), actions_.size()));
+  for (int a : actions_)
+    if (a < 0) throw std::invalid_argument(fmt::format("alpha vectors: negative action {}", a));
+  if (!vectors_.allFinite()) throw std::invalid_argument("alpha vectors: an entry is not finite");
+}
+
+AlphaVectors AlphaVectors::immediate_reward(const Pomdp& pomdp) {
+  std::vector<int> actions(static_cast<std::size_t>(pomdp.num_actions()));
+  for (int a = 0; a < pomdp.num_actions(); ++a) actions[static_cast<std::size_t>(a)] = a;
+  return AlphaVectors(pomdp.R, std::move(actions));
+}
+
+int AlphaVectors::best_index(const Eigen::VectorXd& b) const {
+  if (empty()) throw std::logic_error("best_index on an empty alpha-vector set");
+  if (b.size() != vectors_.rows())
+    throw std::invalid_argument(fmt::format("belief has {} states, alpha vectors {}", b.size(), vectors_.rows()));
+  const Eigen::VectorXd v = vectors_.transpose() * b;
+  int best = 0;
+  for (int k = 1; k < v.size(); ++k)
+    if (v[k] > v[best]) best = k;
+  return best;
+}
+
+double AlphaVectors::value(const Eigen::VectorXd& b) const { return vectors_.col(best_index(b)).dot(b); }
+
+double AlphaVectors::q_value(const Pomdp& pomdp, const Eigen::VectorXd& b, int a) const {
+  if (empty()) throw std::logic_error("q_value on an empty alpha-vector set");
+  if (pomdp.num_states() != num_states() || b.size() != num_states())
+    throw std::invalid_argument(fmt::format("q_value: model has {} states, belief {}, alpha vectors {}", pomdp.num_states(),
+                                            b.size(), num_states()));
+  const Eigen::VectorXd pred = predict(pomdp, b, a);
+  const ObservationMatrix& O = pomdp.O[static_cast<std::size_t>(a)];
+  Eigen::RowVectorXd scores(size());
+  double future = 0;
+  for (int o = 0; o < O.cols(); ++o) {
+    scores.setZero();
+    double mass = 0;
+    for (ObservationMatrix::InnerIterator it(O, o); it; ++it) {
+      const double u = pred[it.row()] * it.value();
+      if (u > 0) {
+        scores.noalias() += u * vectors_.row(it.row());
+        mass += u;
+      }
+    }
+    if (mass > 0) future += scores.maxCoeff();  // = P(o|b,a) · max_k α_k·b_{a,o}
+  }
+  return b.dot(pomdp.R.col(a)) + pomdp.discount * future;
+}
+
+Eigen::VectorXd AlphaVectors::q_values(const Pomdp& pomdp, const Eigen::VectorXd& b) const {
+  Eigen::VectorXd q(pomdp.num_actions());
+  for (int a = 0; a < pomdp.num_actions(); ++a) q[a] = q_value(pomdp, b, a);
+  return q;
+}
+
+nlohmann::json AlphaVectors::to_json(const std::vector<std::string>& action_names) const {
+  if (!vectors_.allFinite()) throw std::invalid_argument("alpha vectors: cannot write a non-finite entry as JSON");
+  nlohmann::json doc;
+  doc["format"] = "ppi-alpha-vectors";
+  doc["version"] = 1;
+  doc["num_states"] = num_states();
+  doc["actions"] = actions_;
+  if (!action_names.empty()) {
+    nlohmann::json names = nlohmann::json::array();
+    for (int a : actions_)
+      names.push_back(a < static_cast<int>(action_names.size()) ? action_names[static_cast<std::size_t>(a)] : "");
+    doc["action_names"] = std::move(names);
+  }
+  nlohmann::json vecs = nlohmann::json::array();
+  for (int k = 0; k < size(); ++k) {
+    nlohmann::json v = nlohmann::json::array();
+    for (int s = 0; s < num_states(); ++s) v.push_back(vectors_(s, k));
+    vecs.push_back(std::move(v));
+  }
+  doc["vectors"] = std::move(vecs);
+  return doc;
+}
+
+AlphaVectors AlphaVectors::from_json(const nlohmann::json& doc, const std::string& name) {
+  auto fail = [&](const std::string& why) { return UsageError(fmt::format("{}: not an alpha-vector policy: {}", name, why)); };
+  if (!doc.is_object()) throw fail("the document is not a JSON object");
+  if (doc.value("format", std::string()) != "ppi-alpha-vectors") throw fail("\"format\" must be \"ppi-alpha-vectors\"");
+  if (!doc.contains("version") || !doc["version"].is_number_integer() || doc["version"].get<int>() != 1)
+    throw fail("\"version\" must be 1");
+  if (!doc.contains("num_states") || !doc["num_states"].is_number_integer() || doc["num_states"].get<long long>() < 0)
+    throw fail("\"num_states\" must be a non-negative integer");
+  const auto S = doc["num_states"].get<long long>();
+  const auto& acts = doc.contains("actions") ? doc["actions"] : nlohmann::json();
+  const auto& vecs = doc.contains("vectors") ? doc["vectors"] : nlohmann::json();
+  if (!acts.is_array()) throw fail("\"actions\" must be an array");
+  if (!vecs.is_array()) throw fail("\"vectors\" must be an array");
+  if (acts.size() != vecs.size())
+    throw fail(fmt::format("{} actions but {} vectors", acts.size(), vecs.size()));
+  const auto K = static_cast<Eigen::Index>(vecs.size());
+  Eigen::MatrixXd m(S, K);
+  std::vector<int> actions(static_cast<std::size_t>(K));
+  for (Eigen::Index k = 0; k < K; ++k) {
+    const auto& a = acts[static_cast<std::size_t>(k)];
+    if (!a.is_number_integer() || a.get<long long>() < 0 || a.get<long long>() > 1'000'000'000)
+      throw fail(fmt::format("actions[{}] must be a non-negative integer", k));
+    actions[static_cast<std::size_t>(k)] = a.get<int>();
+    const auto& v = vecs[static_cast<std::size_t>(k)];
+    if (!v.is_array() || static_cast<long long>(v.size()) != S)
+      throw fail(fmt::format("vectors[{}] must be an array of {} numbers", k, S));
+    for (long long s = 0; s < S; ++s) {
+      const auto& x = v[static_cast<std::size_t>(s)];
+      if (!x.is_number() || !std::isfinite(x.get<double>()))
+        throw fail(fmt::format("vectors[{}][{}] must be a finite number", k, s));
+      m(s, k) = x.get<double>();
+    }
+  }
+  return AlphaVectors(std::move(m), std::move(actions));
+}
+
+void AlphaVectors::write_json(std::ostream& out, const std::vector<std::string>& action_names) const {
+  out << to_json(action_names).dump() << '\n';
+}
+
+AlphaVectors AlphaVectors::read_json(std::istream& in, const std::string& name) {
+  nlohmann::json doc;
+  try {
+    doc = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw UsageError(fmt::format("{}: malformed JSON (byte {}): {}", name, e.byte, e.what()));
+  }
+  return from_json(doc, name);
+}
+
+// ---------------------------------------------------------------------------------------------
+
+AlphaVectorController::AlphaVectorController(const Pomdp& model, AlphaVectors policy, Rule rule)
+    : model_(model), policy_(std::move(policy)), rule_(rule), belief_(model.start) {
+  if (policy_.empty()) throw std::invalid_argument("AlphaVectorController needs a non-empty alpha-vector set");
+  if (policy_.num_states() != model.num_states())
+    throw std::invalid_argument(fmt::format("AlphaVectorController: policy has {} states, model {}", policy_.num_states(),
+                                            model.num_states()));
+  for (int a : policy_.actions())
+    if (a >= model.num_actions())
+      throw std::invalid_argument(fmt::format("AlphaVectorController: policy uses action {} but the model has {}", a,
+                                              model.num_actions()));
+}
+
+void AlphaVectorController::reset(Rng&) { belief_ = model_.start; }
+
+int AlphaVectorController::act(Rng&) {
+  if (rule_ == Rule::alpha_argmax) return policy_.best_action(belief_);
+  const Eigen::VectorXd q = policy_.q_values(model_, belief_);
+  int best = 0;
+  for (int a = 1; a < q.size(); ++a)
+    if (q[a] > q[best]) best = a;
+  return best;
+}
+
+void AlphaVectorController::observe(int action, int observation, Rng&) {
+  const Eigen::VectorXd pred = predict(model_, belief_, action);
+  const Eigen::VectorXd obs = model_.O[static_cast<std::size_t>(action)].col(observation);
+  Eigen::VectorXd next = pred.cwiseProduct(obs);
+  double z = next.sum();
+  if (z > 0) {
+    belief_ = next / z;
+    return;
+  }
+  ++recoveries_;
+  z = obs.sum();
+  if (z > 0)
+    belief_ = obs / z;  // recovery 1: uniform prior conditioned on the observation
+  else
+    belief_ = pred / pred.sum();  // recovery 2: the model says o never follows a; keep the prediction
+}
+
+}  // namespace ppi

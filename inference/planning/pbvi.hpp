@@ -1,0 +1,83 @@
+#pragma once
+// Point-based value iteration (Pineau, Gordon & Thrun, IJCAI 2003) over a fixed belief set,
+// as specified in algorithms.md §5.1–5.2 with CHOICEs C5 (initial Γ) and C6 (belief set).
+//
+// Counting convention (CHOICE C5): Γ_0 = {R̄(·,a) : a ∈ A} is the first of the `backups`;
+// `backups = n` therefore means Γ_0 followed by n−1 point-based backups, and Γ after n
+// "backups" holds values of n-step conditional plans (backups = 1 returns Γ_0 itself, the exact
+// one-step value). The paper's "25 backups" is Γ_0 + 24 backups.
+//
+// One backup at every b ∈ B (all beliefs at once, as matrix products; see pbvi.cpp):
+//   α^b = R̄(·,a*) + γ Σ_o T[a*] diag(O[a*](·,o)) Γ_{k*(a*,o,b)},
+//   k*(a,o,b) = argmax_k b·T[a] diag(O[a](·,o)) α_k,   a* = argmax_a of the resulting b·α.
+// Ties go to the lowest index (vector k, action a); for an observation with P(o|b,a) = 0 every
+// vector ties at 0, so k* = 0 there. Γ' = the distinct α^b, in order of first appearance over
+// B; they are deduplicated exactly (same (a*, k*(a*,·,b)) tuple, then identical entries).
+//
+// Guarantees: every vector is the exact value of an n-step conditional plan, so V_Γ(b) is a lower
+// bound on the n-step optimal value at every belief; when B holds every belief reachable from b
+// within n−1 steps, V_Γ(b) equals the n-step optimal value at b (tested against expectimax).
+// Not guaranteed: monotone improvement between backups at beliefs outside B.
+#include <cstdint>
+#include <memory>
+
+#include "inference/planning/alpha_vectors.hpp"
+#include "inference/planning/belief_set.hpp"
+#include "runtime/pomdp.hpp"
+
+namespace ppi {
+
+struct PbviOptions {
+  int beliefs = 500;       ///< size cap of the belief set built by expand_beliefs (CHOICE C6)
+  int backups = 25;        ///< Γ_0 counts as the first (CHOICE C5)
+  double tolerance = 0;    ///< stop early when max over B of |V_new(b) − V_old(b)| < tolerance; 0 = run all backups
+  std::uint64_t seed = 0;  ///< seeds the belief expansion: make_rng(seed)
+};
+
+struct PbviResult {
+  AlphaVectors policy;
+  int backups_done = 0;        ///< including Γ_0; < options.backups only when the tolerance stopped it
+  double value_at_start = 0;   ///< V_Γ(b0) of the returned policy
+  std::size_t beliefs_used = 0;
+  double seconds = 0;          ///< wall time of the whole call (belief expansion included)
+};
+
+/// Throws ppi::UsageError with a sentence naming the bad field: beliefs ≥ 1, backups ≥ 1,
+/// tolerance finite and ≥ 0.
+void validate(const PbviOptions& options);
+
+/// Expands a belief set of up to options.beliefs beliefs from b0 (CHOICE C6, seeded by
+/// options.seed), then runs PBVI on it.
+PbviResult solve_pbvi(const Pomdp& pomdp, const PbviOptions& options);
+
+/// PBVI on an explicit belief set (options.beliefs and options.seed are ignored; `beliefs` must
+/// be non-empty probability vectors of size S).
+PbviResult solve_pbvi(const Pomdp& pomdp, const BeliefSet& beliefs, const PbviOptions& options);
+
+/// One point-based backup of `gamma` at every belief of `beliefs`. When `values` is given it
+/// receives V_new(b) = α^b·b for each belief (the backed-up value, size |B|).
+AlphaVectors pbvi_backup(const Pomdp& pomdp, const BeliefSet& beliefs, const AlphaVectors& gamma,
+                         Eigen::VectorXd* values = nullptr);
+
+/// The backup operator of a fixed (model, belief set), for repeated use: the constructor does
+/// the Γ-independent work once (successor beliefs of every (b, a, o), sparse or dense blocks).
+/// The model must outlive the operator.
+class PbviBackup {
+ public:
+  PbviBackup(const Pomdp& pomdp, const BeliefSet& beliefs);
+  ~PbviBackup();
+  PbviBackup(PbviBackup&&) noexcept;
+  PbviBackup& operator=(PbviBackup&&) noexcept;
+
+  /// Γ' = backup(Γ) on B (see the header comment); `values` (optional) receives V_new(b).
+  AlphaVectors operator()(const AlphaVectors& gamma, Eigen::VectorXd* values = nullptr);
+  /// max_k α_k·b for every b ∈ B (size |B|).
+  Eigen::VectorXd values(const AlphaVectors& gamma);
+  std::size_t num_beliefs() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace ppi

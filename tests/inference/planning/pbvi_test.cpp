@@ -1,0 +1,205 @@
+#include <catch2/catch.hpp>
+
+#include "inference/planning/expectimax.hpp"
+#include "inference/planning/pbvi.hpp"
+#include "planning_fixtures.hpp"
+#include "runtime/diagnostic.hpp"
+#include "runtime/evaluation.hpp"
+#include "stdlib/domains/tiger.hpp"
+
+using namespace ppi;
+using ppi::testing::naive_backup;
+using ppi::testing::random_belief;
+using ppi::testing::random_pomdp;
+using ppi::testing::values_at;
+
+namespace {
+template <class F>
+std::string usage_error_of(F&& f) {
+  try {
+    f();
+  } catch (const UsageError& e) {
+    return e.what();
+  }
+  return "<no UsageError>";
+}
+}  // namespace
+
+TEST_CASE("PBVI options are validated with a readable UsageError", "[pbvi][planning]") {
+  const Pomdp tiger = domains::tiger();
+  PbviOptions o;
+  o.beliefs = 0;
+  CHECK_THAT(usage_error_of([&] { solve_pbvi(tiger, o); }), Catch::Contains("at least 1 belief") && Catch::Contains("beliefs = 0"));
+  o = {};
+  o.backups = 0;
+  CHECK_THAT(usage_error_of([&] { solve_pbvi(tiger, o); }), Catch::Contains("at least 1 backup") && Catch::Contains("backups = 0"));
+  o = {};
+  o.tolerance = -1;
+  CHECK_THAT(usage_error_of([&] { solve_pbvi(tiger, o); }), Catch::Contains("tolerance"));
+  o.tolerance = std::numeric_limits<double>::quiet_NaN();
+  CHECK_THAT(usage_error_of([&] { solve_pbvi(tiger, o); }), Catch::Contains("finite"));
+  o.tolerance = std::numeric_limits<double>::infinity();
+  CHECK_THROWS_AS(solve_pbvi(tiger, o), UsageError);
+  o = {};
+  CHECK_THROWS_AS(solve_pbvi(tiger, BeliefSet{}, o), std::invalid_argument);
+  CHECK_NOTHROW(validate(PbviOptions{}));
+}
+
+TEST_CASE("PBVI with one backup returns Gamma_0 = the reward vectors (C5)", "[pbvi][planning]") {
+  const Pomdp tiger = domains::tiger();
+  PbviOptions o;
+  o.backups = 1;
+  const PbviResult r = solve_pbvi(tiger, o);
+  CHECK(r.backups_done == 1);
+  CHECK(r.policy == AlphaVectors::immediate_reward(tiger));
+  CHECK(r.value_at_start == Approx(-1.0));  // listen
+}
+
+TEST_CASE("PBVI on tiger.95 converges to V*(b0) = 19.37", "[pbvi][planning]") {
+  const Pomdp tiger = domains::tiger();
+  PbviOptions o;
+  o.backups = 2000;
+  o.tolerance = 1e-7;
+  const PbviResult r = solve_pbvi(tiger, o);
+  INFO("backups " << r.backups_done << ", beliefs " << r.beliefs_used << ", vectors " << r.policy.size());
+  CHECK(r.value_at_start == Approx(19.3714).margin(0.05));
+  CHECK(r.backups_done < 2000);  // the tolerance stopped it
+  CHECK(r.beliefs_used < 500);  // tiger cannot supply 500 beliefs 0.05 apart
+}
+
+TEST_CASE("PBVI on tiger, 25 backups: regression value and simulated return", "[pbvi][planning]") {
+  const Pomdp tiger = domains::tiger();
+  const PbviResult r = solve_pbvi(tiger, PbviOptions{});
+  CHECK(r.backups_done == 25);
+  // The horizon-25 value from Γ_0 = R (regression number: recorded at the first implementation).
+  INFO("V25(b0) = " << r.value_at_start);
+  CHECK(r.value_at_start > 10);
+  CHECK(r.value_at_start < 19.3715);
+  AlphaVectorController c(tiger, r.policy);
+  const SimulatedReturn sim = simulate_return(tiger, c, 10000, 100, 7);
+  INFO("simulated " << sim.mean << " ± " << sim.ci95);
+  CHECK(sim.mean >= 18.5);
+}
+
+TEST_CASE("PBVI is reproducible for a fixed seed", "[pbvi][planning]") {
+  const Pomdp m = random_pomdp(3, 6, 3, 4, 0.3);
+  PbviOptions o;
+  o.beliefs = 60;
+  o.backups = 10;
+  o.seed = 11;
+  const PbviResult a = solve_pbvi(m, o), b = solve_pbvi(m, o);
+  CHECK(a.policy == b.policy);
+  CHECK(a.value_at_start == b.value_at_start);
+  CHECK(a.beliefs_used == b.beliefs_used);
+}
+
+TEST_CASE("PBVI equals exact expectimax on a belief set holding every reachable belief", "[pbvi][planning]") {
+  SECTION("tiger, h = 1..5") {
+    const Pomdp tiger = domains::tiger();
+    for (int h = 1; h <= 5; ++h) {
+      const BeliefSet B = reachable_beliefs(tiger, tiger.start, h);
+      PbviOptions o;
+      o.backups = h;
+      const PbviResult r = solve_pbvi(tiger, B, o);
+      INFO("h = " << h << ", |B| = " << B.size());
+      CHECK(r.value_at_start == Approx(expectimax_value(tiger, tiger.start, h)).margin(1e-9));
+    }
+  }
+  SECTION("random sparse 4-state model, h = 1..4") {
+    const Pomdp m = random_pomdp(21, 4, 2, 3, 0.4);
+    for (int h = 1; h <= 4; ++h) {
+      const BeliefSet B = reachable_beliefs(m, m.start, h);
+      PbviOptions o;
+      o.backups = h;
+      const PbviResult r = solve_pbvi(m, B, o);
+      INFO("h = " << h << ", |B| = " << B.size());
+      CHECK(r.value_at_start == Approx(expectimax_value(m, m.start, h)).margin(1e-9));
+    }
+  }
+}
+
+TEST_CASE("PBVI values are lower bounds on the exact h-step value", "[pbvi][planning]") {
+  Rng rng = make_rng(5);
+  auto check_model = [&](const Pomdp& m, int max_h) {
+    for (int h = 1; h <= max_h; ++h) {
+      PbviOptions o;
+      o.backups = h;
+      o.beliefs = 100;
+      const PbviResult r = solve_pbvi(m, o);
+      for (int i = 0; i < 40; ++i) {
+        const Eigen::VectorXd b = random_belief(rng, m.num_states(), i % 2 == 1);
+        INFO("h = " << h << ", belief " << b.transpose());
+        CHECK(r.policy.value(b) <= expectimax_value(m, b, h) + 1e-9);
+      }
+    }
+  };
+  check_model(domains::tiger(), 5);
+  check_model(random_pomdp(8, 4, 3, 2, 0.3), 4);
+}
+
+TEST_CASE("The matrix backup agrees with the textbook belief-by-belief backup", "[pbvi][planning]") {
+  // Dense models exercise the GEMM blocks, sparse ones the CSR path.
+  struct Case {
+    std::uint64_t seed;
+    int S, A, Z;
+    double zeros;
+  };
+  for (const Case& c : {Case{1, 5, 3, 3, 0.0}, Case{2, 12, 4, 5, 0.7}, Case{3, 30, 3, 6, 0.9}, Case{4, 20, 2, 2, 0.5}}) {
+    const Pomdp m = random_pomdp(c.seed, c.S, c.A, c.Z, c.zeros);
+    Rng rng = make_rng(c.seed);
+    BeliefExpansionOptions ex;
+    ex.max_beliefs = 80;
+    BeliefSet B = expand_beliefs(m, ex, rng);
+    for (int i = 0; i < 20; ++i) B.push_back(random_belief(rng, c.S, true));
+    PbviBackup op(m, B);
+    AlphaVectors fast = AlphaVectors::immediate_reward(m), slow = fast;
+    for (int n = 0; n < 6; ++n) {
+      Eigen::VectorXd fast_values;
+      std::vector<double> slow_values;
+      fast = op(fast, &fast_values);
+      slow = naive_backup(m, B, slow, &slow_values);
+      INFO("model " << c.seed << ", backup " << n + 1 << ": " << fast.size() << " vs " << slow.size() << " vectors");
+      REQUIRE(fast.size() == slow.size());
+      const std::vector<double> vf = values_at(fast, B), vs = values_at(slow, B);
+      for (std::size_t b = 0; b < B.size(); ++b) {
+        CHECK(fast_values[static_cast<Eigen::Index>(b)] == Approx(slow_values[b]).margin(1e-9));
+        CHECK(vf[b] == Approx(vs[b]).margin(1e-9));
+      }
+      CHECK((fast.vectors() - slow.vectors()).cwiseAbs().maxCoeff() < 1e-9);
+      CHECK(fast.actions() == slow.actions());
+    }
+  }
+}
+
+TEST_CASE("Backed-up values are alpha^b . b and the one-step lookahead max_a Q(b, a)", "[pbvi][planning]") {
+  const Pomdp m = random_pomdp(9, 7, 3, 3, 0.3);
+  Rng rng = make_rng(2);
+  BeliefExpansionOptions ex;
+  ex.max_beliefs = 50;
+  const BeliefSet B = expand_beliefs(m, ex, rng);
+  AlphaVectors gamma = AlphaVectors::immediate_reward(m);
+  for (int n = 0; n < 4; ++n) gamma = pbvi_backup(m, B, gamma);
+  Eigen::VectorXd backed;
+  const AlphaVectors next = pbvi_backup(m, B, gamma, &backed);
+  for (std::size_t i = 0; i < B.size(); ++i) {
+    const Eigen::VectorXd q = gamma.q_values(m, B[i]);
+    CHECK(backed[static_cast<Eigen::Index>(i)] == Approx(q.maxCoeff()).margin(1e-9));
+    CHECK(next.value(B[i]) >= backed[static_cast<Eigen::Index>(i)] - 1e-9);
+  }
+  PbviBackup op(m, B);
+  const Eigen::VectorXd v = op.values(next);
+  for (std::size_t i = 0; i < B.size(); ++i) CHECK(v[static_cast<Eigen::Index>(i)] == Approx(next.value(B[i])).margin(1e-12));
+}
+
+TEST_CASE("The tolerance stops PBVI once values settle", "[pbvi][planning]") {
+  const Pomdp tiger = domains::tiger();
+  PbviOptions o;
+  o.backups = 1000;
+  o.tolerance = 1e-3;
+  const PbviResult loose = solve_pbvi(tiger, o);
+  o.tolerance = 1e-8;
+  const PbviResult tight = solve_pbvi(tiger, o);
+  CHECK(loose.backups_done < tight.backups_done);
+  CHECK(tight.backups_done < 1000);
+  CHECK(tight.value_at_start >= loose.value_at_start - 1e-9);
+}
