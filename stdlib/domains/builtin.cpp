@@ -97,7 +97,7 @@ const std::vector<Entry>& entries() {
        }},
       {{"tag", "catch an opponent that runs away",
         "Pineau, Gordon & Thrun, IJCAI 2003, in the encoding of SARSOP's TagAvoid.pomdp",
-        {{"variant", "rule: the opponent rule everywhere; sarsop: TagAvoid.pomdp exactly (3 irregular rows)",
+        {{"variant", "rule: the opponent rule everywhere; sarsop: TagAvoid.pomdp exactly (4 irregular rows)",
           "rule", {"rule", "sarsop"}}}},
        [](const Args& a) { return tag(a.word("variant") == "sarsop" ? TagVariant::kSarsop : TagVariant::kRule); }},
       {{"image-search", "find a pixel with zoom and filters",

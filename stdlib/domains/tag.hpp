@@ -6,7 +6,7 @@ namespace ppi::domains {
 /// Which opponent table to use.
 enum class TagVariant {
   kRule,    ///< the opponent rule below everywhere (default)
-  kSarsop,  ///< SARSOP's TagAvoid.pomdp exactly, including its three irregular rows
+  kSarsop,  ///< SARSOP's TagAvoid.pomdp exactly, including its four irregular opponent rows
 };
 
 /// Tag (Pineau, Gordon & Thrun, "Point-based value iteration", IJCAI 2003) in the flat encoding
@@ -26,7 +26,7 @@ enum class TagVariant {
 /// after a move action; tagged states report the robot's cell. b0 uniform over the 841
 /// untagged states.
 ///
-/// TagAvoid.pomdp follows this rule except in three opponent rows, the same for all four move
+/// TagAvoid.pomdp follows this rule except in four opponent rows, the same for all four move
 /// actions: robot and opponent both at cell 19 (file: stay 0.5, cells 9 and 18 0.25 each) or both
 /// at cell 27 (stay 0.5, cells 24, 26, 28 printed 0.166667 each); robot 25 with opponent 23
 /// (the y-step goes to cell 25 instead of 26); robot 27 with opponent 24 (the −y step gets 0.2,
