@@ -1,6 +1,5 @@
 #include <catch2/catch.hpp>
 
-#include <chrono>
 #include <tuple>
 
 #include "domain_test_support.hpp"
@@ -81,15 +80,11 @@ TEST_CASE("bad built-in names and parameters are usage errors that say what is w
   CHECK_THROWS_AS(load_problem("builtin:tag(variant=x)"), UsageError);
 }
 
-TEST_CASE("the large built-ins build quickly and sparsely", "[domains]") {
-  using clock = std::chrono::steady_clock;
+// Build time is measured by bench/, not asserted here (no timed unit tests).
+TEST_CASE("the large built-ins are sparse", "[domains]") {
   for (const char* name : {"image-search", "tag"}) {
     INFO(name);
-    const auto t0 = clock::now();
     const Pomdp p = make_builtin(name);
-    const double seconds = std::chrono::duration<double>(clock::now() - t0).count();
-    INFO(name << " built in " << seconds << " s");
-    CHECK(seconds < 3.0);
     for (const auto& T : p.T) CHECK(T.nonZeros() <= 4L * p.num_states());
   }
 }
