@@ -401,7 +401,7 @@ class Reader {
         lex_.fail(lex_.peek(), fmt::format("expected {} in the start distribution, found {}", plural(S, "number"), i));
       b[i] = probability(v);
     }
-    no_more_numbers(fmt::format("too many numbers: expected {} in the start distribution", S));
+    no_more_numbers([&] { return fmt::format("too many numbers: expected {} in the start distribution", S); });
     const double sum = b.sum();
     if (std::abs(sum - 1.0) > kSumTolerance)
       lex_.fail(t, fmt::format("start distribution sums to {:.10g}, not 1", sum));
@@ -477,8 +477,10 @@ class Reader {
     return t.number;
   }
 
-  void no_more_numbers(const std::string& message) {
-    if (lex_.peek().kind == Tok::Number) lex_.fail(lex_.peek(), message);
+  /// Fails with `message()` (built only then) when a number follows what was just read.
+  template <class F>
+  void no_more_numbers(F&& message) {
+    if (lex_.peek().kind == Tok::Number) lex_.fail(lex_.peek(), message());
   }
 
   /// Reads `n` numbers of a row into `buf`; `probabilities` checks each is in [0, 1].
@@ -490,7 +492,7 @@ class Reader {
         lex_.fail(lex_.peek(), fmt::format("expected {} in this row, found {}", plural(n, "number"), i));
       buf[static_cast<std::size_t>(i)] = probabilities ? probability(v) : v.number;
     }
-    no_more_numbers(fmt::format("too many numbers: expected {} in this row", n));
+    no_more_numbers([&] { return fmt::format("too many numbers: expected {} in this row", n); });
   }
 
   /// Reads row `r` of a `rows`×`cols` matrix (numbers count across rows for the error message).
@@ -504,7 +506,7 @@ class Reader {
                                            static_cast<long long>(r) * cols + c));
       buf[static_cast<std::size_t>(c)] = probabilities ? probability(v) : v.number;
     }
-    if (r == rows - 1) no_more_numbers(fmt::format("too many numbers: expected {} in this matrix", total));
+    if (r == rows - 1) no_more_numbers([&] { return fmt::format("too many numbers: expected {} in this matrix", total); });
   }
 
   // --- T and O -------------------------------------------------------------------------------
@@ -615,7 +617,7 @@ class Reader {
         const int c = resolve(lex_.next(), col_names, col_kind);
         const Token v = expect_number("a probability");
         const double p = probability(v);
-        no_more_numbers(fmt::format("unexpected number '{}' after the probability", lex_.peek().text));
+        no_more_numbers([&] { return fmt::format("unexpected number '{}' after the probability", lex_.peek().text); });
         set_entry(table, a, r, c, p, tag);
         return;
       }
@@ -681,7 +683,7 @@ class Reader {
         lex_.next();
         const int o = resolve(lex_.next(), observations_, "observation");
         const Token v = expect_number("a reward value");
-        no_more_numbers(fmt::format("unexpected number '{}' after the reward value", lex_.peek().text));
+        no_more_numbers([&] { return fmt::format("unexpected number '{}' after the reward value", lex_.peek().text); });
         add_rule(a, s, sp, o, v.number);
         return;
       }
