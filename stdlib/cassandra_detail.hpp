@@ -24,8 +24,7 @@ inline constexpr double kExactTolerance = 1e-9;
 
 /// Bytes that end a word: whitespace, ':', '*' and '#'.
 inline bool is_separator(char c) {
-  return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v' || c == ':' || c == '*' ||
-         c == '#';
+  return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v' || c == ':' || c == '*' || c == '#';
 }
 
 /// [+-]? (digits [. digits*] | . digits) ([eE] [+-]? digits)?  — every usual number form.
@@ -58,10 +57,9 @@ inline bool is_number_text(std::string_view s, bool* integer = nullptr) {
 
 /// Words with a fixed meaning; none of them can name a state, action or observation.
 inline bool is_reserved_word(std::string_view w) {
-  static constexpr std::string_view kReserved[] = {"discount", "values",   "states",  "actions", "observations",
-                                                   "T",        "O",        "R",       "uniform", "identity",
-                                                   "reward",   "cost",     "start",   "include", "exclude",
-                                                   "reset"};
+  static constexpr std::string_view kReserved[] = {"discount", "values",  "states",  "actions",  "observations", "T",
+                                                   "O",        "R",       "uniform", "identity", "reward",       "cost",
+                                                   "start",    "include", "exclude", "reset"};
   for (std::string_view r : kReserved)
     if (w == r) return true;
   return false;

@@ -47,9 +47,7 @@ std::string describe(const Token& t) {
   return t.kind == Tok::End ? std::string("end of file") : fmt::format("'{}'", t.text);
 }
 
-std::string plural(long long n, std::string_view word) {
-  return fmt::format("{} {}{}", n, word, n == 1 ? "" : "s");
-}
+std::string plural(long long n, std::string_view word) { return fmt::format("{} {}{}", n, word, n == 1 ? "" : "s"); }
 
 bool is_control(char c) {
   const auto u = static_cast<unsigned char>(c);
@@ -232,8 +230,8 @@ class Reader {
   // --- statements ------------------------------------------------------------------------------
 
   static bool is_statement_keyword(std::string_view w) {
-    return w == "discount" || w == "values" || w == "states" || w == "actions" || w == "observations" ||
-           w == "start" || w == "T" || w == "O" || w == "R";
+    return w == "discount" || w == "values" || w == "states" || w == "actions" || w == "observations" || w == "start" ||
+           w == "T" || w == "O" || w == "R";
   }
 
   void statement() {
@@ -261,8 +259,7 @@ class Reader {
     if (discount_) lex_.fail(t, "'discount:' is given twice");
     expect_colon(t);
     const Token n = expect_number("a number after 'discount:'");
-    if (!(n.number >= 0.0 && n.number <= 1.0))
-      lex_.fail(n, fmt::format("discount {} is outside [0, 1]", n.text));
+    if (!(n.number >= 0.0 && n.number <= 1.0)) lex_.fail(n, fmt::format("discount {} is outside [0, 1]", n.text));
     discount_ = n.number;
   }
 
@@ -314,7 +311,7 @@ class Reader {
     check_size(t);
   }
 
-  static std::string article(const std::string& kind) {
+  static std::string_view article(std::string_view kind) {
     return kind.front() == 'a' || kind.front() == 'o' ? "an" : "a";
   }
 
@@ -360,7 +357,8 @@ class Reader {
         return (n.kind == Tok::Word && !is_statement_keyword(n.text)) || n.kind == Tok::Number || n.kind == Tok::Star;
       };
       if (!in_list())
-        lex_.fail(lex_.peek(), fmt::format("expected a state after 'start {}:', found {}", w.text, describe(lex_.peek())));
+        lex_.fail(lex_.peek(),
+                  fmt::format("expected a state after 'start {}:', found {}", w.text, describe(lex_.peek())));
       while (in_list()) b[resolve(lex_.next(), states_, "state", false)] = include ? 1.0 : 0.0;
       const double total = b.sum();
       if (total == 0.0) lex_.fail(t, "'start exclude:' excludes every state");
@@ -412,7 +410,7 @@ class Reader {
   // --- references and numbers ----------------------------------------------------------------
 
   /// Index of a state/action/observation token; -1 for '*' when wildcards are allowed.
-  int resolve(const Token& t, const Names& n, const std::string& kind, bool allow_star = true) {
+  int resolve(const Token& t, const Names& n, std::string_view kind, bool allow_star = true) {
     switch (t.kind) {
       case Tok::Star:
         if (!allow_star) lex_.fail(t, "a wildcard '*' is not allowed here");
@@ -424,8 +422,8 @@ class Reader {
         long long v = -1;
         const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
         if (ec != std::errc() || v < 0 || v >= n.size())
-          lex_.fail(t, fmt::format("{} index {} is out of range (the problem has {})", kind, t.text,
-                                   plural(n.size(), kind)));
+          lex_.fail(
+              t, fmt::format("{} index {} is out of range (the problem has {})", kind, t.text, plural(n.size(), kind)));
         return static_cast<int>(v);
       }
       case Tok::Word: {
@@ -506,7 +504,8 @@ class Reader {
                                            static_cast<long long>(r) * cols + c));
       buf[static_cast<std::size_t>(c)] = probabilities ? probability(v) : v.number;
     }
-    if (r == rows - 1) no_more_numbers([&] { return fmt::format("too many numbers: expected {} in this matrix", total); });
+    if (r == rows - 1)
+      no_more_numbers([&] { return fmt::format("too many numbers: expected {} in this matrix", total); });
   }
 
   // --- T and O -------------------------------------------------------------------------------
@@ -514,7 +513,8 @@ class Reader {
   void begin_entries(const Token& tag) {
     if (entries_started_) return;
     for (const auto& [names, keyword] : {std::pair<const Names*, const char*>{&states_, "states:"},
-                                         {&actions_, "actions:"}, {&observations_, "observations:"}})
+                                         {&actions_, "actions:"},
+                                         {&observations_, "observations:"}})
       if (!names->declared)
         lex_.fail(tag, fmt::format("'{}:' entry comes before the '{}' declaration", tag.text, keyword));
     const int S = states_.size(), A = actions_.size(), Z = observations_.size();
@@ -607,7 +607,7 @@ class Reader {
     begin_entries(tag);
     expect_colon(tag);
     const Names& col_names = is_t ? states_ : observations_;
-    const char* col_kind = is_t ? "state" : "observation";
+    const std::string_view col_kind = is_t ? "state" : "observation";
     const int a = resolve(lex_.next(), actions_, "action");
     if (lex_.peek().kind == Tok::Colon) {
       lex_.next();
@@ -733,7 +733,8 @@ class Reader {
             continue;
           }
           double inner = 0.0;
-          for (const auto& [o, q] : obs_.row(a, sp).e) inner += q * best_of(best_of(b1, p2, a, s, -1, o), p3, a, s, sp, o).value;
+          for (const auto& [o, q] : obs_.row(a, sp).e)
+            inner += q * best_of(best_of(b1, p2, a, s, -1, o), p3, a, s, sp, o).value;
           total += t * inner;
         }
         R(s, a) = total;
@@ -755,8 +756,8 @@ class Reader {
         for (const auto& e : row.e) sum += e.second;
         if (std::abs(sum - 1.0) > kSumTolerance)
           lex_.fail(row.line, row.col,
-                    fmt::format("{} row for state '{}' under action '{}' sums to {:.10g}, not 1", what,
-                                states_.name(r), actions_.name(a), sum));
+                    fmt::format("{} row for state '{}' under action '{}' sums to {:.10g}, not 1", what, states_.name(r),
+                                actions_.name(a), sum));
         if (std::abs(sum - 1.0) > kExactTolerance)
           for (auto& e : row.e) e.second /= sum;
       }

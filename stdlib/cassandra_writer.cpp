@@ -34,8 +34,7 @@ void write_names(std::ostream& out, const char* keyword, const char* kind, const
   for (const auto& n : names) {
     if (!is_valid_name(n))
       throw std::invalid_argument(fmt::format("{} name '{}' cannot be written in the .POMDP format", kind, n));
-    if (!seen.insert(n).second)
-      throw std::invalid_argument(fmt::format("{} name '{}' occurs twice", kind, n));
+    if (!seen.insert(n).second) throw std::invalid_argument(fmt::format("{} name '{}' occurs twice", kind, n));
     out << ' ' << n;
   }
   out << '\n';
@@ -108,22 +107,24 @@ void write_cassandra(std::ostream& out, const Pomdp& pomdp) {
   const auto& on = pomdp.observation_names;
   for (int a = 0; a < A; ++a) {
     const auto& T = pomdp.T[static_cast<std::size_t>(a)];
-    write_matrix(out, 'T', pomdp.action_names[static_cast<std::size_t>(a)], S, S, sn, sn,
-                 [&](int r, std::vector<std::pair<int, double>>& row) {
-                   for (TransitionMatrix::InnerIterator it(T, r); it; ++it)
-                     if (it.value() != 0.0) row.emplace_back(static_cast<int>(it.col()), it.value());
-                 },
-                 true);
+    write_matrix(
+        out, 'T', pomdp.action_names[static_cast<std::size_t>(a)], S, S, sn, sn,
+        [&](int r, std::vector<std::pair<int, double>>& row) {
+          for (TransitionMatrix::InnerIterator it(T, r); it; ++it)
+            if (it.value() != 0.0) row.emplace_back(static_cast<int>(it.col()), it.value());
+        },
+        true);
   }
   for (int a = 0; a < A; ++a) {
     // O is column-major (one column per observation); a row-major copy gives the rows s' → o.
     const Eigen::SparseMatrix<double, Eigen::RowMajor> O = pomdp.O[static_cast<std::size_t>(a)];
-    write_matrix(out, 'O', pomdp.action_names[static_cast<std::size_t>(a)], S, Z, sn, on,
-                 [&](int r, std::vector<std::pair<int, double>>& row) {
-                   for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator it(O, r); it; ++it)
-                     if (it.value() != 0.0) row.emplace_back(static_cast<int>(it.col()), it.value());
-                 },
-                 false);
+    write_matrix(
+        out, 'O', pomdp.action_names[static_cast<std::size_t>(a)], S, Z, sn, on,
+        [&](int r, std::vector<std::pair<int, double>>& row) {
+          for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator it(O, r); it; ++it)
+            if (it.value() != 0.0) row.emplace_back(static_cast<int>(it.col()), it.value());
+        },
+        false);
   }
   for (int a = 0; a < A; ++a)
     for (int s = 0; s < S; ++s)

@@ -125,7 +125,8 @@ TEST_CASE("error: garbage token", "[cassandra]") {
               "unexpected number '0' after the probability");
   check_error(tiger_with(9, "O: listen 0.85 0.15 1.2.3 0.85"), 9, 21, "'1.2.3' is not a number");
   check_error(tiger_with(9, "O: open-left identity"), 9, 14, "'identity' is only allowed for a transition matrix");
-  check_error(tiger_with(10, "O: open-left : tiger-left reset"), 10, 27, "'reset' is only allowed for a transition row");
+  check_error(tiger_with(10, "O: open-left : tiger-left reset"), 10, 27,
+              "'reset' is only allowed for a transition row");
   check_error(tiger_with(2, "values: profit"), 2, 9, "expected 'reward' or 'cost' after 'values:', found 'profit'");
 }
 
@@ -164,15 +165,18 @@ TEST_CASE("error: NaN and infinities", "[cassandra]") {
 }
 
 TEST_CASE("error: out-of-range index", "[cassandra]") {
-  check_error(tiger_with(6, "T: listen : 2 : 0 1.0"), 6, 13, "state index 2 is out of range (the problem has 2 states)");
+  check_error(tiger_with(6, "T: listen : 2 : 0 1.0"), 6, 13,
+              "state index 2 is out of range (the problem has 2 states)");
   check_error(tiger_with(6, "T: 3 identity"), 6, 4, "action index 3 is out of range (the problem has 3 actions)");
   check_error(tiger_with(6, "T: -1 identity"), 6, 4, "action index -1 is out of range");
-  check_error(tiger_with(9, "O: 0 : 0 : 99999999999999999999 1"), 9, 12, "observation index 99999999999999999999 is out");
+  check_error(tiger_with(9, "O: 0 : 0 : 99999999999999999999 1"), 9, 12,
+              "observation index 99999999999999999999 is out");
 }
 
 TEST_CASE("error: huge counts are refused before anything is allocated", "[cassandra]") {
   const auto t0 = std::chrono::steady_clock::now();
-  check_error(tiger_with(3, "states: 999999999999"), 3, 9, "state count 999999999999 is too large (the limit is 10000000)");
+  check_error(tiger_with(3, "states: 999999999999"), 3, 9,
+              "state count 999999999999 is too large (the limit is 10000000)");
   check_error(tiger_with(3, "states: 99999999999999999999999"), 3, 9, "is too large");
   check_error(tiger_with(5, "observations: 10000001"), 5, 15, "observation count 10000001 is too large");
   check_error(tiger_with(3, "states: 10000000"), 4, 1,

@@ -66,9 +66,10 @@ TEST_CASE("comments, line breaks and spacing are free", "[cassandra]") {
 }
 
 TEST_CASE("count-only declarations name entities \"0\", \"1\", ... and accept indices", "[cassandra]") {
-  const Pomdp p = read("discount: 0.9 values: reward states: 3 actions: 2 observations: 2\n"
-                       "T: * identity T: 1 : 0 : 2 1 T: 1 : 0 : 0 0\n"
-                       "O: * uniform\n");
+  const Pomdp p = read(
+      "discount: 0.9 values: reward states: 3 actions: 2 observations: 2\n"
+      "T: * identity T: 1 : 0 : 2 1 T: 1 : 0 : 0 0\n"
+      "O: * uniform\n");
   CHECK(p.state_names == std::vector<std::string>{"0", "1", "2"});
   CHECK(p.action_names == std::vector<std::string>{"0", "1"});
   CHECK(p.observation_names == std::vector<std::string>{"0", "1"});
@@ -76,8 +77,9 @@ TEST_CASE("count-only declarations name entities \"0\", \"1\", ... and accept in
   CHECK(p.T[1].coeff(0, 0) == 0.0);
   CHECK(p.T[0].coeff(0, 0) == 1.0);
   // Names can be used by index too, and a count may be followed by exactly that many names.
-  const Pomdp q = read("discount: 0.9 values: reward states: 2 a b actions: go observations: x y\n"
-                       "T: 0 : 1 : 0 1 T: go : a : 1 1 O: 0 : * : 1 1\n");
+  const Pomdp q = read(
+      "discount: 0.9 values: reward states: 2 a b actions: go observations: x y\n"
+      "T: 0 : 1 : 0 1 T: go : a : 1 1 O: 0 : * : 1 1\n");
   CHECK(q.state_names == std::vector<std::string>{"a", "b"});
   CHECK(q.T[0].coeff(1, 0) == 1.0);
   CHECK(q.T[0].coeff(0, 1) == 1.0);
@@ -169,8 +171,8 @@ TEST_CASE("rows within 1e-5 of summing to 1 are renormalised", "[cassandra]") {
   const Pomdp p = read(
       "discount: 0.9 values: reward states: 3 actions: 1 observations: 1\n"
       "T: 0 : 0\n0.333333 0.333333 0.333333\n"
-      "T: 0 : 1\n0.1 0.2 0.7\n"          // sums to 1 up to rounding: kept exactly
-      "T: 0 : 2\n0.5 0.5 0.000009\n"     // 1.000009: renormalised
+      "T: 0 : 1\n0.1 0.2 0.7\n"       // sums to 1 up to rounding: kept exactly
+      "T: 0 : 2\n0.5 0.5 0.000009\n"  // 1.000009: renormalised
       "O: 0 uniform\n");
   const Eigen::VectorXd sums = p.T[0] * Eigen::VectorXd::Ones(3);
   CHECK(sums[0] == Approx(1.0).epsilon(1e-15));
@@ -212,9 +214,7 @@ TEST_CASE("R(s,a,s',o) is reduced to R(s,a) by expectation over T and O", "[cass
     CHECK(p.R(0, 0) == -2.0);
     CHECK(p.R(1, 0) == Approx(-0.5 * 6).epsilon(1e-15));
   }
-  SECTION("no R entries: all zero") {
-    CHECK(read(model).R.isZero(0.0));
-  }
+  SECTION("no R entries: all zero") { CHECK(read(model).R.isZero(0.0)); }
 }
 
 TEST_CASE("network.POMDP style: each value on the line after its tag", "[cassandra]") {
