@@ -40,6 +40,7 @@ file(GLOB_RECURSE PPI_LIB_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/inference/*.cpp ${PROJECT_SOURCE_DIR}/lang/*.cpp)
 add_library(ppi_lib STATIC ${PPI_LIB_SOURCES})
 add_library(ppi::ppi ALIAS ppi_lib)
+include(cmake/clp.cmake)
 set_target_properties(ppi_lib PROPERTIES OUTPUT_NAME ppi POSITION_INDEPENDENT_CODE ON)
 target_include_directories(ppi_lib PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(ppi_lib PUBLIC Eigen3::Eigen Boost::headers fmt::fmt nlohmann_json::nlohmann_json
