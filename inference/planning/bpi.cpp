@@ -1,0 +1,337 @@
+#include "inference/planning/bpi.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <set>
+#include <stdexcept>
+
+#include "runtime/belief.hpp"
+
+namespace ppi {
+namespace {
+
+constexpr double kZeroAction = 1e-12;  // c_a at or below this counts as "action not taken"
+
+double value_scale(const Pomdp& pomdp) {
+  const double rmax = pomdp.R.size() ? pomdp.R.cwiseAbs().maxCoeff() : 0.0;
+  return (rmax > 0 ? rmax : 1.0) / (1.0 - pomdp.discount);
+}
+
+// Column layout of LP(n): ε, then c_a, then c_{a,o,n'}. Row layout: |S| value rows, Σ c_a = 1,
+// then one row per (a, o).
+struct LpLayout {
+  int S, A, Z, N;
+  int eps() const { return 0; }
+  int ca(int a) const { return 1 + a; }
+  int caon(int a, int o, int n) const { return 1 + A + (a * Z + o) * N + n; }
+  int value_row(int s) const { return s; }
+  int simplex_row() const { return S; }
+  int consistency_row(int a, int o) const { return S + 1 + a * Z + o; }
+};
+
+// LP(n) with the value rows' right-hand side −V(n, s) taken from `node_values`.
+LpProblem build_node_lp(const Pomdp& pomdp, const BpiBackupTerms& terms, const LpLayout& L,
+                        const Eigen::VectorXd& node_values) {
+  const double gamma = pomdp.discount;
+  LpProblem lp;
+  lp.sense = LpSense::maximize;
+  lp.add_column(1.0, -kLpInfinity, kLpInfinity);  // ε is free
+  for (int a = 0; a < L.A; ++a) lp.add_column(0.0);
+  for (int a = 0; a < L.A; ++a)
+    for (int o = 0; o < L.Z; ++o)
+      for (int n = 0; n < L.N; ++n) lp.add_column(0.0);
+  for (int s = 0; s < L.S; ++s) lp.add_row(-kLpInfinity, -node_values[s]);
+  lp.add_row(1.0, 1.0);
+  for (int a = 0; a < L.A; ++a)
+    for (int o = 0; o < L.Z; ++o) lp.add_row(0.0, 0.0);
+  // ε − Σ_a R(s,a) c_a − γ Σ_{a,o,n'} G(s,(a,o,n')) c_{a,o,n'} ≤ −V(n,s)
+  for (int s = 0; s < L.S; ++s) {
+    lp.add_entry(L.value_row(s), L.eps(), 1.0);
+    for (int a = 0; a < L.A; ++a)
+      if (pomdp.R(s, a) != 0.0) lp.add_entry(L.value_row(s), L.ca(a), -pomdp.R(s, a));
+  }
+  for (int j = 0; j < terms.G.cols(); ++j)
+    for (int s = 0; s < L.S; ++s) {
+      const double g = terms.G(s, j);
+      if (g != 0.0) lp.add_entry(L.value_row(s), 1 + L.A + j, -gamma * g);
+    }
+  for (int a = 0; a < L.A; ++a) {
+    lp.add_entry(L.simplex_row(), L.ca(a), 1.0);
+    for (int o = 0; o < L.Z; ++o) {
+      lp.add_entry(L.consistency_row(a, o), L.ca(a), -1.0);
+      for (int n = 0; n < L.N; ++n) lp.add_entry(L.consistency_row(a, o), L.caon(a, o, n), 1.0);
+    }
+  }
+  return lp;
+}
+
+// Reads (ψ, η, tangent belief) of node `node` from an optimal LP solution.
+NodeImprovement read_solution(const LpSolution& sol, const LpLayout& L, const Fsc& fsc, int node) {
+  NodeImprovement out;
+  out.status = sol.status;
+  if (!sol.ok()) return out;
+  out.epsilon = sol.x[L.eps()];
+  out.psi.resize(L.A);
+  for (int a = 0; a < L.A; ++a) {
+    const double c = sol.x[L.ca(a)];
+    out.psi[a] = c > kZeroAction ? c : 0.0;
+  }
+  out.psi /= out.psi.sum();  // Σ c_a = 1 holds, so the sum is positive
+  out.eta.resize(L.A * L.Z, L.N);
+  for (int a = 0; a < L.A; ++a)
+    for (int o = 0; o < L.Z; ++o) {
+      Eigen::VectorXd row(L.N);
+      for (int n = 0; n < L.N; ++n) row[n] = std::max(0.0, sol.x[L.caon(a, o, n)]);
+      const double sum = row.sum();
+      if (out.psi[a] > 0 && sum > 0) out.eta.row(a * L.Z + o) = (row / sum).transpose();
+      else out.eta.row(a * L.Z + o) = fsc.eta(a, o).row(node);  // action not taken: keep the old row
+    }
+  out.tangent_belief.resize(L.S);
+  for (int s = 0; s < L.S; ++s) out.tangent_belief[s] = std::max(0.0, sol.row_duals[L.value_row(s)]);
+  const double z = out.tangent_belief.sum();
+  if (z > 0) out.tangent_belief /= z;
+  else out.tangent_belief.setConstant(1.0 / L.S);
+  return out;
+}
+
+// The one-step backup of a node (ψ, η rows) against V (through G): Σ_a ψ_a [R(·,a) + γ Σ_o G_ao η_ao].
+Eigen::VectorXd node_backup(const Pomdp& pomdp, const BpiBackupTerms& terms, const Eigen::VectorXd& psi,
+                            const Eigen::MatrixXd& eta, int Z) {
+  Eigen::VectorXd out = Eigen::VectorXd::Zero(pomdp.num_states());
+  for (int a = 0; a < pomdp.num_actions(); ++a) {
+    if (psi[a] == 0.0) continue;
+    Eigen::VectorXd q = pomdp.R.col(a);
+    for (int o = 0; o < Z; ++o) q += pomdp.discount * (terms.block(a, o) * eta.row(a * Z + o).transpose());
+    out += psi[a] * q;
+  }
+  return out;
+}
+
+// A deterministic node proposed by a point backup at some belief.
+struct Candidate {
+  double gain = 0;
+  int action = 0;
+  std::vector<int> next;  // per observation
+  Eigen::VectorXd alpha;  // its value vector against the current V
+};
+
+Candidate point_backup(const Pomdp& pomdp, const BpiBackupTerms& terms, const Eigen::VectorXd& b) {
+  const int A = pomdp.num_actions(), Z = pomdp.num_observations();
+  Candidate best;
+  best.gain = -std::numeric_limits<double>::infinity();
+  std::vector<int> next(static_cast<std::size_t>(Z));
+  for (int a = 0; a < A; ++a) {
+    double v = b.dot(pomdp.R.col(a));
+    for (int o = 0; o < Z; ++o) {
+      Eigen::Index m = 0;
+      v += pomdp.discount * (b.transpose() * terms.block(a, o)).maxCoeff(&m);
+      next[static_cast<std::size_t>(o)] = static_cast<int>(m);
+    }
+    if (v > best.gain) {
+      best.gain = v;
+      best.action = a;
+      best.next = next;
+    }
+  }
+  best.alpha = pomdp.R.col(best.action);
+  for (int o = 0; o < Z; ++o)
+    best.alpha += pomdp.discount * terms.block(best.action, o).col(best.next[static_cast<std::size_t>(o)]);
+  return best;  // gain holds the backed-up value at b; the caller subtracts the current value
+}
+
+// The escape step: candidate nodes from point backups at the tangent beliefs and one step beyond.
+std::vector<Candidate> escape_candidates(const Pomdp& pomdp, const Eigen::MatrixXd& V,
+                                         const std::vector<Eigen::VectorXd>& seeds, double tol) {
+  const int A = pomdp.num_actions(), Z = pomdp.num_observations();
+  std::vector<Eigen::VectorXd> beliefs;
+  auto add_belief = [&](const Eigen::VectorXd& b) {
+    for (const auto& x : beliefs)
+      if ((x - b).lpNorm<1>() < 1e-9) return;
+    beliefs.push_back(b);
+  };
+  for (const auto& b : seeds) {
+    add_belief(b);
+    const Belief belief(b);
+    for (int a = 0; a < A; ++a)
+      for (int o = 0; o < Z; ++o)
+        if (belief.observation_probability(pomdp, a, o) > 1e-12) add_belief(belief.update(pomdp, a, o).probabilities());
+  }
+  const BpiBackupTerms terms = BpiBackupTerms::compute(pomdp, V);
+  std::vector<Candidate> out;
+  std::set<std::vector<int>> seen;
+  for (const auto& b : beliefs) {
+    Candidate c = point_backup(pomdp, terms, b);
+    c.gain -= (V * b).maxCoeff();
+    if (!(c.gain > tol)) continue;
+    std::vector<int> key = c.next;
+    key.push_back(c.action);
+    if (!seen.insert(key).second) {
+      for (auto& x : out)  // keep the largest gain seen for this node
+        if (x.action == c.action && x.next == c.next) x.gain = std::max(x.gain, c.gain);
+      continue;
+    }
+    out.push_back(std::move(c));
+  }
+  std::stable_sort(out.begin(), out.end(), [](const Candidate& x, const Candidate& y) { return x.gain > y.gain; });
+  return out;
+}
+
+}  // namespace
+
+std::vector<double> BpiResult::value_trace() const {
+  std::vector<double> out{initial_value};
+  for (const auto& it : trace) out.push_back(it.value);
+  return out;
+}
+
+BpiBackupTerms BpiBackupTerms::compute(const Pomdp& pomdp, const Eigen::MatrixXd& V) {
+  const int S = pomdp.num_states(), A = pomdp.num_actions(), Z = pomdp.num_observations();
+  const int N = static_cast<int>(V.rows());
+  if (V.cols() != S) throw std::invalid_argument(fmt::format("V has {} columns, the POMDP {} states", V.cols(), S));
+  BpiBackupTerms t;
+  t.nodes = N;
+  t.observations = Z;
+  t.G.resize(S, static_cast<Eigen::Index>(A) * Z * N);
+  const Eigen::MatrixXd Vt = V.transpose();  // S×N
+  Eigen::MatrixXd X(S, N);
+  for (int a = 0; a < A; ++a)
+    for (int o = 0; o < Z; ++o) {
+      const Eigen::VectorXd obs = pomdp.O[static_cast<std::size_t>(a)].col(o);
+      X.noalias() = obs.asDiagonal() * Vt;  // X(s', n') = Ω[a](s',o) V(n',s')
+      t.G.middleCols((static_cast<Eigen::Index>(a) * Z + o) * N, N).noalias() = pomdp.T[static_cast<std::size_t>(a)] * X;
+    }
+  return t;
+}
+
+NodeImprovement improve_node(const Pomdp& pomdp, const Fsc& fsc, const Eigen::MatrixXd& V, int node,
+                             LpSolver& solver) {
+  fsc.check_shape(pomdp.num_actions(), pomdp.num_observations());
+  if (node < 0 || node >= fsc.num_nodes())
+    throw std::invalid_argument(fmt::format("node {} is outside [0, {})", node, fsc.num_nodes()));
+  if (V.rows() != fsc.num_nodes() || V.cols() != pomdp.num_states())
+    throw std::invalid_argument(fmt::format("V is {}x{}, expected {}x{}", V.rows(), V.cols(), fsc.num_nodes(),
+                                            pomdp.num_states()));
+  const LpLayout L{pomdp.num_states(), pomdp.num_actions(), pomdp.num_observations(), fsc.num_nodes()};
+  const BpiBackupTerms terms = BpiBackupTerms::compute(pomdp, V);
+  const LpProblem lp = build_node_lp(pomdp, terms, L, V.row(node).transpose());
+  return read_solution(solver.solve(lp), L, fsc, node);
+}
+
+BpiResult bounded_policy_iteration(const Pomdp& pomdp, Fsc initial, const BpiOptions& options, LpSolver* solver) {
+  using Clock = std::chrono::steady_clock;
+  if (options.iterations < 0) throw std::invalid_argument("BPI needs a non-negative iteration count");
+  initial.check_shape(pomdp.num_actions(), pomdp.num_observations());
+  initial.validate();
+  std::unique_ptr<LpSolver> own;
+  if (!solver) {
+    own = make_lp_solver("clp");
+    solver = own.get();
+  }
+  const int S = pomdp.num_states(), A = pomdp.num_actions(), Z = pomdp.num_observations();
+  const double scale = value_scale(pomdp);
+  const double improve_tol = options.improvement_tolerance * scale;
+  const double escape_tol = options.escape_threshold * scale;
+
+  BpiResult out;
+  out.fsc = std::move(initial);
+  FscEvaluationOptions eval = options.evaluation;
+  out.V = evaluate_fsc(out.fsc, pomdp, eval).V;
+  out.initial_value = fsc_start_value(out.fsc, pomdp, out.V);
+
+  auto reselect_start = [&]() {
+    if (!options.reselect_start) return false;
+    const Eigen::VectorXd at_b0 = out.V * pomdp.start;
+    Eigen::Index best = 0;
+    const double best_value = at_b0.maxCoeff(&best);
+    if (best_value > out.fsc.start().dot(at_b0) + improve_tol) {
+      out.fsc.start().setZero();
+      out.fsc.start()[best] = 1.0;
+      return true;
+    }
+    return false;
+  };
+  reselect_start();
+
+  for (int iter = 1; iter <= options.iterations; ++iter) {
+    const auto t0 = Clock::now();
+    const int N = out.fsc.num_nodes();
+    const LpLayout L{S, A, Z, N};
+    const BpiBackupTerms terms = BpiBackupTerms::compute(pomdp, out.V);
+    LpProblem lp = build_node_lp(pomdp, terms, L, out.V.row(0).transpose());
+    solver->load(lp);
+    std::vector<double> upper = lp.row_upper;
+
+    BpiIteration rec;
+    rec.iteration = iter;
+    rec.max_improvement = -std::numeric_limits<double>::infinity();
+    Fsc next = out.fsc;
+    std::vector<Eigen::VectorXd> tangents;
+    for (int n = 0; n < N; ++n) {
+      for (int s = 0; s < S; ++s) upper[static_cast<std::size_t>(L.value_row(s))] = -out.V(n, s);
+      const LpSolution sol = solver->solve_loaded(lp.row_lower, upper);
+      if (!sol.ok())
+        throw std::runtime_error(fmt::format("BPI: the LP of node {} is {} ({})", n, to_string(sol.status), sol.message));
+      const NodeImprovement imp = read_solution(sol, L, out.fsc, n);
+      rec.max_improvement = std::max(rec.max_improvement, imp.epsilon);
+      tangents.push_back(imp.tangent_belief);
+      if (!(imp.epsilon > improve_tol)) continue;
+      // Accept only what the rounded (ψ, η) achieve against V_old, so monotonicity is exact.
+      const Eigen::VectorXd backup = node_backup(pomdp, terms, imp.psi, imp.eta, Z);
+      if (!((backup - out.V.row(n).transpose()).minCoeff() > improve_tol)) continue;
+      next.psi().row(n) = imp.psi.transpose();
+      for (int a = 0; a < A; ++a)
+        for (int o = 0; o < Z; ++o) next.eta(a, o).row(n) = imp.eta.row(a * Z + o);
+      ++rec.improved_nodes;
+    }
+    bool changed = rec.improved_nodes > 0;
+    if (changed) {
+      out.fsc = std::move(next);
+      eval.warm_start = out.V;
+      out.V = evaluate_fsc(out.fsc, pomdp, eval).V;
+    }
+
+    if (rec.max_improvement <= escape_tol && out.fsc.num_nodes() < options.max_nodes) {
+      std::vector<Eigen::VectorXd> seeds = tangents;
+      if (options.escape_from_start_belief) seeds.push_back(pomdp.start);
+      const std::vector<Candidate> cands = escape_candidates(pomdp, out.V, seeds, improve_tol);
+      const int room = options.max_nodes - out.fsc.num_nodes();
+      const int limit = options.max_new_nodes_per_escape > 0 ? std::min(room, options.max_new_nodes_per_escape) : room;
+      Eigen::MatrixXd warm = out.V;
+      for (const Candidate& c : cands) {
+        if (rec.added_nodes >= limit) break;
+        const int M = out.fsc.num_nodes();
+        Eigen::VectorXd psi = Eigen::VectorXd::Zero(A);
+        psi[c.action] = 1.0;
+        Eigen::MatrixXd eta = Eigen::MatrixXd::Zero(A * Z, M + 1);
+        for (int a = 0; a < A; ++a)
+          for (int o = 0; o < Z; ++o) eta(a * Z + o, c.next[static_cast<std::size_t>(o)]) = 1.0;
+        out.fsc.add_node(psi, eta);
+        warm.conservativeResize(M + 1, Eigen::NoChange);
+        warm.row(M) = c.alpha.transpose();
+        ++rec.added_nodes;
+      }
+      if (rec.added_nodes > 0) {
+        eval.warm_start = warm;
+        out.V = evaluate_fsc(out.fsc, pomdp, eval).V;
+        changed = true;
+      }
+    }
+    if (reselect_start()) changed = true;
+
+    rec.nodes = out.fsc.num_nodes();
+    rec.value = fsc_start_value(out.fsc, pomdp, out.V);
+    rec.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    out.trace.push_back(rec);
+    if (!changed) {
+      out.converged = true;
+      if (options.stop_when_converged) break;
+    }
+  }
+  return out;
+}
+
+}  // namespace ppi

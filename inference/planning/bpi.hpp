@@ -1,0 +1,96 @@
+#pragma once
+// Bounded Policy Iteration (Poupart & Boutilier, "Bounded Finite State Controllers", NIPS 2003),
+// as algorithms.md §6.2 writes it.
+//
+// One iteration: evaluate V exactly (§6.1); for every node n, solve
+//   maximise ε  over ε, c_a ≥ 0, c_{a,o,n'} ≥ 0
+//   s.t. ∀s: V(n,s) + ε ≤ Σ_a [c_a R̄(s,a) + γ Σ_{s'} T[a](s,s') Σ_o Ω[a](s',o) Σ_{n'} c_{a,o,n'} V(n',s')]
+//        Σ_a c_a = 1;   ∀a,o: Σ_{n'} c_{a,o,n'} = c_a
+// against the same V, and where ε > tolerance replace ψ(·|n) ← c, η(·|n,a,o) ← c_{a,o,·}/c_a
+// (keeping the old η where c_a ≈ 0); then re-evaluate.
+//
+// Guarantee: V_new(n,s) ≥ V_old(n,s) for every node and state (each accepted node's backup is checked
+// against V_old exactly after rounding, not just trusted from the LP), so the value at b0 never
+// decreases. The node count never exceeds max(initial nodes, max_nodes).
+//
+// Escape from local optima (Poupart & Boutilier §4.2; optional, off unless max_nodes > nodes): when
+// a sweep's largest ε is below escape_threshold, the duals of each node's |S| value rows form its
+// tangent belief b (they sum to 1). From every tangent belief and every belief one step away from it,
+// b_{a,o}, a one-step lookahead (point backup on the current V) builds the best deterministic node
+// (a*, n*_o); nodes that beat max_n V(n)·b' there are added, best gain first, up to max_nodes.
+// New nodes are appended at the end; nobody points to them yet, so old values are unchanged.
+//
+// Does not: prune dominated nodes, or optimise the start distribution beyond picking the best node
+// at b0 (reselect_start).
+#include <Eigen/Core>
+#include <vector>
+
+#include "inference/planning/fsc_evaluation.hpp"
+#include "inference/planning/lp_solver.hpp"
+#include "runtime/fsc.hpp"
+#include "runtime/pomdp.hpp"
+
+namespace ppi {
+
+struct BpiOptions {
+  int iterations = 1;  ///< improvement sweeps (the paper: one per sampled model)
+  int max_nodes = 0;   ///< node cap for the escape step; ≤ the current count disables node addition
+  double improvement_tolerance = 1e-9;  ///< a node changes only when ε > this·scale (scale = max|R|/(1−γ))
+  double escape_threshold = 1e-6;       ///< escape when the sweep's largest ε ≤ this·scale
+  int max_new_nodes_per_escape = 1;     ///< nodes added per escape, best gain first (0: as many as the cap allows)
+  bool escape_from_start_belief = true; ///< also look ahead from b0 and its successors when escaping
+  bool reselect_start = true;           ///< p0 ← the best node at b0 when it beats the current start
+  bool stop_when_converged = true;      ///< stop early when a sweep changes nothing and adds nothing
+  FscEvaluationOptions evaluation;
+};
+
+/// One sweep of the trace.
+struct BpiIteration {
+  int iteration = 0;           ///< 1-based
+  int nodes = 0;               ///< node count after the sweep
+  int improved_nodes = 0;      ///< nodes whose (ψ, η) were replaced
+  int added_nodes = 0;         ///< nodes added by the escape step
+  double max_improvement = 0;  ///< largest LP optimum ε over the nodes
+  double value = 0;            ///< V(π|M) after the sweep (C7)
+  double seconds = 0;          ///< wall time of the sweep, evaluation included
+};
+
+struct BpiResult {
+  Fsc fsc;                           ///< the improved controller
+  Eigen::MatrixXd V;                 ///< its values V(n,s)
+  double initial_value = 0;          ///< V(π|M) of the controller passed in
+  std::vector<BpiIteration> trace;   ///< one entry per sweep run
+  bool converged = false;            ///< the last sweep changed nothing and added nothing
+  /// initial_value followed by every sweep's value.
+  std::vector<double> value_trace() const;
+};
+
+/// The LP of one node against fixed V.
+struct NodeImprovement {
+  LpStatus status = LpStatus::failed;
+  double epsilon = 0;              ///< LP optimum: min_s [backup(s) − V(n,s)] of the best (c)
+  Eigen::VectorXd psi;             ///< c_a (A)
+  Eigen::MatrixXd eta;             ///< (A·Z)×N, row a·Z+o: c_{a,o,·}/c_a (the old row where c_a ≈ 0)
+  Eigen::VectorXd tangent_belief;  ///< duals of the |S| value rows, normalised (S)
+};
+
+/// Precomputed per-sweep quantities: G(s, (a·Z+o)·N + n') = Σ_{s'} T[a](s,s') Ω[a](s',o) V(n',s'),
+/// the discounted-away value of moving to node n' after (a, o) from state s.
+struct BpiBackupTerms {
+  int nodes = 0, observations = 0;
+  Eigen::MatrixXd G;  ///< S × (A·Z·N)
+  static BpiBackupTerms compute(const Pomdp& pomdp, const Eigen::MatrixXd& V);
+  auto block(int a, int o) const { return G.middleCols((static_cast<Eigen::Index>(a) * observations + o) * nodes, nodes); }
+};
+
+/// Solves LP(node) for the Fsc with values V (N×S). Builds the LP; for many nodes against the same V,
+/// bounded_policy_iteration loads it once and warm-starts.
+NodeImprovement improve_node(const Pomdp& pomdp, const Fsc& fsc, const Eigen::MatrixXd& V, int node,
+                             LpSolver& solver);
+
+/// Runs options.iterations sweeps from `initial`. Uses Clp when `solver` is null.
+/// Throws std::invalid_argument for shape mismatches or γ ∉ [0, 1); std::runtime_error when an LP fails.
+BpiResult bounded_policy_iteration(const Pomdp& pomdp, Fsc initial, const BpiOptions& options = {},
+                                   LpSolver* solver = nullptr);
+
+}  // namespace ppi
