@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <optional>
 #include <sstream>
@@ -824,6 +825,8 @@ class Reader {
 Pomdp read_cassandra(std::string_view text, const std::string& name) { return Reader(text, name).run(); }
 
 Pomdp read_cassandra_file(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw UsageError(fmt::format("'{}' is a directory, not a file", path));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw UsageError(fmt::format("cannot open '{}'", path));
   std::ostringstream buf;

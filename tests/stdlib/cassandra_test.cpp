@@ -244,4 +244,5 @@ TEST_CASE("writer refuses names the format cannot hold", "[cassandra]") {
 
 TEST_CASE("read_cassandra_file reports a missing file as a usage error", "[cassandra]") {
   CHECK_THROWS_AS(read_cassandra_file(problem("no-such-file.POMDP")), UsageError);
+  CHECK_THROWS_AS(read_cassandra_file(PPI_PROBLEMS_DIR), UsageError);
 }
