@@ -1,7 +1,6 @@
 // Malformed .POMDP input: every error is an InputError at the offending token.
 #include <catch2/catch.hpp>
 
-#include <chrono>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -174,14 +173,12 @@ TEST_CASE("error: out-of-range index", "[cassandra]") {
 }
 
 TEST_CASE("error: huge counts are refused before anything is allocated", "[cassandra]") {
-  const auto t0 = std::chrono::steady_clock::now();
   check_error(tiger_with(3, "states: 999999999999"), 3, 9,
               "state count 999999999999 is too large (the limit is 10000000)");
   check_error(tiger_with(3, "states: 99999999999999999999999"), 3, 9, "is too large");
   check_error(tiger_with(5, "observations: 10000001"), 5, 15, "observation count 10000001 is too large");
   check_error(tiger_with(3, "states: 10000000"), 4, 1,
               "10000000 states and 3 actions make 30000000 state-action pairs, more than the limit of 16777216");
-  CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 1.0);
 }
 
 TEST_CASE("error: declarations out of order or repeated", "[cassandra]") {

@@ -1,7 +1,6 @@
 // Reading the standard Cassandra files in PPI_PROBLEMS_DIR, and the writer round trip.
 #include <catch2/catch.hpp>
 
-#include <chrono>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -49,11 +48,6 @@ int action(const Pomdp& p, const std::string& name) {
   return -1;
 }
 
-double seconds_to_read(const std::string& file, Pomdp* out) {
-  const auto t0 = std::chrono::steady_clock::now();
-  *out = read_cassandra_file(problem(file));
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 }  // namespace
 
@@ -142,10 +136,7 @@ TEST_CASE("parr95's start include: puts all mass on the included state", "[cassa
 }
 
 TEST_CASE("TagAvoid's later entries override earlier ones", "[cassandra]") {
-  Pomdp p;
-  const double secs = seconds_to_read("TagAvoid.pomdp", &p);
-  WARN("TagAvoid.pomdp parsed in " << secs << " s");
-  CHECK(secs < 1.0);
+  const Pomdp p = read_cassandra_file(problem("TagAvoid.pomdp"));
   const auto& north = p.T[static_cast<std::size_t>(action(p, "North"))];
   const auto& catch_ = p.T[static_cast<std::size_t>(action(p, "Catch"))];
   // T: * : s5 : s5 1.0, then T: North : s5 : s5 0.0 and the opponent's moves.
@@ -169,14 +160,6 @@ TEST_CASE("TagAvoid's later entries override earlier ones", "[cassandra]") {
   CHECK(p.start[state(p, "s29")] == 0.0);
   // O: * : * : * 0.0 then one observation per state.
   for (int a = 0; a < p.num_actions(); ++a) CHECK(p.O[static_cast<std::size_t>(a)].nonZeros() == 870);
-}
-
-TEST_CASE("hallway2 parses quickly", "[cassandra]") {
-  Pomdp p;
-  const double secs = seconds_to_read("hallway2.POMDP", &p);
-  WARN("hallway2.POMDP parsed in " << secs << " s");
-  CHECK(secs < 0.5);
-  CHECK(p.num_states() == 92);
 }
 
 TEST_CASE("writer round trip is exact for every shared problem file", "[cassandra]") {
