@@ -38,8 +38,8 @@ int main(int argc, char** argv) {
     CLI::App* sub = app.add_subcommand(name, help);
     actions[sub] = adder(*sub, g);
   };
-  // solve: pending PBVI
-  // export: pending Cassandra writer
+  add("solve", "Plan in a POMDP and evaluate the policy", cli::add_solve_command);
+  add("export", "Write a problem as canonical Cassandra .POMDP text to stdout", cli::add_export_command);
   add("problems", "List the built-in problems", cli::add_problems_command);
 
   try {

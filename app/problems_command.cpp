@@ -1,5 +1,7 @@
 #include <fmt/format.h>
 
+#include <algorithm>
+
 #include "app/command.hpp"
 #include "stdlib/domains/builtin.hpp"
 
@@ -9,16 +11,28 @@ Action add_problems_command(CLI::App& app, const GlobalOptions& g) {
   (void)app;
   return [&g] {
     nlohmann::json list = nlohmann::json::array();
+    std::size_t width = 0;
+    for (const auto& info : domains::builtin_problems()) width = std::max(width, info.name.size());
     for (const auto& info : domains::builtin_problems()) {
       const Pomdp p = domains::make_builtin(info.name);
+      nlohmann::json params = nlohmann::json::array();
+      std::string signature;
+      for (const auto& prm : info.params) {
+        params.push_back({{"name", prm.name}, {"default", prm.default_value}, {"help", prm.help}});
+        if (prm.choices.empty()) params.back()["range"] = {prm.min, prm.max};
+        else params.back()["choices"] = prm.choices;
+        signature += fmt::format("{}{}={}", signature.empty() ? "" : ", ", prm.name, prm.default_value);
+      }
       list.push_back({{"name", info.name},
                       {"states", p.num_states()},
                       {"actions", p.num_actions()},
                       {"observations", p.num_observations()},
                       {"description", info.description},
-                      {"source", info.source}});
-      say(g, fmt::format("builtin:{:<14} {:>6} states {:>4} actions {:>4} observations  {}\n", info.name,
+                      {"source", info.source},
+                      {"parameters", params}});
+      say(g, fmt::format("builtin:{:<{}} {:>6} states {:>3} actions {:>3} observations  {}\n", info.name, width,
                          p.num_states(), p.num_actions(), p.num_observations(), info.description));
+      if (!signature.empty()) say(g, fmt::format("        {:<{}} parameters: {}\n", "", width, signature));
     }
     if (g.json) emit_json(list);
     return 0;

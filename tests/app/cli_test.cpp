@@ -2,6 +2,9 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include <filesystem>
+#include <fstream>
+
 #include "app_runner.hpp"
 
 TEST_CASE("ppi --help and --version exit 0", "[cli]") {
@@ -34,4 +37,35 @@ TEST_CASE("ppi problems lists the built-ins, as text and JSON", "[cli]") {
   CHECK(j[0]["name"] == "tiger");
   CHECK(j[0]["states"] == 2);
   CHECK(run_ppi("problems --quiet").out.empty());
+}
+
+TEST_CASE("ppi export writes canonical text that reads back identically", "[cli]") {
+  const auto r = run_ppi("export builtin:tiger");
+  REQUIRE(r.status == 0);
+  CHECK_THAT(r.out, Catch::Contains("states:") && Catch::Contains("discount:"));
+  const auto path = std::filesystem::temp_directory_path() / "ppi_cli_tiger.POMDP";
+  std::ofstream(path) << r.out;
+  const auto again = run_ppi("export " + path.string());
+  std::filesystem::remove(path);
+  REQUIRE(again.status == 0);
+  CHECK(again.out == r.out);  // canonical text is a fixed point of read + write
+}
+
+TEST_CASE("malformed problem files exit 2 with file:line:col and a caret", "[cli]") {
+  const auto path = std::filesystem::temp_directory_path() / "ppi_cli_bad.POMDP";
+  {
+    std::ofstream f(path);
+    f << "discount: 0.95\nvalues: reward\nstates: 2\nactions: 1\nobservations: 1\nT: 0 : 0 : 5 1.0\n";
+  }
+  const auto r = run_ppi("export " + path.string());
+  CHECK(r.status == 2);
+  CHECK_THAT(r.err, Catch::StartsWith(path.string() + ":6:") && Catch::Contains("^"));
+  CHECK(r.out.empty());
+  std::filesystem::remove(path);
+  const auto missing = run_ppi("export /no/such/file.POMDP");
+  CHECK(missing.status == 2);
+  CHECK_THAT(missing.err, Catch::Contains("/no/such/file.POMDP"));
+  const auto unknown = run_ppi("export builtin:tigre");
+  CHECK(unknown.status == 2);
+  CHECK_THAT(unknown.err, Catch::Contains("did you mean 'tiger'"));
 }
