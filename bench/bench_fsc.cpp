@@ -5,8 +5,8 @@
 //   * FSC evaluation (50 nodes on hallway, 3000 unknowns): the default solver (BiCGSTAB on the
 //     factored P) against dense PartialPivLU on the assembled I − γP, and P assembly against the
 //     naive O(|N|²|S|²|A||O|) loop.
-//   * BPI: sweeps with warm-started LPs (one Clp model per sweep, dual simplex per node) against a
-//     cold solve of every node's LP.
+//   * BPI: sweeps with column generation over a warm-started Clp model shared by the sweep, against
+//     the full LP warm-started (dual simplex per node) and the full LP solved cold for every node.
 // Usage: bench_fsc [problem.POMDP]  (default PPI_PROBLEMS_DIR "/hallway.POMDP"; tiger if unreadable)
 #include <fmt/format.h>
 
@@ -100,8 +100,8 @@ void bench_evaluation(const Pomdp& p, const std::string& name) {
     const char* label;
     int successors, actions;
   };
-  for (const Kind k : {Kind{"deterministic", 1, 1}, Kind{"sparse (3 succ., 2 actions)", 3, 2},
-                       Kind{"dense η, 1 action", 0, 1}}) {
+  for (const Kind k :
+       {Kind{"deterministic", 1, 1}, Kind{"sparse (3 succ., 2 actions)", 3, 2}, Kind{"dense η, 1 action", 0, 1}}) {
     const Fsc f = random_controller(11, N, A, Z, k.successors, k.actions);
     FscEvaluation ev;
     const double t_default = best_of(9, [&] { ev = evaluate_fsc(f, p); });
@@ -127,8 +127,9 @@ void bench_evaluation(const Pomdp& p, const std::string& name) {
   const double t_naive = best_of(1, [&] { dense = naive_P(f, p); });
   FscLinearSystem sys;
   const double t_fast = best_of(5, [&] { sys = fsc_linear_system(f, p); });
-  fmt::print("P assembly: naive 6-fold loop {:.0f} ms, factored + sparse product {:.2f} ms: {:.0f}x faster (|ΔP| {:.1e})\n",
-             t_naive * 1e3, t_fast * 1e3, t_naive / t_fast, (Eigen::MatrixXd(sys.P) - dense).cwiseAbs().maxCoeff());
+  fmt::print(
+      "P assembly: naive 6-fold loop {:.0f} ms, factored + sparse product {:.2f} ms: {:.0f}x faster (|ΔP| {:.1e})\n",
+      t_naive * 1e3, t_fast * 1e3, t_naive / t_fast, (Eigen::MatrixXd(sys.P) - dense).cwiseAbs().maxCoeff());
 }
 
 // Cold LP solves: the base-class load/solve_loaded (copy the problem, solve from scratch).
@@ -149,15 +150,21 @@ void bench_bpi(const Pomdp& p, const std::string& name, int nodes, int sweeps) {
   ClpLpSolver warm;
   const BpiResult r = bounded_policy_iteration(p, f, opt, &warm);
   for (const auto& it : r.trace)
-    fmt::print("  sweep {}: {:.1f} ms, improved {}/{} nodes, max ε {:.3g}, V(b0) {:.5f}\n", it.iteration,
-               it.seconds * 1e3, it.improved_nodes, it.nodes, it.max_improvement, it.value);
+    fmt::print("  sweep {}: {:.1f} ms, improved {}/{} nodes, max ε {:.3g}, V(b0) {:.5f}, LP pool {} columns\n",
+               it.iteration, it.seconds * 1e3, it.improved_nodes, it.nodes, it.max_improvement, it.value,
+               it.lp_columns);
   BpiOptions one = opt;
   one.iterations = 1;
+  BpiOptions full = one;
+  full.column_generation = false;
   ColdClp cold;
-  const double t_warm = best_of(2, [&] { bounded_policy_iteration(p, f, one, &warm); });
-  const double t_cold = best_of(2, [&] { bounded_policy_iteration(p, f, one, &cold); });
-  fmt::print("  first sweep: warm-started LPs {:.1f} ms, cold LPs {:.1f} ms: {:.1f}x faster\n", t_warm * 1e3,
-             t_cold * 1e3, t_cold / t_warm);
+  const double t_cg = best_of(3, [&] { bounded_policy_iteration(p, f, one, &warm); });
+  const double t_full = best_of(1, [&] { bounded_policy_iteration(p, f, full, &warm); });
+  const double t_cold = best_of(1, [&] { bounded_policy_iteration(p, f, full, &cold); });
+  fmt::print(
+      "  first sweep: column generation {:.1f} ms; full LP warm-started {:.1f} ms ({:.1f}x slower); "
+      "full LP cold {:.1f} ms ({:.1f}x slower)\n",
+      t_cg * 1e3, t_full * 1e3, t_full / t_cg, t_cold * 1e3, t_cold / t_cg);
 }
 
 void bench_bpi_tiger() {

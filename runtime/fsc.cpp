@@ -108,8 +108,8 @@ Fsc Fsc::deterministic(int actions, const std::vector<int>& action, const std::v
   for (auto& m : f.eta_) m.setZero();
   for (int n = 0; n < N; ++n) {
     if (action[static_cast<std::size_t>(n)] < 0 || action[static_cast<std::size_t>(n)] >= actions)
-      throw std::invalid_argument(fmt::format("FSC node {} takes action {}, outside [0, {})", n,
-                                              action[static_cast<std::size_t>(n)], actions));
+      throw std::invalid_argument(
+          fmt::format("FSC node {} takes action {}, outside [0, {})", n, action[static_cast<std::size_t>(n)], actions));
     f.psi_(n, action[static_cast<std::size_t>(n)]) = 1.0;
     const auto& nx = next[static_cast<std::size_t>(n)];
     if (static_cast<int>(nx.size()) != Z)
@@ -117,8 +117,8 @@ Fsc Fsc::deterministic(int actions, const std::vector<int>& action, const std::v
     for (int o = 0; o < Z; ++o) {
       const int m = nx[static_cast<std::size_t>(o)];
       if (m < 0 || m >= N)
-        throw std::invalid_argument(fmt::format("FSC node {} moves to node {} after observation {}, outside [0, {})",
-                                                n, m, o, N));
+        throw std::invalid_argument(
+            fmt::format("FSC node {} moves to node {} after observation {}, outside [0, {})", n, m, o, N));
       for (int a = 0; a < actions; ++a) f.eta(a, o)(n, m) = 1.0;
     }
   }
@@ -160,8 +160,8 @@ int Fsc::add_node(const Eigen::VectorXd& psi_row, const Eigen::MatrixXd& eta_row
   if (psi_row.size() != A)
     throw std::invalid_argument(fmt::format("new FSC node: π row has {} entries, expected {}", psi_row.size(), A));
   if (eta_rows.rows() != A * Z || eta_rows.cols() != N + 1)
-    throw std::invalid_argument(fmt::format("new FSC node: β rows are {}x{}, expected {}x{}", eta_rows.rows(),
-                                            eta_rows.cols(), A * Z, N + 1));
+    throw std::invalid_argument(
+        fmt::format("new FSC node: β rows are {}x{}, expected {}x{}", eta_rows.rows(), eta_rows.cols(), A * Z, N + 1));
   psi_.conservativeResize(N + 1, Eigen::NoChange);
   psi_.row(N) = psi_row.transpose();
   for (int a = 0; a < A; ++a)
@@ -180,8 +180,8 @@ void Fsc::validate(double tol) const {
   const int N = num_nodes(), A = num_actions(), Z = num_observations_;
   require_counts(N, A, Z);
   if (static_cast<int>(eta_.size()) != A * Z)
-    throw std::invalid_argument(fmt::format("FSC has {} β matrices, expected {} (actions × observations)",
-                                            eta_.size(), A * Z));
+    throw std::invalid_argument(
+        fmt::format("FSC has {} β matrices, expected {} (actions × observations)", eta_.size(), A * Z));
   if (start_.size() != N)
     throw std::invalid_argument(fmt::format("FSC start distribution has {} entries, expected {}", start_.size(), N));
   if (auto p = distribution_problem(start_, tol); !p.empty())
@@ -193,12 +193,11 @@ void Fsc::validate(double tol) const {
     for (int o = 0; o < Z; ++o) {
       const auto& m = eta(a, o);
       if (m.rows() != N || m.cols() != N)
-        throw std::invalid_argument(
-            fmt::format("FSC β for action {}, observation {} is {}x{}, expected {}x{}", a, o, m.rows(), m.cols(), N, N));
+        throw std::invalid_argument(fmt::format("FSC β for action {}, observation {} is {}x{}, expected {}x{}", a, o,
+                                                m.rows(), m.cols(), N, N));
       for (int n = 0; n < N; ++n)
         if (auto p = distribution_problem(m.row(n), tol); !p.empty())
-          throw std::invalid_argument(
-              fmt::format("FSC β(·|n={}, a={}, o={}) (node transition) {}", n, a, o, p));
+          throw std::invalid_argument(fmt::format("FSC β(·|n={}, a={}, o={}) (node transition) {}", n, a, o, p));
     }
 }
 
@@ -227,8 +226,10 @@ Json Fsc::to_json() const {
     for (int a = 0; a < (independent ? 1 : A); ++a) {
       Json per_action = Json::array();
       for (int o = 0; o < Z; ++o) per_action.push_back(to_array(eta(a, o).row(n).transpose()));
-      if (independent) per_node = std::move(per_action);
-      else per_node.push_back(std::move(per_action));
+      if (independent)
+        per_node = std::move(per_action);
+      else
+        per_node.push_back(std::move(per_action));
     }
     beta.push_back(std::move(per_node));
   }
@@ -252,14 +253,16 @@ Fsc Fsc::from_json(const Json& j) {
   for (int n = 0; n < N; ++n) f.psi_.row(n) = get_vector(pi[static_cast<std::size_t>(n)], fmt::format("pi[{}]", n), A);
   const bool has_beta = j.contains("beta"), has_by_action = j.contains("beta_by_action");
   if (has_beta == has_by_action)
-    throw std::invalid_argument("FSC JSON: give exactly one of \"beta\" ([n][o][n']) and \"beta_by_action\" ([n][a][o][n'])");
+    throw std::invalid_argument(
+        "FSC JSON: give exactly one of \"beta\" ([n][o][n']) and \"beta_by_action\" ([n][a][o][n'])");
   if (has_beta) {
     const Json& beta = get_array(j["beta"], "beta", static_cast<std::size_t>(N));
     for (int n = 0; n < N; ++n) {
-      const Json& per_node = get_array(beta[static_cast<std::size_t>(n)], fmt::format("beta[{}]", n),
-                                       static_cast<std::size_t>(Z));
+      const Json& per_node =
+          get_array(beta[static_cast<std::size_t>(n)], fmt::format("beta[{}]", n), static_cast<std::size_t>(Z));
       for (int o = 0; o < Z; ++o) {
-        const Eigen::VectorXd row = get_vector(per_node[static_cast<std::size_t>(o)], fmt::format("beta[{}][{}]", n, o), N);
+        const Eigen::VectorXd row =
+            get_vector(per_node[static_cast<std::size_t>(o)], fmt::format("beta[{}][{}]", n, o), N);
         for (int a = 0; a < A; ++a) f.eta(a, o).row(n) = row.transpose();
       }
     }
@@ -293,8 +296,10 @@ Fsc Fsc::read_json(std::string_view text, const std::string& name) {
     const std::size_t at = e.byte > 0 ? std::min<std::size_t>(e.byte - 1, text.size()) : 0;
     int line = 1, col = 1;
     for (std::size_t i = 0; i < at; ++i) {
-      if (text[i] == '\n') ++line, col = 1;
-      else ++col;
+      if (text[i] == '\n')
+        ++line, col = 1;
+      else
+        ++col;
     }
     throw InputError({name, line, col}, std::string("malformed FSC JSON: ") + e.what(), source_line_of(text, line));
   }

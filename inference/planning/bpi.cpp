@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <set>
 #include <stdexcept>
 
@@ -21,56 +22,68 @@ double value_scale(const Pomdp& pomdp) {
   return (rmax > 0 ? rmax : 1.0) / (1.0 - pomdp.discount);
 }
 
-// Column layout of LP(n): ε, then c_a, then c_{a,o,n'}. Row layout: |S| value rows, Σ c_a = 1,
-// then one row per (a, o).
+// Layout of LP(n): columns ε, c_a (a < A), then the c_{a,o,n'} columns present (all of them for the
+// full LP, a growing pool under column generation), listed in `cols` as flat (a·Z + o)·N + n'.
+// Rows: |S| value rows, Σ_a c_a = 1, then one consistency row per (a, o).
 struct LpLayout {
   int S, A, Z, N;
   int eps() const { return 0; }
   int ca(int a) const { return 1 + a; }
-  int caon(int a, int o, int n) const { return 1 + A + (a * Z + o) * N + n; }
+  int first_caon() const { return 1 + A; }
   int value_row(int s) const { return s; }
   int simplex_row() const { return S; }
-  int consistency_row(int a, int o) const { return S + 1 + a * Z + o; }
+  int consistency_row(int ao) const { return S + 1 + ao; }
 };
 
-// LP(n) with the value rows' right-hand side −V(n, s) taken from `node_values`.
+// The column c_{a,o,n'} (flat index j = (a·Z + o)·N + n'):
+// −γ G(s, j) in every value row, +1 in its consistency row.
+LpColumn caon_column(const BpiBackupTerms& terms, const LpLayout& L, double gamma, int j) {
+  LpColumn c;
+  for (int s = 0; s < L.S; ++s) {
+    const double g = terms.G(s, j);
+    if (g != 0.0) c.entries.emplace_back(L.value_row(s), -gamma * g);
+  }
+  c.entries.emplace_back(L.consistency_row(j / L.N), 1.0);
+  return c;
+}
+
+// LP(n) with the c_{a,o,n'} columns `cols` and value rows' right-hand side −V(n, s) from `node_values`:
+//   ε − Σ_a R(s,a) c_a − γ Σ_{j ∈ cols} G(s, j) c_j ≤ −V(n,s);  Σ_a c_a = 1;  Σ_{j ∈ (a,o)} c_j − c_a = 0.
 LpProblem build_node_lp(const Pomdp& pomdp, const BpiBackupTerms& terms, const LpLayout& L,
-                        const Eigen::VectorXd& node_values) {
-  const double gamma = pomdp.discount;
+                        const Eigen::VectorXd& node_values, const std::vector<int>& cols) {
   LpProblem lp;
   lp.sense = LpSense::maximize;
   lp.add_column(1.0, -kLpInfinity, kLpInfinity);  // ε is free
   for (int a = 0; a < L.A; ++a) lp.add_column(0.0);
-  for (int a = 0; a < L.A; ++a)
-    for (int o = 0; o < L.Z; ++o)
-      for (int n = 0; n < L.N; ++n) lp.add_column(0.0);
   for (int s = 0; s < L.S; ++s) lp.add_row(-kLpInfinity, -node_values[s]);
   lp.add_row(1.0, 1.0);
-  for (int a = 0; a < L.A; ++a)
-    for (int o = 0; o < L.Z; ++o) lp.add_row(0.0, 0.0);
-  // ε − Σ_a R(s,a) c_a − γ Σ_{a,o,n'} G(s,(a,o,n')) c_{a,o,n'} ≤ −V(n,s)
+  for (int ao = 0; ao < L.A * L.Z; ++ao) lp.add_row(0.0, 0.0);
   for (int s = 0; s < L.S; ++s) {
     lp.add_entry(L.value_row(s), L.eps(), 1.0);
     for (int a = 0; a < L.A; ++a)
       if (pomdp.R(s, a) != 0.0) lp.add_entry(L.value_row(s), L.ca(a), -pomdp.R(s, a));
   }
-  for (int j = 0; j < terms.G.cols(); ++j)
-    for (int s = 0; s < L.S; ++s) {
-      const double g = terms.G(s, j);
-      if (g != 0.0) lp.add_entry(L.value_row(s), 1 + L.A + j, -gamma * g);
-    }
   for (int a = 0; a < L.A; ++a) {
     lp.add_entry(L.simplex_row(), L.ca(a), 1.0);
-    for (int o = 0; o < L.Z; ++o) {
-      lp.add_entry(L.consistency_row(a, o), L.ca(a), -1.0);
-      for (int n = 0; n < L.N; ++n) lp.add_entry(L.consistency_row(a, o), L.caon(a, o, n), 1.0);
-    }
+    for (int o = 0; o < L.Z; ++o) lp.add_entry(L.consistency_row(a * L.Z + o), L.ca(a), -1.0);
+  }
+  for (int j : cols) {
+    const LpColumn c = caon_column(terms, L, pomdp.discount, j);
+    const int col = lp.add_column(0.0);
+    for (const auto& [row, v] : c.entries) lp.add_entry(row, col, v);
   }
   return lp;
 }
 
-// Reads (ψ, η, tangent belief) of node `node` from an optimal LP solution.
-NodeImprovement read_solution(const LpSolution& sol, const LpLayout& L, const Fsc& fsc, int node) {
+std::vector<int> all_columns(const LpLayout& L) {
+  std::vector<int> cols(static_cast<std::size_t>(L.A * L.Z * L.N));
+  for (std::size_t j = 0; j < cols.size(); ++j) cols[j] = static_cast<int>(j);
+  return cols;
+}
+
+// Reads (ψ, η, tangent belief) of node `node` from an optimal LP solution with columns `cols`.
+NodeImprovement read_solution(const LpSolution& sol, const LpLayout& L, const std::vector<int>& cols, const Fsc& fsc,
+                              int node) {
   NodeImprovement out;
   out.status = sol.status;
   if (!sol.ok()) return out;
@@ -81,22 +94,112 @@ NodeImprovement read_solution(const LpSolution& sol, const LpLayout& L, const Fs
     out.psi[a] = c > kZeroAction ? c : 0.0;
   }
   out.psi /= out.psi.sum();  // Σ c_a = 1 holds, so the sum is positive
+  Eigen::MatrixXd caon = Eigen::MatrixXd::Zero(L.A * L.Z, L.N);
+  for (std::size_t k = 0; k < cols.size(); ++k)
+    caon(cols[k] / L.N, cols[k] % L.N) = std::max(0.0, sol.x[L.first_caon() + static_cast<Eigen::Index>(k)]);
   out.eta.resize(L.A * L.Z, L.N);
   for (int a = 0; a < L.A; ++a)
     for (int o = 0; o < L.Z; ++o) {
-      Eigen::VectorXd row(L.N);
-      for (int n = 0; n < L.N; ++n) row[n] = std::max(0.0, sol.x[L.caon(a, o, n)]);
-      const double sum = row.sum();
-      if (out.psi[a] > 0 && sum > 0) out.eta.row(a * L.Z + o) = (row / sum).transpose();
-      else out.eta.row(a * L.Z + o) = fsc.eta(a, o).row(node);  // action not taken: keep the old row
+      const int ao = a * L.Z + o;
+      const double sum = caon.row(ao).sum();
+      if (out.psi[a] > 0 && sum > 0)
+        out.eta.row(ao) = caon.row(ao) / sum;
+      else
+        out.eta.row(ao) = fsc.eta(a, o).row(node);  // action not taken: keep the old row
     }
   out.tangent_belief.resize(L.S);
   for (int s = 0; s < L.S; ++s) out.tangent_belief[s] = std::max(0.0, sol.row_duals[L.value_row(s)]);
   const double z = out.tangent_belief.sum();
-  if (z > 0) out.tangent_belief /= z;
-  else out.tangent_belief.setConstant(1.0 / L.S);
+  if (z > 0)
+    out.tangent_belief /= z;
+  else
+    out.tangent_belief.setConstant(1.0 / L.S);
   return out;
 }
+
+// Solves LP(node) by column generation over a pool shared by the nodes of a sweep (the LP matrix is
+// the same for every node; only the right-hand side differs). The node's current η support is added
+// first (for the actions it takes), so the LP can always reproduce the node (ε ≥ 0). Then, while some c_{a,o,n'}
+// outside the pool has reduced cost γ yᵀG(·,j) − μ_{a,o} > price_tol (y, μ: duals of the value and consistency rows),
+// the best such column of every (a, o) enters and the primal simplex resumes. When no column prices
+// out, the pool optimum is the optimum of the full LP.
+class ColumnPool {
+ public:
+  ColumnPool(const Pomdp& pomdp, const BpiBackupTerms& terms, const LpLayout& L, LpSolver& solver,
+             const Eigen::MatrixXd& V, double price_tol)
+      : pomdp_(pomdp),
+        terms_(terms),
+        L_(L),
+        solver_(solver),
+        price_tol_(price_tol),
+        in_pool_(static_cast<std::size_t>(L.A * L.Z * L.N), 0) {
+    // Seed: for every (a, o), the best successor at the uniform belief.
+    const Eigen::RowVectorXd score = Eigen::RowVectorXd::Ones(L.S) * terms.G;
+    for (int ao = 0; ao < L.A * L.Z; ++ao) {
+      Eigen::Index best = 0;
+      score.segment(static_cast<Eigen::Index>(ao) * L.N, L.N).maxCoeff(&best);
+      mark(ao * L.N + static_cast<int>(best));
+    }
+    lp_ = build_node_lp(pomdp, terms, L, V.row(0).transpose(), cols_);
+    upper_ = lp_.row_upper;
+    solver_.load(lp_);
+  }
+
+  const std::vector<int>& columns() const { return cols_; }
+  int rounds() const { return rounds_; }
+
+  LpSolution solve(const Fsc& fsc, const Eigen::MatrixXd& V, int node) {
+    std::vector<LpColumn> fresh;
+    for (int a = 0; a < L_.A; ++a) {
+      if (!(fsc.psi()(node, a) > 0)) continue;
+      for (int o = 0; o < L_.Z; ++o)
+        for (int m = 0; m < L_.N; ++m)
+          if (fsc.eta(node, a, o, m) > 0) add(((a * L_.Z + o) * L_.N) + m, fresh);
+    }
+    if (!fresh.empty()) solver_.add_loaded_columns(fresh);
+    for (int s = 0; s < L_.S; ++s) upper_[static_cast<std::size_t>(L_.value_row(s))] = -V(node, s);
+    LpSolution sol = solver_.solve_loaded(lp_.row_lower, upper_);
+    while (sol.ok()) {
+      ++rounds_;
+      const Eigen::RowVectorXd y = sol.row_duals.head(L_.S).transpose();
+      const Eigen::RowVectorXd price = pomdp_.discount * (y * terms_.G);
+      fresh.clear();
+      for (int ao = 0; ao < L_.A * L_.Z; ++ao) {
+        Eigen::Index best = 0;
+        const double top = price.segment(static_cast<Eigen::Index>(ao) * L_.N, L_.N).maxCoeff(&best);
+        const int j = ao * L_.N + static_cast<int>(best);
+        if (top - sol.row_duals[L_.consistency_row(ao)] > price_tol_ && !in_pool_[static_cast<std::size_t>(j)])
+          add(j, fresh);
+      }
+      if (fresh.empty()) break;
+      solver_.add_loaded_columns(fresh);
+      sol = solver_.solve_loaded(lp_.row_lower, upper_);
+    }
+    return sol;
+  }
+
+ private:
+  void mark(int j) {
+    in_pool_[static_cast<std::size_t>(j)] = 1;
+    cols_.push_back(j);
+  }
+  void add(int j, std::vector<LpColumn>& fresh) {
+    if (in_pool_[static_cast<std::size_t>(j)]) return;
+    mark(j);
+    fresh.push_back(caon_column(terms_, L_, pomdp_.discount, j));
+  }
+
+  const Pomdp& pomdp_;
+  const BpiBackupTerms& terms_;
+  LpLayout L_;
+  LpSolver& solver_;
+  double price_tol_;
+  std::vector<char> in_pool_;
+  std::vector<int> cols_;
+  LpProblem lp_;
+  std::vector<double> upper_;
+  int rounds_ = 0;
+};
 
 // The one-step backup of a node (ψ, η rows) against V (through G): Σ_a ψ_a [R(·,a) + γ Σ_o G_ao η_ao].
 Eigen::VectorXd node_backup(const Pomdp& pomdp, const BpiBackupTerms& terms, const Eigen::VectorXd& psi,
@@ -202,23 +305,24 @@ BpiBackupTerms BpiBackupTerms::compute(const Pomdp& pomdp, const Eigen::MatrixXd
     for (int o = 0; o < Z; ++o) {
       const Eigen::VectorXd obs = pomdp.O[static_cast<std::size_t>(a)].col(o);
       X.noalias() = obs.asDiagonal() * Vt;  // X(s', n') = Ω[a](s',o) V(n',s')
-      t.G.middleCols((static_cast<Eigen::Index>(a) * Z + o) * N, N).noalias() = pomdp.T[static_cast<std::size_t>(a)] * X;
+      t.G.middleCols((static_cast<Eigen::Index>(a) * Z + o) * N, N).noalias() =
+          pomdp.T[static_cast<std::size_t>(a)] * X;
     }
   return t;
 }
 
-NodeImprovement improve_node(const Pomdp& pomdp, const Fsc& fsc, const Eigen::MatrixXd& V, int node,
-                             LpSolver& solver) {
+NodeImprovement improve_node(const Pomdp& pomdp, const Fsc& fsc, const Eigen::MatrixXd& V, int node, LpSolver& solver) {
   fsc.check_shape(pomdp.num_actions(), pomdp.num_observations());
   if (node < 0 || node >= fsc.num_nodes())
     throw std::invalid_argument(fmt::format("node {} is outside [0, {})", node, fsc.num_nodes()));
   if (V.rows() != fsc.num_nodes() || V.cols() != pomdp.num_states())
-    throw std::invalid_argument(fmt::format("V is {}x{}, expected {}x{}", V.rows(), V.cols(), fsc.num_nodes(),
-                                            pomdp.num_states()));
+    throw std::invalid_argument(
+        fmt::format("V is {}x{}, expected {}x{}", V.rows(), V.cols(), fsc.num_nodes(), pomdp.num_states()));
   const LpLayout L{pomdp.num_states(), pomdp.num_actions(), pomdp.num_observations(), fsc.num_nodes()};
   const BpiBackupTerms terms = BpiBackupTerms::compute(pomdp, V);
-  const LpProblem lp = build_node_lp(pomdp, terms, L, V.row(node).transpose());
-  return read_solution(solver.solve(lp), L, fsc, node);
+  const std::vector<int> cols = all_columns(L);
+  const LpProblem lp = build_node_lp(pomdp, terms, L, V.row(node).transpose(), cols);
+  return read_solution(solver.solve(lp), L, cols, fsc, node);
 }
 
 BpiResult bounded_policy_iteration(const Pomdp& pomdp, Fsc initial, const BpiOptions& options, LpSolver* solver) {
@@ -261,9 +365,18 @@ BpiResult bounded_policy_iteration(const Pomdp& pomdp, Fsc initial, const BpiOpt
     const int N = out.fsc.num_nodes();
     const LpLayout L{S, A, Z, N};
     const BpiBackupTerms terms = BpiBackupTerms::compute(pomdp, out.V);
-    LpProblem lp = build_node_lp(pomdp, terms, L, out.V.row(0).transpose());
-    solver->load(lp);
-    std::vector<double> upper = lp.row_upper;
+    std::unique_ptr<ColumnPool> pool;
+    std::vector<int> full_cols;
+    LpProblem full_lp;
+    std::vector<double> upper;
+    if (options.column_generation) {
+      pool = std::make_unique<ColumnPool>(pomdp, terms, L, *solver, out.V, options.pricing_tolerance);
+    } else {
+      full_cols = all_columns(L);
+      full_lp = build_node_lp(pomdp, terms, L, out.V.row(0).transpose(), full_cols);
+      solver->load(full_lp);
+      upper = full_lp.row_upper;
+    }
 
     BpiIteration rec;
     rec.iteration = iter;
@@ -271,11 +384,17 @@ BpiResult bounded_policy_iteration(const Pomdp& pomdp, Fsc initial, const BpiOpt
     Fsc next = out.fsc;
     std::vector<Eigen::VectorXd> tangents;
     for (int n = 0; n < N; ++n) {
-      for (int s = 0; s < S; ++s) upper[static_cast<std::size_t>(L.value_row(s))] = -out.V(n, s);
-      const LpSolution sol = solver->solve_loaded(lp.row_lower, upper);
+      LpSolution sol;
+      if (pool) {
+        sol = pool->solve(out.fsc, out.V, n);
+      } else {
+        for (int s = 0; s < S; ++s) upper[static_cast<std::size_t>(L.value_row(s))] = -out.V(n, s);
+        sol = solver->solve_loaded(full_lp.row_lower, upper);
+      }
       if (!sol.ok())
-        throw std::runtime_error(fmt::format("BPI: the LP of node {} is {} ({})", n, to_string(sol.status), sol.message));
-      const NodeImprovement imp = read_solution(sol, L, out.fsc, n);
+        throw std::runtime_error(
+            fmt::format("BPI: the LP of node {} is {} ({})", n, to_string(sol.status), sol.message));
+      const NodeImprovement imp = read_solution(sol, L, pool ? pool->columns() : full_cols, out.fsc, n);
       rec.max_improvement = std::max(rec.max_improvement, imp.epsilon);
       tangents.push_back(imp.tangent_belief);
       if (!(imp.epsilon > improve_tol)) continue;
@@ -322,6 +441,7 @@ BpiResult bounded_policy_iteration(const Pomdp& pomdp, Fsc initial, const BpiOpt
     }
     if (reselect_start()) changed = true;
 
+    rec.lp_columns = pool ? static_cast<int>(pool->columns().size()) : static_cast<int>(full_cols.size());
     rec.nodes = out.fsc.num_nodes();
     rec.value = fsc_start_value(out.fsc, pomdp, out.V);
     rec.seconds = std::chrono::duration<double>(Clock::now() - t0).count();

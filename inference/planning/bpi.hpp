@@ -33,14 +33,18 @@
 namespace ppi {
 
 struct BpiOptions {
-  int iterations = 1;  ///< improvement sweeps (the paper: one per sampled model)
-  int max_nodes = 0;   ///< node cap for the escape step; ≤ the current count disables node addition
-  double improvement_tolerance = 1e-9;  ///< a node changes only when ε > this·scale (scale = max|R|/(1−γ))
-  double escape_threshold = 1e-6;       ///< escape when the sweep's largest ε ≤ this·scale
-  int max_new_nodes_per_escape = 1;     ///< nodes added per escape, best gain first (0: as many as the cap allows)
-  bool escape_from_start_belief = true; ///< also look ahead from b0 and its successors when escaping
-  bool reselect_start = true;           ///< p0 ← the best node at b0 when it beats the current start
-  bool stop_when_converged = true;      ///< stop early when a sweep changes nothing and adds nothing
+  int iterations = 1;                    ///< improvement sweeps (the paper: one per sampled model)
+  int max_nodes = 0;                     ///< node cap for the escape step; ≤ the current count disables node addition
+  double improvement_tolerance = 1e-9;   ///< a node changes only when ε > this·scale (scale = max|R|/(1−γ))
+  double escape_threshold = 1e-6;        ///< escape when the sweep's largest ε ≤ this·scale
+  int max_new_nodes_per_escape = 1;      ///< nodes added per escape, best gain first (0: as many as the cap allows)
+  bool escape_from_start_belief = true;  ///< also look ahead from b0 and its successors when escaping
+  bool reselect_start = true;            ///< p0 ← the best node at b0 when it beats the current start
+  bool stop_when_converged = true;       ///< stop early when a sweep changes nothing and adds nothing
+  /// Solve each node's LP by column generation over a pool of c_{a,o,n'} columns shared by the sweep
+  /// (same optimum as the full LP, far fewer columns on large problems); false: the full LP.
+  bool column_generation = true;
+  double pricing_tolerance = 1e-9;  ///< a column enters when its reduced cost exceeds this
   FscEvaluationOptions evaluation;
 };
 
@@ -53,14 +57,15 @@ struct BpiIteration {
   double max_improvement = 0;  ///< largest LP optimum ε over the nodes
   double value = 0;            ///< V(π|M) after the sweep (C7)
   double seconds = 0;          ///< wall time of the sweep, evaluation included
+  int lp_columns = 0;          ///< c_{a,o,n'} columns in the LPs (the pool size under column generation)
 };
 
 struct BpiResult {
-  Fsc fsc;                           ///< the improved controller
-  Eigen::MatrixXd V;                 ///< its values V(n,s)
-  double initial_value = 0;          ///< V(π|M) of the controller passed in
-  std::vector<BpiIteration> trace;   ///< one entry per sweep run
-  bool converged = false;            ///< the last sweep changed nothing and added nothing
+  Fsc fsc;                          ///< the improved controller
+  Eigen::MatrixXd V;                ///< its values V(n,s)
+  double initial_value = 0;         ///< V(π|M) of the controller passed in
+  std::vector<BpiIteration> trace;  ///< one entry per sweep run
+  bool converged = false;           ///< the last sweep changed nothing and added nothing
   /// initial_value followed by every sweep's value.
   std::vector<double> value_trace() const;
 };
@@ -80,13 +85,14 @@ struct BpiBackupTerms {
   int nodes = 0, observations = 0;
   Eigen::MatrixXd G;  ///< S × (A·Z·N)
   static BpiBackupTerms compute(const Pomdp& pomdp, const Eigen::MatrixXd& V);
-  auto block(int a, int o) const { return G.middleCols((static_cast<Eigen::Index>(a) * observations + o) * nodes, nodes); }
+  auto block(int a, int o) const {
+    return G.middleCols((static_cast<Eigen::Index>(a) * observations + o) * nodes, nodes);
+  }
 };
 
-/// Solves LP(node) for the Fsc with values V (N×S). Builds the LP; for many nodes against the same V,
-/// bounded_policy_iteration loads it once and warm-starts.
-NodeImprovement improve_node(const Pomdp& pomdp, const Fsc& fsc, const Eigen::MatrixXd& V, int node,
-                             LpSolver& solver);
+/// Solves the full LP(node) for the Fsc with values V (N×S) from scratch (the reference form;
+/// bounded_policy_iteration loads one LP per sweep, warm-starts and uses column generation).
+NodeImprovement improve_node(const Pomdp& pomdp, const Fsc& fsc, const Eigen::MatrixXd& V, int node, LpSolver& solver);
 
 /// Runs options.iterations sweeps from `initial`. Uses Clp when `solver` is null.
 /// Throws std::invalid_argument for shape mismatches or γ ∉ [0, 1); std::runtime_error when an LP fails.

@@ -59,7 +59,8 @@ struct FactoredP {
           outer.push_back(static_cast<int>(inner.size()));
         }
       Tm = Eigen::Map<const RowSparse>(static_cast<Eigen::Index>(N) * S, static_cast<Eigen::Index>(K) * S,
-                                       static_cast<Eigen::Index>(inner.size()), outer.data(), inner.data(), values.data());
+                                       static_cast<Eigen::Index>(inner.size()), outer.data(), inner.data(),
+                                       values.data());
     }
     // Wm, row (k, s'): Wt(n', s') = Σ_o η(n'|n,a,o) Ω[a](s',o), computed per pair as (Ω[a] E)ᵀ.
     {
@@ -81,7 +82,8 @@ struct FactoredP {
         }
       }
       Wm = Eigen::Map<const RowSparse>(static_cast<Eigen::Index>(K) * S, static_cast<Eigen::Index>(N) * S,
-                                       static_cast<Eigen::Index>(inner.size()), outer.data(), inner.data(), values.data());
+                                       static_cast<Eigen::Index>(inner.size()), outer.data(), inner.data(),
+                                       values.data());
     }
   }
 
@@ -117,7 +119,8 @@ int gauss_seidel(const FactoredP& P, double gamma, const Eigen::VectorXd& r, dou
       for (int s = 0; s < S; ++s) {
         const Eigen::Index i = static_cast<Eigen::Index>(n) * S + s;
         double sum = 0;
-        for (RowSparse::InnerIterator it(P.Tm, i); it; ++it) sum += it.value() * u[it.col() - static_cast<Eigen::Index>(k0) * S];
+        for (RowSparse::InnerIterator it(P.Tm, i); it; ++it)
+          sum += it.value() * u[it.col() - static_cast<Eigen::Index>(k0) * S];
         const double next = r[i] + gamma * sum;
         change = std::max(change, std::abs(next - v[i]));
         v[i] = next;
@@ -181,11 +184,16 @@ Eigen::VectorXd reward_vector(const Fsc& fsc, const Pomdp& pomdp) {
 
 std::string to_string(FscSolver s) {
   switch (s) {
-    case FscSolver::automatic: return "automatic";
-    case FscSolver::dense_lu: return "dense-lu";
-    case FscSolver::sparse_lu: return "sparse-lu";
-    case FscSolver::bicgstab: return "bicgstab";
-    case FscSolver::gauss_seidel: return "gauss-seidel";
+    case FscSolver::automatic:
+      return "automatic";
+    case FscSolver::dense_lu:
+      return "dense-lu";
+    case FscSolver::sparse_lu:
+      return "sparse-lu";
+    case FscSolver::bicgstab:
+      return "bicgstab";
+    case FscSolver::gauss_seidel:
+      return "gauss-seidel";
   }
   return "?";
 }
@@ -216,7 +224,8 @@ FscEvaluation evaluate_fsc(const Fsc& fsc, const Pomdp& pomdp, const FscEvaluati
   if (solver == FscSolver::automatic) solver = size <= options.dense_limit ? FscSolver::dense_lu : FscSolver::bicgstab;
   Eigen::VectorXd guess = r;
   if (options.warm_start.rows() == N && options.warm_start.cols() == S)
-    for (int n = 0; n < N; ++n) guess.segment(static_cast<Eigen::Index>(n) * S, S) = options.warm_start.row(n).transpose();
+    for (int n = 0; n < N; ++n)
+      guess.segment(static_cast<Eigen::Index>(n) * S, S) = options.warm_start.row(n).transpose();
 
   Eigen::VectorXd v;
   bool solved = false;

@@ -36,15 +36,15 @@ struct FscEvaluationOptions {
   double tolerance = 1e-12;  ///< residual bound relative to scale = max|R|/(1−γ) (design asks ≤ 1e-10)
   int max_iterations = 100000;
   int dense_limit = 400;       ///< automatic: dense LU up to this many unknowns
-  Eigen::MatrixXd warm_start;           ///< N×S initial guess for the iterative solvers (empty: r)
+  Eigen::MatrixXd warm_start;  ///< N×S initial guess for the iterative solvers (empty: r)
 };
 
 struct FscEvaluation {
-  Eigen::MatrixXd V;  ///< N×S, V(n, s)
-  double residual = 0.0;  ///< ‖(I − γP)v − r‖∞ of the returned V
-  int iterations = 0;     ///< iterations of the iterative solver (0 for direct solvers)
+  Eigen::MatrixXd V;                        ///< N×S, V(n, s)
+  double residual = 0.0;                    ///< ‖(I − γP)v − r‖∞ of the returned V
+  int iterations = 0;                       ///< iterations of the iterative solver (0 for direct solvers)
   FscSolver solver = FscSolver::automatic;  ///< the solver that produced V
-  long nonzeros = 0;      ///< nnz of the two factors of P (what one product with P costs)
+  long nonzeros = 0;                        ///< nnz of the two factors of P (what one product with P costs)
 };
 
 /// The system (I − γP) v = r in assembled form (tests, benchmarks, external solvers): P is

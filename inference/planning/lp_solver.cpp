@@ -1,9 +1,9 @@
 #include "inference/planning/lp_solver.hpp"
 
-#include <ClpSimplex.hpp>
-#include <CoinFinite.hpp>
 #include <fmt/format.h>
 
+#include <ClpSimplex.hpp>
+#include <CoinFinite.hpp>
 #include <Eigen/SparseCore>
 #include <cmath>
 #include <stdexcept>
@@ -21,13 +21,20 @@ double to_clp(double bound) {
 
 std::string clp_status_text(const ClpSimplex& m) {
   switch (m.status()) {
-    case 0: return "optimal";
-    case 1: return "primal infeasible";
-    case 2: return "dual infeasible (primal unbounded)";
-    case 3: return fmt::format("stopped after {} iterations (limit {})", m.numberIterations(), m.maximumIterations());
-    case 4: return "stopped on numerical difficulties";
-    case 5: return "stopped by an event handler";
-    default: return fmt::format("unknown status {}", m.status());
+    case 0:
+      return "optimal";
+    case 1:
+      return "primal infeasible";
+    case 2:
+      return "dual infeasible (primal unbounded)";
+    case 3:
+      return fmt::format("stopped after {} iterations (limit {})", m.numberIterations(), m.maximumIterations());
+    case 4:
+      return "stopped on numerical difficulties";
+    case 5:
+      return "stopped by an event handler";
+    default:
+      return fmt::format("unknown status {}", m.status());
   }
 }
 
@@ -35,10 +42,14 @@ std::string clp_status_text(const ClpSimplex& m) {
 
 std::string to_string(LpStatus s) {
   switch (s) {
-    case LpStatus::optimal: return "optimal";
-    case LpStatus::infeasible: return "infeasible";
-    case LpStatus::unbounded: return "unbounded";
-    case LpStatus::failed: return "failed";
+    case LpStatus::optimal:
+      return "optimal";
+    case LpStatus::infeasible:
+      return "infeasible";
+    case LpStatus::unbounded:
+      return "unbounded";
+    case LpStatus::failed:
+      return "failed";
   }
   return "?";
 }
@@ -66,7 +77,8 @@ void LpProblem::validate() const {
     throw std::invalid_argument(fmt::format("LP has {} lower but {} upper row bounds", m, row_upper.size()));
   for (int j = 0; j < n; ++j) {
     const auto k = static_cast<std::size_t>(j);
-    if (!std::isfinite(objective[k])) throw std::invalid_argument(fmt::format("LP column {} has objective {}", j, objective[k]));
+    if (!std::isfinite(objective[k]))
+      throw std::invalid_argument(fmt::format("LP column {} has objective {}", j, objective[k]));
     if (std::isnan(col_lower[k]) || std::isnan(col_upper[k]) || col_lower[k] > col_upper[k])
       throw std::invalid_argument(fmt::format("LP column {} has bounds [{}, {}]", j, col_lower[k], col_upper[k]));
   }
@@ -89,12 +101,21 @@ void LpSolver::load(const LpProblem& problem) {
 }
 
 LpSolution LpSolver::solve_loaded(const std::vector<double>& row_lower, const std::vector<double>& row_upper) {
-  if (static_cast<int>(row_lower.size()) != loaded_.num_rows() || static_cast<int>(row_upper.size()) != loaded_.num_rows())
+  if (static_cast<int>(row_lower.size()) != loaded_.num_rows() ||
+      static_cast<int>(row_upper.size()) != loaded_.num_rows())
     throw std::invalid_argument(fmt::format("LP: {} and {} row bounds given for a loaded problem with {} rows",
                                             row_lower.size(), row_upper.size(), loaded_.num_rows()));
   loaded_.row_lower = row_lower;
   loaded_.row_upper = row_upper;
   return solve(loaded_);
+}
+
+void LpSolver::add_loaded_columns(const std::vector<LpColumn>& columns) {
+  for (const LpColumn& c : columns) {
+    const int j = loaded_.add_column(c.cost, c.lower, c.upper);
+    for (const auto& [row, value] : c.entries) loaded_.add_entry(row, j, value);
+  }
+  loaded_.validate();
 }
 
 // The problem in Clp's column-major arrays, always as a minimisation (a maximisation is passed as
@@ -152,11 +173,50 @@ struct ClpLpSolver::Model {
     model.setMaximumIterations(options.max_iterations);
   }
 
+  bool columns_added = false;  // since the last solve: warm-start with the primal simplex
+
+  void add_columns(const std::vector<LpColumn>& columns) {
+    std::vector<double> lower, upper, cost, elements;
+    std::vector<CoinBigIndex> col_starts{0};
+    std::vector<int> rows;
+    for (const LpColumn& c : columns) {
+      if (!std::isfinite(c.cost) || std::isnan(c.lower) || std::isnan(c.upper) || c.lower > c.upper)
+        throw std::invalid_argument(
+            fmt::format("LP: new column {} has cost {} and bounds [{}, {}]", n, c.cost, c.lower, c.upper));
+      for (const auto& [row, v] : c.entries) {
+        if (row < 0 || row >= m || !std::isfinite(v))
+          throw std::invalid_argument(fmt::format("LP: new column {} has entry {} in row {}", n, v, row));
+        rows.push_back(row);
+        elements.push_back(v);
+        index.push_back(row);
+        value.push_back(v);
+      }
+      col_starts.push_back(static_cast<CoinBigIndex>(rows.size()));
+      starts.push_back(static_cast<CoinBigIndex>(index.size()));
+      lower.push_back(to_clp(c.lower));
+      upper.push_back(to_clp(c.upper));
+      cost.push_back(flip * c.cost);
+      original_objective.push_back(c.cost);
+      obj.push_back(flip * c.cost);
+      cl.push_back(lower.back());
+      cu.push_back(upper.back());
+      ++n;
+    }
+    simplex.addColumns(static_cast<int>(columns.size()), lower.data(), upper.data(), cost.data(), col_starts.data(),
+                       rows.data(), elements.data());
+    columns_added = true;
+  }
+
   // Runs the simplex on `simplex` (warm when it already holds a basis) and reads the answer.
-  LpSolution run(const Options& options) {
+  LpSolution run(const Options& options, bool primal_first = false) {
     LpSolution out;
-    if (options.presolve) simplex.initialSolve();
-    else simplex.dual();
+    if (primal_first)
+      simplex.primal();
+    else if (options.presolve)
+      simplex.initialSolve();
+    else
+      simplex.dual();
+    columns_added = false;
     out.iterations = simplex.numberIterations();
     if (simplex.status() != 0 && !simplex.isProvenPrimalInfeasible() && !simplex.isProvenDualInfeasible()) {
       // The dual simplex gave up: let the primal simplex have a go before declaring failure.
@@ -180,8 +240,7 @@ struct ClpLpSolver::Model {
       feasibility.primal();
       if (feasibility.isProvenOptimal()) {
         out.status = LpStatus::unbounded;
-        out.message = fmt::format("the objective is unbounded (it can {} without limit)",
-                                  flip < 0 ? "grow" : "fall");
+        out.message = fmt::format("the objective is unbounded (it can {} without limit)", flip < 0 ? "grow" : "fall");
       } else {
         out.status = LpStatus::infeasible;
         out.message = "primal infeasible (and dual infeasible)";
@@ -215,10 +274,14 @@ LpSolution ClpLpSolver::solve_loaded(const std::vector<double>& row_lower, const
     if (std::isnan(row_lower[k]) || std::isnan(row_upper[k]) || row_lower[k] > row_upper[k])
       throw std::invalid_argument(fmt::format("LP row {} has bounds [{}, {}]", i, row_lower[k], row_upper[k]));
   }
+  const std::vector<double> old_lower = model.rl, old_upper = model.ru;
   model.set_row_bounds(row_lower, row_upper);
+  const bool same_bounds = old_lower == model.rl && old_upper == model.ru;
   for (int i = 0; i < model.m; ++i)
     model.simplex.setRowBounds(i, model.rl[static_cast<std::size_t>(i)], model.ru[static_cast<std::size_t>(i)]);
-  LpSolution out = model.run(options_);
+  // New columns keep the basis primal feasible (they enter at 0): primal simplex. New row bounds
+  // keep it dual feasible: dual simplex.
+  LpSolution out = model.run(options_, model.columns_added && same_bounds);
   if (out.status == LpStatus::failed) {
     // A warm start can inherit numerical trouble: retry once from scratch.
     model.simplex = ClpSimplex();
@@ -226,6 +289,11 @@ LpSolution ClpLpSolver::solve_loaded(const std::vector<double>& row_lower, const
     out = model.run(options_);
   }
   return out;
+}
+
+void ClpLpSolver::add_loaded_columns(const std::vector<LpColumn>& columns) {
+  if (!loaded_) throw std::logic_error("ClpLpSolver::add_loaded_columns called before load");
+  loaded_->add_columns(columns);
 }
 
 std::unique_ptr<LpSolver> make_lp_solver(const std::string& backend) {

@@ -10,6 +10,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace ppi {
@@ -52,6 +53,12 @@ struct LpProblem {
   void validate() const;
 };
 
+/// A column to append to a loaded problem (column generation).
+struct LpColumn {
+  double cost = 0.0, lower = 0.0, upper = kLpInfinity;
+  std::vector<std::pair<int, double>> entries;  ///< (row, value)
+};
+
 struct LpSolution {
   LpStatus status = LpStatus::failed;
   double objective = 0.0;  ///< cᵀx in the problem's own sense
@@ -81,6 +88,10 @@ class LpSolver {
   virtual void load(const LpProblem& problem);
   /// Solves the loaded problem with row bounds replaced (sizes must equal num_rows()).
   virtual LpSolution solve_loaded(const std::vector<double>& row_lower, const std::vector<double>& row_upper);
+  /// Appends columns to the loaded problem (column generation); they get the next indices. The next
+  /// solve_loaded warm-starts from the current basis (Clp: primal simplex, the natural method after
+  /// adding columns).
+  virtual void add_loaded_columns(const std::vector<LpColumn>& columns);
 
  private:
   LpProblem loaded_;
@@ -102,6 +113,7 @@ class ClpLpSolver : public LpSolver {
   std::string name() const override { return "clp"; }
   void load(const LpProblem& problem) override;
   LpSolution solve_loaded(const std::vector<double>& row_lower, const std::vector<double>& row_upper) override;
+  void add_loaded_columns(const std::vector<LpColumn>& columns) override;
 
   struct Model;  ///< the loaded Clp model (defined in lp_solver.cpp; keeps Clp out of this header)
 

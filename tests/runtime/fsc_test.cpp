@@ -1,11 +1,11 @@
-#include <catch2/catch.hpp>
+#include "runtime/fsc.hpp"
 
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <functional>
 #include <nlohmann/json.hpp>
 
 #include "runtime/diagnostic.hpp"
-#include "runtime/fsc.hpp"
 #include "runtime/rng.hpp"
 
 using namespace ppi;
@@ -76,12 +76,20 @@ TEST_CASE("invalid FSCs are rejected with messages naming the broken invariant",
   f = Fsc(2, 2, 2);
   f.start().resize(3);
   CHECK(throws_with([&] { f.validate(); }, "start distribution has 3 entries, expected 2"));
-  CHECK(throws_with([&] { Fsc(2, 2, 2).check_shape(3, 2); }, "FSC has 2 actions and 2 observations but the POMDP has 3 and 2"));
+  CHECK(throws_with([&] { Fsc(2, 2, 2).check_shape(3, 2); },
+                    "FSC has 2 actions and 2 observations but the POMDP has 3 and 2"));
   CHECK(throws_with([] { Fsc::deterministic(2, {0, 5}, {{0}, {1}}); }, "node 1 takes action 5"));
-  CHECK(throws_with([] { Fsc::deterministic(2, {0, 1}, {{0, 1}, {1, 2}}); }, "node 1 moves to node 2 after observation 1"));
-  CHECK(throws_with([] { Fsc::from_action_independent(Eigen::MatrixXd::Constant(2, 2, 0.5),
-                                                      {Eigen::MatrixXd::Identity(3, 3)}, Eigen::Vector2d(1, 0)); },
-                    "β for observation 0 is 3x3, expected 2x2"));
+  CHECK(throws_with(
+      [] {
+        Fsc::deterministic(2, {0, 1}, {{0, 1}, {1, 2}});
+      },
+      "node 1 moves to node 2 after observation 1"));
+  CHECK(throws_with(
+      [] {
+        Fsc::from_action_independent(Eigen::MatrixXd::Constant(2, 2, 0.5), {Eigen::MatrixXd::Identity(3, 3)},
+                                     Eigen::Vector2d(1, 0));
+      },
+      "β for observation 0 is 3x3, expected 2x2"));
 }
 
 TEST_CASE("deterministic and action-independent constructors", "[fsc]") {
@@ -153,7 +161,7 @@ TEST_CASE("FSC JSON round trip in both η forms", "[fsc]") {
     const Fsc f = random_fsc(6, 3, 2, 2).action_averaged();
     const nlohmann::json j = f.to_json();
     CHECK(j.contains("beta"));
-    CHECK(j["beta"][0].size() == 2);     // [n][o][n']
+    CHECK(j["beta"][0].size() == 2);  // [n][o][n']
     CHECK(j["beta"][0][1].size() == 3);
     CHECK(Fsc::read_json(f.to_json_text(0), "f.json") == f);
   }
@@ -201,8 +209,9 @@ TEST_CASE("action log-likelihood equals brute-force enumeration over node paths"
       return;
     }
     for (int n = 0; n < N; ++n) {
-      double q = t == 0 ? f.start()[n] : p * f.eta(path[static_cast<std::size_t>(t - 1)], actions[static_cast<std::size_t>(t - 1)],
-                                                   observations[static_cast<std::size_t>(t - 1)], n);
+      double q = t == 0 ? f.start()[n]
+                        : p * f.eta(path[static_cast<std::size_t>(t - 1)], actions[static_cast<std::size_t>(t - 1)],
+                                    observations[static_cast<std::size_t>(t - 1)], n);
       q *= f.psi()(n, actions[static_cast<std::size_t>(t)]);
       path[static_cast<std::size_t>(t)] = n;
       rec(t + 1, q);
@@ -213,7 +222,8 @@ TEST_CASE("action log-likelihood equals brute-force enumeration over node paths"
   CHECK(action_log_likelihood(f, actions, observations) == Approx(std::log(total)).epsilon(1e-12));
 
   History h;
-  for (int t = 0; t < L; ++t) h.steps.push_back({actions[static_cast<std::size_t>(t)], observations[static_cast<std::size_t>(t)], 0.0});
+  for (int t = 0; t < L; ++t)
+    h.steps.push_back({actions[static_cast<std::size_t>(t)], observations[static_cast<std::size_t>(t)], 0.0});
   CHECK(action_log_likelihood(f, h) == Approx(std::log(total)).epsilon(1e-12));
   Dataset d;
   d.histories = {h, h};

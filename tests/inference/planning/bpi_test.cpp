@@ -1,8 +1,8 @@
-#include <catch2/catch.hpp>
+#include "inference/planning/bpi.hpp"
 
+#include <catch2/catch.hpp>
 #include <cmath>
 
-#include "inference/planning/bpi.hpp"
 #include "inference/planning/fsc_evaluation.hpp"
 #include "runtime/evaluation.hpp"
 #include "stdlib/domains/tiger.hpp"
@@ -53,8 +53,9 @@ Pomdp random_pomdp(std::uint64_t seed, int S, int A, int Z) {
 }
 
 // Runs single sweeps and checks V_new(n,s) ≥ V_old(n,s) − 1e-8 on the nodes that existed before.
-void check_monotone(const Pomdp& p, Fsc f, int sweeps, int max_nodes) {
+void check_monotone(const Pomdp& p, Fsc f, int sweeps, int max_nodes, bool column_generation = true) {
   BpiOptions opt;
+  opt.column_generation = column_generation;
   opt.iterations = 1;
   opt.max_nodes = max_nodes;
   opt.stop_when_converged = false;
@@ -105,6 +106,7 @@ TEST_CASE("BPI: every sweep is monotone on tiger", "[bpi]") {
   const Pomdp p = domains::tiger();
   SECTION("stochastic 4-node start, no node addition") { check_monotone(p, random_fsc(1, 4, 3, 2), 25, 0); }
   SECTION("one node, with escape up to 8 nodes") { check_monotone(p, Fsc(1, 3, 2), 40, 8); }
+  SECTION("the full LP instead of column generation") { check_monotone(p, random_fsc(4, 4, 3, 2), 10, 6, false); }
 }
 
 TEST_CASE("BPI: every sweep is monotone on a random POMDP", "[bpi]") {
@@ -152,6 +154,28 @@ TEST_CASE("BPI: the improved tiger controller simulates at its exact value", "[b
   const SimulatedReturn mc = simulate_return(p, c, 20000, 300, 12);
   INFO("exact " << r.value_trace().back() << ", simulated " << mc.mean << " ± " << mc.ci95);
   CHECK(std::abs(mc.mean - r.value_trace().back()) <= 1.5 * mc.ci95 + 1e-3);  // ≈ 3 se
+}
+
+TEST_CASE("BPI: column generation reaches the full LP's optimum", "[bpi]") {
+  // Same controller, same V: per-node ε from the full LP (improve_node) equals the sweep's, and a
+  // sweep with and without column generation gives the same values.
+  const Pomdp p = random_pomdp(7, 6, 3, 3);
+  const Fsc f = random_fsc(8, 5, 3, 3);
+  BpiOptions with, without;
+  without.column_generation = false;
+  with.reselect_start = without.reselect_start = false;
+  const BpiResult a = bounded_policy_iteration(p, f, with), b = bounded_policy_iteration(p, f, without);
+  CHECK(a.trace[0].max_improvement == Approx(b.trace[0].max_improvement).margin(1e-7));
+  CHECK(a.trace[0].lp_columns <= b.trace[0].lp_columns);
+  CHECK(b.trace[0].lp_columns == 3 * 3 * 5);
+  const Eigen::MatrixXd V = evaluate_fsc(f, p).V;
+  ClpLpSolver clp;
+  double best = -1e300;
+  for (int n = 0; n < f.num_nodes(); ++n) best = std::max(best, improve_node(p, f, V, n, clp).epsilon);
+  CHECK(best == Approx(a.trace[0].max_improvement).margin(1e-7));
+  // Both sweeps improve; the values they reach can differ only where the LP optimum is not unique.
+  CHECK(a.trace[0].value > a.initial_value);
+  CHECK(b.trace[0].value > b.initial_value);
 }
 
 TEST_CASE("BPI: zero iterations, the paper's one iteration, and C8 averaging", "[bpi]") {

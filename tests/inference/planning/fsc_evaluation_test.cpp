@@ -1,9 +1,9 @@
-#include <catch2/catch.hpp>
+#include "inference/planning/fsc_evaluation.hpp"
 
+#include <catch2/catch.hpp>
 #include <chrono>
 #include <cmath>
 
-#include "inference/planning/fsc_evaluation.hpp"
 #include "runtime/evaluation.hpp"
 #include "runtime/fsc.hpp"
 #include "stdlib/domains/tiger.hpp"

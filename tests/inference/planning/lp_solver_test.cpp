@@ -1,6 +1,8 @@
-#include <catch2/catch.hpp>
-
 #include "inference/planning/lp_solver.hpp"
+
+#include <catch2/catch.hpp>
+#include <vector>
+
 #include "runtime/diagnostic.hpp"
 #include "runtime/rng.hpp"
 
@@ -157,4 +159,38 @@ TEST_CASE("LP: warm-started series agree with fresh solves", "[lp]") {
     }
   }
   CHECK_THROWS_AS(warm.solve_loaded({0.0}, {1.0}), std::invalid_argument);
+}
+
+TEST_CASE("LP: columns added to a loaded problem (column generation)", "[lp]") {
+  // Start from max x + y with only x; add y: the optimum moves from 2 (x ≤ 2 from 3x ≤ 6) to 2.8.
+  LpProblem lp;
+  lp.add_column(1.0);
+  lp.add_row(-kLpInfinity, 4.0);
+  lp.add_row(-kLpInfinity, 6.0);
+  lp.add_entry(0, 0, 1.0);
+  lp.add_entry(1, 0, 3.0);
+  ClpLpSolver clp;
+  struct Plain : LpSolver {
+    ClpLpSolver inner;
+    LpSolution solve(const LpProblem& p) override { return inner.solve(p); }
+    std::string name() const override { return "plain"; }
+  } plain;
+  for (LpSolver* s : std::vector<LpSolver*>{&clp, &plain}) {
+    s->load(lp);
+    LpSolution sol = s->solve_loaded(lp.row_lower, lp.row_upper);
+    REQUIRE(sol.ok());
+    CHECK(sol.objective == Approx(2.0).epsilon(1e-12));
+    LpColumn y;
+    y.cost = 1.0;
+    y.entries = {{0, 2.0}, {1, 1.0}};
+    s->add_loaded_columns({y});
+    sol = s->solve_loaded(lp.row_lower, lp.row_upper);
+    REQUIRE(sol.ok());
+    CHECK(sol.x.size() == 2);
+    CHECK(sol.objective == Approx(2.8).epsilon(1e-12));
+    CHECK(sol.x[1] == Approx(1.2).epsilon(1e-12));
+  }
+  LpColumn bad;
+  bad.entries = {{7, 1.0}};
+  CHECK_THROWS_AS(clp.add_loaded_columns({bad}), std::invalid_argument);
 }

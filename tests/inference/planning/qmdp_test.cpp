@@ -1,9 +1,9 @@
-#include <catch2/catch.hpp>
+#include "inference/planning/qmdp.hpp"
 
+#include <catch2/catch.hpp>
 #include <cmath>
 
 #include "inference/planning/fsc_evaluation.hpp"
-#include "inference/planning/qmdp.hpp"
 #include "runtime/evaluation.hpp"
 #include "runtime/fsc.hpp"
 #include "stdlib/domains/tiger.hpp"
