@@ -6,6 +6,7 @@
 
 #include "runtime/evaluation.hpp"
 #include "runtime/fsc.hpp"
+#include "stdlib/cassandra.hpp"
 #include "stdlib/domains/tiger.hpp"
 
 using namespace ppi;
@@ -175,4 +176,27 @@ TEST_CASE("FSC evaluation: 50 nodes on a hallway-sized problem (3000 unknowns) i
   FscEvaluationOptions gs;
   gs.solver = FscSolver::gauss_seidel;
   CHECK((evaluate_fsc(f, p, gs).V - ev.V).cwiseAbs().maxCoeff() < 1e-8);
+}
+
+TEST_CASE("FSC evaluation: a 50-node controller on hallway.POMDP", "[fsc]") {
+  const Pomdp p = read_cassandra_file(std::string(PPI_PROBLEMS_DIR) + "/hallway.POMDP");
+  REQUIRE(p.num_states() * 50 == 3000);
+  for (double zero_probability : {0.95, 0.0}) {  // sparse and dense η
+    const Fsc f = random_fsc(12, 50, p.num_actions(), p.num_observations(), zero_probability);
+    const auto t0 = std::chrono::steady_clock::now();
+    const FscEvaluation ev = evaluate_fsc(f, p);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    INFO("η zero probability " << zero_probability << ": " << to_string(ev.solver) << ", " << ev.iterations
+                               << " iterations, " << ms << " ms");
+    CHECK(ev.solver == FscSolver::bicgstab);
+    CHECK(ms < 1000);  // a few ms on an idle core (bench_fsc); generous for shared CI machines
+    FscEvaluationOptions gs;
+    gs.solver = FscSolver::gauss_seidel;
+    CHECK((evaluate_fsc(f, p, gs).V - ev.V).cwiseAbs().maxCoeff() < 1e-9);
+  }
+}
+
+TEST_CASE("FSC evaluation agrees with 10^5 Monte Carlo episodes", "[fsc][slow]") {
+  check_against_monte_carlo(domains::tiger(), tiger_count_to_two(), 100000, 300, 31);
+  check_against_monte_carlo(random_pomdp(13, 8, 3, 4, 3, 2, 0.95), random_fsc(14, 6, 3, 4, 0.4), 100000, 400, 32);
 }
