@@ -1,0 +1,85 @@
+#pragma once
+// The iPOMDP world-model posterior (algorithms.md §2; Doshi-Velez 2009): the beam sampler on all
+// episodes (agent and expert: actions are exogenous inputs), each sample converted to a finite
+// POMDP with K + 1 states, where state K is one aggregate "new state" standing for every
+// uninstantiated state (§2.7):
+//   T'[a](j, ·) = T[a](j, 0..K) for j < K (column K = the remainder),  T'[a](K, ·) = β;
+//   Ω'[a](k, ·) = Ω[a](k, ·) for k < K,  Ω'[a](K, ·) = H_o / Σ H_o = uniform;
+//   R(r | k, a) likewise with H_r; R̄'(k, a) = Σ_r R(r | k, a) · rvals[r];  b0 = P0.
+// The full reward-symbol distributions are kept beside the Pomdp (the §7 weight and belief
+// updates use them).
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "inference/beam_sampler.hpp"
+#include "inference/iohmm_data.hpp"
+#include "runtime/history.hpp"
+#include "runtime/pomdp.hpp"
+#include "runtime/rng.hpp"
+
+namespace ppi {
+
+/// What the world model knows about the domain: sizes, names, reward symbols, discount.
+struct IpomdpProblem {
+  int num_actions = 1;
+  int num_observations = 1;
+  RewardSymbolTable rewards;
+  std::vector<std::string> action_names;       ///< empty: "a0", "a1", ...
+  std::vector<std::string> observation_names;  ///< empty: "o0", "o1", ...
+  double discount = 0.95;
+
+  /// Sizes, names, discount and the reward set (distinct R(s,a), §2.6) of a known domain.
+  static IpomdpProblem from_domain(const Pomdp& domain);
+  /// Sizes given, reward symbols from the data (when the domain's reward set is unknown).
+  static IpomdpProblem from_data(const Dataset& data, int num_actions, int num_observations, double discount = 0.95);
+};
+
+/// C2 defaults for the world model: α0 ~ Ga(1, 1), γ ~ Ga(5, 1), H_o = 1, H_r = 0.1.
+BeamSamplerOptions ipomdp_default_options();
+
+struct IpomdpOptions {
+  BeamSamplerOptions sampler = ipomdp_default_options();
+  RunSchedule schedule;  ///< burn-in 500, 50 samples, thin 10
+};
+
+/// One posterior sample as a finite model.
+struct IpomdpSample {
+  Pomdp pomdp;                                ///< K + 1 states; state K is the aggregate new state
+  std::vector<Eigen::MatrixXd> reward_probs;  ///< [action] (K + 1) × |R|: P(r | s, a)
+  std::vector<double> rvals;                  ///< rvals[r], the value of reward symbol r
+  int num_instantiated = 0;                   ///< K
+  int iteration = 0;
+  double alpha0 = 0.0;
+  double gamma = 0.0;
+  double log_joint = 0.0;
+  double log_likelihood = 0.0;
+  double log_weight = 0.0;  ///< importance log-weight; 0 (uniform) from the sampler
+};
+
+struct IpomdpPosterior {
+  std::vector<IpomdpSample> samples;
+  std::vector<IterationStats> stats;  ///< one per sweep
+  bool interrupted = false;
+  int max_state_hits = 0;
+  int skipped_episodes = 0;
+};
+
+/// §2.7: converts one sampler draw (world-model channel layout of world_model_data).
+IpomdpSample to_ipomdp_sample(const HdpSample& sample, const IpomdpProblem& problem, const BeamSamplerOptions& options);
+
+/// Runs the sampler on every history of `data` from a fresh random start and converts every sample.
+IpomdpPosterior sample_ipomdp_posterior(const Dataset& data, const IpomdpProblem& problem, const IpomdpOptions& options,
+                                        Rng& rng, const RunCallbacks& callbacks = {});
+
+/// Deterministic reward distributions of a known model: P(r | s, a) = 1[r = symbol(R(s, a))].
+std::vector<Eigen::MatrixXd> deterministic_reward_probs(const Pomdp& pomdp, const RewardSymbolTable& rewards);
+
+/// log p(o_{1:L}, r_{1:L} | a_{1:L}) of one history under a finite model with reward
+/// distributions, by the scaled forward pass (r from the current state, o from the next).
+/// −∞ when the history is impossible.
+double history_log_likelihood(const Pomdp& pomdp, const std::vector<Eigen::MatrixXd>& reward_probs,
+                              const RewardSymbolTable& rewards, const History& history);
+double history_log_likelihood(const IpomdpSample& sample, const RewardSymbolTable& rewards, const History& history);
+
+}  // namespace ppi
