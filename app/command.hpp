@@ -7,6 +7,8 @@
 #include <functional>
 #include <string>
 
+#include "runtime/evaluation.hpp"
+
 namespace ppi::cli {
 
 /// Flags every subcommand accepts (before or after the subcommand name).
@@ -26,6 +28,12 @@ void say(const GlobalOptions& g, const std::string& text);
 /// Prints one JSON object on stdout (used with --json).
 void emit_json(const nlohmann::json& j);
 
+/// --episodes and --steps for commands that simulate a policy.
+void add_simulation_flags(CLI::App& app, int& episodes, int& steps);
+/// The "simulated" object of --json output.
+nlohmann::json simulated_json(const SimulatedReturn& sim);
+
+Action add_evaluate_command(CLI::App& app, const GlobalOptions& g);
 Action add_solve_command(CLI::App& app, const GlobalOptions& g);
 Action add_export_command(CLI::App& app, const GlobalOptions& g);
 Action add_problems_command(CLI::App& app, const GlobalOptions& g);

@@ -39,6 +39,7 @@ int main(int argc, char** argv) {
     actions[sub] = adder(*sub, g);
   };
   add("solve", "Plan in a POMDP and evaluate the policy", cli::add_solve_command);
+  add("evaluate", "Evaluate a saved policy in a POMDP (simulation, or exactly for controllers)", cli::add_evaluate_command);
   add("export", "Write a problem as canonical Cassandra .POMDP text to stdout", cli::add_export_command);
   add("problems", "List the built-in problems", cli::add_problems_command);
 

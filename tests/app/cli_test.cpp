@@ -69,3 +69,56 @@ TEST_CASE("malformed problem files exit 2 with file:line:col and a caret", "[cli
   CHECK(unknown.status == 2);
   CHECK_THAT(unknown.err, Catch::Contains("did you mean 'tiger'"));
 }
+
+TEST_CASE("ppi solve --json gives value, simulated return and policy size", "[cli]") {
+  const auto r = run_ppi("solve builtin:tiger --json --episodes 300 --seed 4");
+  REQUIRE(r.status == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(j["planner"] == "pbvi");
+  CHECK(j["value"].get<double>() > 10.0);
+  CHECK(j["value"].get<double>() < 19.38);  // a 25-backup lower bound on V* = 19.37
+  CHECK(j["simulated"]["episodes"] == 300);
+  CHECK(j["alpha_vectors"].get<int>() >= 2);
+  CHECK(j.contains("seconds"));
+  // Same seed, same numbers.
+  const auto again = nlohmann::json::parse(run_ppi("solve builtin:tiger --json --episodes 300 --seed 4").out);
+  CHECK(again["simulated"]["mean"] == j["simulated"]["mean"]);
+  CHECK(again["value"] == j["value"]);
+}
+
+TEST_CASE("ppi solve --out writes a policy that ppi evaluate reads back", "[cli]") {
+  const auto dir = std::filesystem::temp_directory_path() / "ppi_cli_solve_out";
+  std::filesystem::remove_all(dir);
+  for (const std::string planner : {"pbvi", "bpi", "qmdp"}) {
+    INFO(planner);
+    const auto r = run_ppi("solve builtin:tiger --planner " + planner + " --episodes 200 --quiet --out " + dir.string());
+    REQUIRE(r.status == 0);
+    CHECK(r.out.empty());
+    REQUIRE(std::filesystem::exists(dir / "policy.json"));
+    REQUIRE(std::filesystem::exists(dir / "summary.json"));
+    const auto summary = nlohmann::json::parse(slurp(dir / "summary.json"));
+    CHECK(summary["planner"] == planner);
+    const auto e = run_ppi("evaluate " + (dir / "policy.json").string() + " builtin:tiger --episodes 200 --json");
+    REQUIRE(e.status == 0);
+    const auto j = nlohmann::json::parse(e.out);
+    CHECK(j["simulated"]["mean"].get<double>() > 10.0);  // every planner finds the listen-then-open policy
+  }
+  // Exact evaluation of the BPI controller equals the value BPI reported.
+  run_ppi("solve builtin:tiger --planner bpi --quiet --out " + dir.string());
+  const auto summary = nlohmann::json::parse(slurp(dir / "summary.json"));
+  const auto e = nlohmann::json::parse(run_ppi("evaluate " + (dir / "policy.json").string() + " builtin:tiger --exact --json").out);
+  CHECK(e["exact"].get<double>() == Approx(summary["value"].get<double>()).epsilon(1e-9));
+  // A policy for another problem is refused.
+  const auto wrong = run_ppi("evaluate " + (dir / "policy.json").string() + " builtin:shuttle");
+  CHECK(wrong.status == 2);
+  CHECK_THAT(wrong.err, Catch::Contains("does not fit"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("impossible solver parameters exit 2", "[cli]") {
+  CHECK(run_ppi("solve builtin:tiger --beliefs 0").status == 2);
+  CHECK(run_ppi("solve builtin:tiger --backups -3").status == 2);
+  CHECK(run_ppi("solve builtin:tiger --tolerance nan").status == 2);
+  CHECK(run_ppi("solve builtin:tiger --planner sarsop").status == 2);
+  CHECK(run_ppi("solve builtin:tiger --episodes 0").status == 2);
+}

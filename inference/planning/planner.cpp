@@ -1,0 +1,147 @@
+#include "inference/planning/planner.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+
+#include "runtime/belief.hpp"
+#include "runtime/diagnostic.hpp"
+#include "runtime/fsc.hpp"
+
+namespace ppi {
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// The single-node controller repeating the action with the best blind value at b0.
+Fsc best_blind_node(const Pomdp& pomdp) {
+  const int Z = pomdp.num_observations();
+  int best = 0;
+  double best_value = -std::numeric_limits<double>::infinity();
+  for (int a = 0; a < pomdp.num_actions(); ++a) {
+    const Fsc f = Fsc::deterministic(pomdp.num_actions(), {a}, {std::vector<int>(static_cast<std::size_t>(Z), 0)});
+    const double v = fsc_value(f, pomdp);
+    if (v > best_value) best_value = v, best = a;
+  }
+  return Fsc::deterministic(pomdp.num_actions(), {best}, {std::vector<int>(static_cast<std::size_t>(Z), 0)});
+}
+
+nlohmann::json qmdp_json(const Eigen::MatrixXd& Q, const Pomdp& pomdp) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (int s = 0; s < Q.rows(); ++s) {
+    std::vector<double> row;
+    for (int a = 0; a < Q.cols(); ++a) row.push_back(Q(s, a));
+    rows.push_back(row);
+  }
+  return {{"format", "ppi-qmdp"}, {"version", 1}, {"actions", pomdp.action_names}, {"Q", rows}};
+}
+
+void check_sizes(const std::string& name, int states, int actions, int observations, const Pomdp& p) {
+  if ((states >= 0 && states != p.num_states()) || (actions >= 0 && actions != p.num_actions()) ||
+      (observations >= 0 && observations != p.num_observations()))
+    throw UsageError(fmt::format("{}: the policy does not fit the problem ({} states, {} actions, {} observations)",
+                                 name, p.num_states(), p.num_actions(), p.num_observations()));
+}
+
+}  // namespace
+
+const std::vector<std::string>& planner_names() {
+  static const std::vector<std::string> names = {"pbvi", "bpi", "qmdp"};
+  return names;
+}
+
+PlannedPolicy plan(const Pomdp& pomdp, const PlannerSettings& settings) {
+  const auto t0 = std::chrono::steady_clock::now();
+  PlannedPolicy out;
+  out.planner = settings.name;
+  if (settings.name == "pbvi") {
+    PbviResult r = solve_pbvi(pomdp, settings.pbvi);
+    out.value = r.value_at_start;
+    out.value_kind = "lower bound";
+    out.size = r.policy.size();
+    out.size_unit = "alpha_vectors";
+    out.iterations = r.backups_done;
+    out.policy = r.policy.to_json(pomdp.action_names);
+    out.details = {{"beliefs", r.beliefs_used}, {"backups", r.backups_done}};
+    auto policy = std::make_shared<AlphaVectors>(std::move(r.policy));
+    out.make_controller = [&pomdp, policy] { return std::make_unique<AlphaVectorController>(pomdp, *policy); };
+  } else if (settings.name == "bpi") {
+    BpiResult r = bounded_policy_iteration(pomdp, best_blind_node(pomdp), settings.bpi);
+    out.value = r.value_trace().back();
+    out.value_kind = "exact";
+    out.size = r.fsc.num_nodes();
+    out.size_unit = "nodes";
+    out.iterations = static_cast<int>(r.trace.size());
+    out.policy = r.fsc.to_json();
+    out.details = {{"value_trace", r.value_trace()}, {"converged", r.converged}};
+    auto fsc = std::make_shared<Fsc>(std::move(r.fsc));
+    out.make_controller = [fsc] { return std::make_unique<FscController>(*fsc); };
+  } else if (settings.name == "qmdp") {
+    QmdpResult r = solve_qmdp(pomdp, settings.qmdp);
+    out.value = qmdp_value(r.Q, pomdp.start);
+    out.value_kind = "upper bound";
+    out.size = static_cast<int>(r.Q.cols());
+    out.size_unit = "actions";
+    out.iterations = r.iterations;
+    out.policy = qmdp_json(r.Q, pomdp);
+    out.details = {{"residual", r.residual}, {"converged", r.converged}};
+    auto Q = std::make_shared<Eigen::MatrixXd>(std::move(r.Q));
+    out.make_controller = [&pomdp, Q] { return std::make_unique<QmdpController>(pomdp, *Q); };
+  } else {
+    throw UsageError(fmt::format("unknown planner '{}' (choose pbvi, bpi or qmdp)", settings.name));
+  }
+  out.seconds = seconds_since(t0);
+  return out;
+}
+
+LoadedPolicy load_policy(const nlohmann::json& doc, const std::string& name) {
+  LoadedPolicy out;
+  if (!doc.is_object()) throw UsageError(fmt::format("{}: a policy must be a JSON object", name));
+  const std::string format = doc.value("format", "");
+  if (format == "ppi-alpha-vectors") {
+    auto policy = std::make_shared<AlphaVectors>(AlphaVectors::from_json(doc, name));
+    out.kind = "alpha_vectors";
+    out.check_fits = [policy, name](const Pomdp& p) {
+      check_sizes(name, policy->num_states(), -1, -1, p);
+      for (int a : policy->actions()) if (a >= p.num_actions()) check_sizes(name, -1, a + 1, -1, p);
+    };
+    out.make_controller = [policy](const Pomdp& p) { return std::make_unique<AlphaVectorController>(p, *policy); };
+  } else if (format == "ppi-qmdp") {
+    if (!doc.contains("Q") || !doc["Q"].is_array() || doc["Q"].empty())
+      throw UsageError(fmt::format("{}: a QMDP policy needs a non-empty \"Q\" array", name));
+    const auto& rows = doc["Q"];
+    const std::size_t A = rows[0].size();
+    auto Q = std::make_shared<Eigen::MatrixXd>(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(A));
+    for (std::size_t s = 0; s < rows.size(); ++s) {
+      if (!rows[s].is_array() || rows[s].size() != A)
+        throw UsageError(fmt::format("{}: Q row {} does not have {} numbers", name, s, A));
+      for (std::size_t a = 0; a < A; ++a) {
+        if (!rows[s][a].is_number()) throw UsageError(fmt::format("{}: Q[{}][{}] is not a number", name, s, a));
+        (*Q)(static_cast<Eigen::Index>(s), static_cast<Eigen::Index>(a)) = rows[s][a].get<double>();
+      }
+    }
+    out.kind = "qmdp";
+    out.check_fits = [Q, name](const Pomdp& p) { check_sizes(name, static_cast<int>(Q->rows()), static_cast<int>(Q->cols()), -1, p); };
+    out.make_controller = [Q](const Pomdp& p) { return std::make_unique<QmdpController>(p, *Q); };
+  } else if (doc.contains("pi")) {
+    std::shared_ptr<Fsc> fsc;
+    try {
+      fsc = std::make_shared<Fsc>(Fsc::from_json(doc));
+    } catch (const UsageError&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw UsageError(fmt::format("{}: {}", name, e.what()));
+    }
+    out.kind = "fsc";
+    out.check_fits = [fsc, name](const Pomdp& p) { check_sizes(name, -1, fsc->num_actions(), fsc->num_observations(), p); };
+    out.make_controller = [fsc](const Pomdp&) { return std::make_unique<FscController>(*fsc); };
+    out.exact_value = [fsc](const Pomdp& p) { return fsc_value(*fsc, p); };
+  } else {
+    throw UsageError(fmt::format("{}: not a ppi policy (expected alpha vectors, a finite-state controller or QMDP values)", name));
+  }
+  return out;
+}
+
+}  // namespace ppi

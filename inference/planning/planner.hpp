@@ -1,0 +1,71 @@
+#pragma once
+// One entry point for "solve this model with the named planner": PBVI (alpha vectors), BPI
+// (a finite-state controller) or QMDP. The CLI and the agents use it so every planner is
+// reachable the same way and yields a runnable Controller plus a serialisable policy.
+#include <nlohmann/json.hpp>
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "inference/planning/bpi.hpp"
+#include "inference/planning/pbvi.hpp"
+#include "inference/planning/qmdp.hpp"
+#include "runtime/policy.hpp"
+#include "runtime/pomdp.hpp"
+
+namespace ppi {
+
+/// Which planner to run and its parameters (only the chosen planner's fields are used).
+struct PlannerSettings {
+  std::string name = "pbvi";  ///< pbvi | bpi | qmdp
+  PbviOptions pbvi;
+  /// BPI starts from one deterministic node taking the best blind action, then runs
+  /// bpi.iterations sweeps with node addition up to bpi.max_nodes.
+  BpiOptions bpi = [] {
+    BpiOptions o;
+    o.iterations = 50;
+    o.max_nodes = 20;
+    return o;
+  }();
+  QmdpOptions qmdp;
+};
+
+/// The planners `PlannerSettings::name` accepts.
+const std::vector<std::string>& planner_names();
+
+/// A solved policy, whatever the planner.
+struct PlannedPolicy {
+  std::string planner;
+  /// The planner's own value at b0: PBVI's lower bound, BPI's exact controller value, QMDP's upper bound.
+  double value = 0;
+  std::string value_kind;  ///< "lower bound", "exact", "upper bound"
+  int size = 0;            ///< alpha vectors, controller nodes, or Q columns
+  std::string size_unit;   ///< "alpha_vectors", "nodes", "actions"
+  int iterations = 0;      ///< backups, BPI sweeps, or value-iteration sweeps
+  double seconds = 0;
+  nlohmann::json policy;   ///< the policy document (alpha vectors, FSC or Q)
+  nlohmann::json details;  ///< planner-specific figures (PBVI: beliefs, backups; BPI: value per sweep)
+  /// Makes a fresh controller that runs the policy in `pomdp` (the model it was solved for).
+  std::function<std::unique_ptr<Controller>()> make_controller;
+};
+
+/// Solves `pomdp` with the planner named in `settings`; ppi::UsageError for an unknown name.
+PlannedPolicy plan(const Pomdp& pomdp, const PlannerSettings& settings);
+
+/// A policy read back from a JSON document written by plan(): alpha vectors
+/// ("format": "ppi-alpha-vectors"), a finite-state controller (has "pi"), or QMDP ("format": "ppi-qmdp").
+struct LoadedPolicy {
+  std::string kind;  ///< "alpha_vectors", "fsc", "qmdp"
+  std::function<std::unique_ptr<Controller>(const Pomdp&)> make_controller;
+  /// Exact value at b0 when the policy can be evaluated exactly in a model (FSCs); empty otherwise.
+  std::function<double(const Pomdp&)> exact_value;
+  /// Throws ppi::UsageError when the policy does not fit the model's sizes.
+  std::function<void(const Pomdp&)> check_fits;
+};
+
+/// Reads a policy document; `name` is used in error messages (ppi::UsageError).
+LoadedPolicy load_policy(const nlohmann::json& doc, const std::string& name);
+
+}  // namespace ppi
