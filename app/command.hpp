@@ -28,6 +28,9 @@ void say(const GlobalOptions& g, const std::string& text);
 /// Prints one JSON object on stdout (used with --json).
 void emit_json(const nlohmann::json& j);
 
+/// Accepts a finite number ≥ 0 (CLI11's own range check prints the whole double range).
+CLI::Validator finite_non_negative();
+
 /// --episodes and --steps for commands that simulate a policy.
 void add_simulation_flags(CLI::App& app, int& episodes, int& steps);
 /// The "simulated" object of --json output.

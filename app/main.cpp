@@ -2,6 +2,7 @@
 // 0 ok, 1 runtime failure, 2 bad input or usage. Errors go to stderr.
 #include <fmt/format.h>
 
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <map>
@@ -16,6 +17,20 @@ void say(const GlobalOptions& g, const std::string& text) {
 }
 
 void emit_json(const nlohmann::json& j) { std::cout << j.dump(2) << std::endl; }
+
+CLI::Validator finite_non_negative() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        try {
+          std::size_t used = 0;
+          const double v = std::stod(text, &used);
+          if (used == text.size() && std::isfinite(v) && v >= 0) return {};
+        } catch (const std::exception&) {
+        }
+        return "must be a finite number >= 0, not '" + text + "'";
+      },
+      "NUMBER>=0");
+}
 
 }  // namespace ppi::cli
 

@@ -53,7 +53,7 @@ Action add_solve_command(CLI::App& app, const GlobalOptions& g) {
       ->capture_default_str();
   app.add_option("--tolerance", pbvi.tolerance,
                  "PBVI: stop when no belief's value changes by more than this (0: run every backup)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(finite_non_negative())
       ->capture_default_str();
   app.add_option("--iterations", bpi.iterations, "BPI: improvement sweeps")->check(CLI::Range(0, 1000000))->capture_default_str();
   app.add_option("--nodes", bpi.max_nodes, "BPI: node cap for escaping local optima")
