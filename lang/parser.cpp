@@ -222,7 +222,6 @@ void add_error(State& st, Span span, std::string message, std::vector<Note> note
 /// Whitespace and comments; an unterminated block comment is an error.
 struct skipper_parser : x3::parser<skipper_parser> {
   using attribute_type = x3::unused_type;
-  static bool const has_attribute = false;
 
   template <class Context, class RContext, class Attribute>
   bool parse(It& first, const It& last, const Context&, RContext&, Attribute&) const {
@@ -237,7 +236,6 @@ struct skipper_parser : x3::parser<skipper_parser> {
 
 struct ident_parser : x3::parser<ident_parser> {
   using attribute_type = ast::Ident;
-  static bool const has_attribute = true;
 
   template <class Context, class RContext, class Attribute>
   bool parse(It& first, const It& last, const Context& ctx, RContext&, Attribute& attr) const {
@@ -256,7 +254,6 @@ struct ident_parser : x3::parser<ident_parser> {
 /// A statement keyword, not followed by a name character.
 struct keyword_parser : x3::parser<keyword_parser> {
   using attribute_type = x3::unused_type;
-  static bool const has_attribute = false;
   std::string_view word;
   constexpr explicit keyword_parser(std::string_view w) : word(w) {}
 
@@ -277,7 +274,6 @@ struct keyword_parser : x3::parser<keyword_parser> {
 /// of the range of a double is an error, not a shorter match.
 struct number_parser : x3::parser<number_parser> {
   using attribute_type = ast::Number;
-  static bool const has_attribute = true;
 
   template <class Context, class RContext, class Attribute>
   bool parse(It& first, const It& last, const Context& ctx, RContext&, Attribute& attr) const {
@@ -313,7 +309,6 @@ struct number_parser : x3::parser<number_parser> {
 /// A double-quoted string on one line, with the escapes \" \\ \n \t \r.
 struct string_parser : x3::parser<string_parser> {
   using attribute_type = ast::String;
-  static bool const has_attribute = true;
 
   template <class Context, class RContext, class Attribute>
   bool parse(It& first, const It& last, const Context& ctx, RContext&, Attribute& attr) const {
@@ -359,7 +354,6 @@ enum class Bracket { none, open, close };
 template <bool WithOffset>
 struct punct_parser : x3::parser<punct_parser<WithOffset>> {
   using attribute_type = std::conditional_t<WithOffset, std::uint32_t, x3::unused_type>;
-  static bool const has_attribute = WithOffset;
   char ch;
   Bracket bracket;
   constexpr punct_parser(char c, Bracket b) : ch(c), bracket(b) {}
@@ -382,7 +376,6 @@ struct punct_parser : x3::parser<punct_parser<WithOffset>> {
 /// an argument list missing its closing bracket ends before the next statement.
 struct no_statement_ahead_parser : x3::parser<no_statement_ahead_parser> {
   using attribute_type = x3::unused_type;
-  static bool const has_attribute = false;
 
   template <class Context, class RContext, class Attribute>
   bool parse(It& first, const It& last, const Context& ctx, RContext&, Attribute&) const {
@@ -645,14 +638,14 @@ const auto primary_def = number[to_expr] | string_lit[to_expr] | call[to_expr] |
 const auto call_def = spanned[nest[no_statement_ahead >> ident[set_callee] >>
          -(open_paren[set_parens] >
            named("an argument or ')'",
-                 close_paren | (arg[push_arg] >> *(x3::lit(',') > named("an argument after ','", arg[push_arg])) >
+                 close_paren | ((arg[push_arg] >> *(x3::lit(',') > named("an argument after ','", arg[push_arg]))) >
                                 named("@close-args", close_paren))))]];
 
-const auto arg_def = spanned[(ident >> x3::lit('=') > named(kExprKey, expr))[make_arg<ast::ArgKind::value>{}] |
-                     (ident >> x3::lit('~') > named("a prior after '~'", call))[make_arg<ast::ArgKind::prior>{}] |
+const auto arg_def = spanned[((ident >> x3::lit('=')) > named(kExprKey, expr))[make_arg<ast::ArgKind::value>{}] |
+                     ((ident >> x3::lit('~')) > named("a prior after '~'", call))[make_arg<ast::ArgKind::prior>{}] |
                      expr[make_arg<ast::ArgKind::positional>{}]];
 
-const auto setting_def = spanned[no_statement_ahead >> ident[set_setting_name] >
+const auto setting_def = spanned[(no_statement_ahead >> ident[set_setting_name]) >
                          named("'=' or '~' after the setting name",
                                (x3::lit('=') > named(kExprKey, expr))[set_setting_value] |
                                    (x3::lit('~') > named("a prior after '~'", call))[set_setting_prior]) >
@@ -686,8 +679,8 @@ const auto infer_def = spanned[(keyword_parser("infer") > named("an inference ap
                         named("'{' or ';' after the inference approach", block[set_block] | x3::lit(';'))) >>
                        -optional_semicolon];
 
-const auto plan_def = spanned[(keyword_parser("plan") > named("a planner after 'plan'", call[push_planner])) >>
-                          *(x3::lit(',') > named("a planner after ','", call[push_planner])) >
+const auto plan_def = spanned[((keyword_parser("plan") > named("a planner after 'plan'", call[push_planner])) >>
+                           *(x3::lit(',') > named("a planner after ','", call[push_planner]))) >
                       named("<',' or ';' after the planner", x3::lit(';'))];
 
 const auto experiment_def = spanned[(keyword_parser("experiment") > named("'{' after 'experiment'", block[set_block])) >>
@@ -795,8 +788,10 @@ Recovery report_failure(State& st, It start, It where, const std::string& which)
     r.in_place = at_eof || (newline_before && (is_ident_start(*fail) || *fail == '}'));
   } else {
     message = "expected " + which;
-    if (which.find("'~'") != std::string::npos && !at_eof && *fail == '=')
-      notes.push_back({Span{}, "a prior is drawn with '~', as in 'world M ~ ipomdp()'"});
+    if (which.rfind("'~'", 0) == 0 && !at_eof && *fail == '=')
+      notes.push_back({Span{}, which.find("policy") != std::string::npos
+                                   ? "a prior is introduced with '~', as in 'policy pi ~ ifsc();'"
+                                   : "a prior is introduced with '~', as in 'world M ~ ipomdp();'"});
   }
   if (at_eof) r.in_place = true;
   // A byte that cannot start any token is named, since it may not show in a terminal.
