@@ -1,0 +1,11 @@
+# The libFuzzer target of the .ppl parser. Added by the top-level CMakeLists.txt only when the
+# C++ compiler is clang (libFuzzer ships with clang); fuzz/run.sh configures such a build in
+# build-fuzz/. It compiles the front end's sources directly rather than linking ppi_lib, so a
+# fuzzing build needs nothing but Boost headers and fmt.
+file(GLOB PPI_FUZZ_LANG_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/lang/*.cpp)
+add_executable(ppi_parser_fuzzer parser_fuzzer.cpp ${PPI_FUZZ_LANG_SOURCES} ${PROJECT_SOURCE_DIR}/runtime/diagnostic.cpp)
+target_include_directories(ppi_parser_fuzzer PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(ppi_parser_fuzzer PRIVATE Boost::headers fmt::fmt ppi_warnings)
+target_compile_options(ppi_parser_fuzzer PRIVATE -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
+                       -fno-omit-frame-pointer)
+target_link_options(ppi_parser_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
