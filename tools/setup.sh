@@ -3,6 +3,7 @@
 #   tools/setup.sh run    install missing packages, build, run the default example
 #   tools/setup.sh test   install missing packages, build, run the whole test suite
 #   tools/setup.sh asan   the test suite again under AddressSanitizer + UBSan (build-asan/)
+#   tools/setup.sh fuzz   build the spec-parser fuzzer with clang and run it for 60 s
 # Idempotent: when every package is present and the build is current it only re-runs the job.
 set -euo pipefail
 mode=${1:-run}
@@ -11,6 +12,7 @@ cd "$root"
 
 packages=(g++ cmake ninja-build ccache pkg-config libeigen3-dev libboost-dev libboost-random-dev
           catch2 libfmt-dev libcli11-dev nlohmann-json3-dev coinor-libclp-dev)
+[ "$mode" = fuzz ] && packages+=(clang libclang-rt-14-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -44,8 +46,11 @@ case "$mode" in
     ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
       ctest --test-dir "$root/build-asan" --output-on-failure -j"$jobs" -L quick
     ;;
+  fuzz)
+    bash "$root/fuzz/run.sh" "${PPI_FUZZ_SECONDS:-60}"
+    ;;
   *)
-    echo "usage: tools/setup.sh run|test|asan" >&2
+    echo "usage: tools/setup.sh run|test|asan|fuzz" >&2
     exit 2
     ;;
 esac
