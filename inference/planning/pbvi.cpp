@@ -8,13 +8,19 @@
 // block over that column set, so its product with Γ runs as a GEMM.
 //
 // One backup. With Γᵀ (K×S, column s = the K alpha values at state s):
-//   scores_ao = Γᵀ·P_aoᵀ (K × rows): GEMM for dense blocks, row-wise sparse axpys of Γᵀ columns
-//   for sparse blocks; per row keep max_k and the first argmax k*(a,o,b).
-//   value(b,a) = b·R̄_a + γ Σ_o max_k scores_ao[k,b]; a*(b) = first argmax over a.
+//   scores_ao = Γᵀ·P_aoᵀ (K × rows), per row the selected k*(a,o,b) (lowest index within the
+//   tie tolerance of the max) and its exact score:
+//     * sparse blocks: row-wise axpys of Γᵀ columns in double;
+//     * dense blocks: a float GEMM on the mass-normalised rows screens the candidates (every k
+//       whose float score is within 2e + τ of the float max, e = a rigorous bound on the float
+//       error), then the candidates (usually 1–3) are scored exactly in double. The float GEMM
+//       runs twice as fast as a double one at the same SIMD width, and the result is exactly
+//       what an all-double computation with the same tie rule selects.
+//   value(b,a) = b·R̄_a + γ Σ_o score_ao[k*,b]; a*(b) = lowest action within τ of the best.
 // Only then are the new vectors assembled, one per distinct tuple (a*, k*(a*,o,b) for all o):
 //   v(s') = Σ_o O[a*](s',o)·Γ(s', k*_o),   α = R̄(·,a*) + γ·T[a*]·v
 // which equals R̄_a* + γ Σ_o T[a*] diag(O[a*](·,o)) Γ_{k*_o} with one sparse mat-vec instead of
-// |O| projections. Exact dedupe therefore costs one hash per belief.
+// |O| projections g_{a,o}^k. Exact dedupe therefore costs one hash per belief.
 #include "inference/planning/pbvi.hpp"
 
 #include <fmt/format.h>
@@ -28,63 +34,266 @@
 
 #include "runtime/diagnostic.hpp"
 
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define PPI_PBVI_X86_KERNELS 1
+#include <immintrin.h>
+#endif
+
 namespace ppi {
 namespace {
 
+// ---------------------------------------------------------------------------------------------
+// The float screening GEMM. The build targets baseline x86-64 (SSE2), where Eigen's float GEMM
+// is the kernel. On CPUs with AVX2 + FMA (checked at run time; no -march flags) a hand-written
+// 24×4 register-tiled kernel runs instead, ~2.4× faster. Both compute the same products up to
+// float rounding, which the screening bound covers, so results do not depend on the kernel.
+
+constexpr int kTileK = 24;  // rows (alpha vectors) per micro-tile: 3 AVX registers
+constexpr int kTileN = 4;   // columns (beliefs) per micro-tile
+
+Eigen::Index round_up(Eigen::Index x, Eigen::Index m) { return (x + m - 1) / m * m; }
+
+#ifdef PPI_PBVI_X86_KERNELS
+bool cpu_has_avx2_fma() {
+  static const bool ok = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  return ok;
+}
+
+/// C (Kp×n, leading dimension Kp) = A (Kp×U, ld Kp) · B (U×n, ld ldb); Kp % 24 == 0, n % 4 == 0.
+__attribute__((target("avx2,fma"))) void sgemm_avx2(const float* A, Eigen::Index Kp, Eigen::Index U, const float* B,
+                                                     Eigen::Index ldb, Eigen::Index n, float* C) {
+  for (Eigen::Index k0 = 0; k0 < Kp; k0 += kTileK)
+    for (Eigen::Index j0 = 0; j0 < n; j0 += kTileN) {
+      __m256 c00 = _mm256_setzero_ps(), c01 = c00, c02 = c00, c10 = c00, c11 = c00, c12 = c00;
+      __m256 c20 = c00, c21 = c00, c22 = c00, c30 = c00, c31 = c00, c32 = c00;
+      const float* a = A + k0;
+      const float* b0 = B + j0 * ldb;
+      const float* b1 = b0 + ldb;
+      const float* b2 = b1 + ldb;
+      const float* b3 = b2 + ldb;
+      for (Eigen::Index u = 0; u < U; ++u, a += Kp) {
+        const __m256 a0 = _mm256_loadu_ps(a), a1 = _mm256_loadu_ps(a + 8), a2 = _mm256_loadu_ps(a + 16);
+        __m256 x = _mm256_broadcast_ss(b0 + u);
+        c00 = _mm256_fmadd_ps(a0, x, c00);
+        c01 = _mm256_fmadd_ps(a1, x, c01);
+        c02 = _mm256_fmadd_ps(a2, x, c02);
+        x = _mm256_broadcast_ss(b1 + u);
+        c10 = _mm256_fmadd_ps(a0, x, c10);
+        c11 = _mm256_fmadd_ps(a1, x, c11);
+        c12 = _mm256_fmadd_ps(a2, x, c12);
+        x = _mm256_broadcast_ss(b2 + u);
+        c20 = _mm256_fmadd_ps(a0, x, c20);
+        c21 = _mm256_fmadd_ps(a1, x, c21);
+        c22 = _mm256_fmadd_ps(a2, x, c22);
+        x = _mm256_broadcast_ss(b3 + u);
+        c30 = _mm256_fmadd_ps(a0, x, c30);
+        c31 = _mm256_fmadd_ps(a1, x, c31);
+        c32 = _mm256_fmadd_ps(a2, x, c32);
+      }
+      float* c = C + j0 * Kp + k0;
+      _mm256_storeu_ps(c, c00);
+      _mm256_storeu_ps(c + 8, c01);
+      _mm256_storeu_ps(c + 16, c02);
+      c += Kp;
+      _mm256_storeu_ps(c, c10);
+      _mm256_storeu_ps(c + 8, c11);
+      _mm256_storeu_ps(c + 16, c12);
+      c += Kp;
+      _mm256_storeu_ps(c, c20);
+      _mm256_storeu_ps(c + 8, c21);
+      _mm256_storeu_ps(c + 16, c22);
+      c += Kp;
+      _mm256_storeu_ps(c, c30);
+      _mm256_storeu_ps(c + 8, c31);
+      _mm256_storeu_ps(c + 16, c32);
+    }
+}
+
+/// max of x[0..K) (K ≥ 1).
+__attribute__((target("avx2"))) float max_avx2(const float* x, Eigen::Index K) {
+  Eigen::Index k = 0;
+  float m = x[0];
+  if (K >= 8) {
+    __m256 v = _mm256_loadu_ps(x);
+    for (k = 8; k + 8 <= K; k += 8) v = _mm256_max_ps(v, _mm256_loadu_ps(x + k));
+    alignas(32) float t[8];
+    _mm256_store_ps(t, v);
+    m = t[0];
+    for (float y : t) m = std::max(m, y);
+  }
+  for (; k < K; ++k) m = std::max(m, x[k]);
+  return m;
+}
+
+/// Writes the k < K with x[k] ≥ thr to out (increasing) and returns how many.
+__attribute__((target("avx2"))) int above_avx2(const float* x, Eigen::Index K, float thr, int* out) {
+  int n = 0;
+  Eigen::Index k = 0;
+  const __m256 t = _mm256_set1_ps(thr);
+  for (; k + 8 <= K; k += 8) {
+    unsigned mask = static_cast<unsigned>(_mm256_movemask_ps(_mm256_cmp_ps(_mm256_loadu_ps(x + k), t, _CMP_GE_OQ)));
+    while (mask) {
+      out[n++] = static_cast<int>(k) + __builtin_ctz(mask);
+      mask &= mask - 1;
+    }
+  }
+  for (; k < K; ++k)
+    if (x[k] >= thr) out[n++] = static_cast<int>(k);
+  return n;
+}
+#endif
+
+/// C = A·B as above, with whichever kernel the CPU supports.
+void screen_gemm(const Eigen::MatrixXf& A, const Eigen::MatrixXf& B, Eigen::Index col0, Eigen::Index n, Eigen::MatrixXf& C) {
+  C.resize(A.rows(), n);
+#ifdef PPI_PBVI_X86_KERNELS
+  if (cpu_has_avx2_fma()) {
+    sgemm_avx2(A.data(), A.rows(), A.cols(), B.data() + col0 * B.rows(), B.rows(), n, C.data());
+    return;
+  }
+#endif
+  C.noalias() = A * B.middleCols(col0, n);
+}
+
+float max_of(const float* x, Eigen::Index K) {
+#ifdef PPI_PBVI_X86_KERNELS
+  if (cpu_has_avx2_fma()) return max_avx2(x, K);
+#endif
+  return Eigen::Map<const Eigen::VectorXf>(x, K).maxCoeff();
+}
+
+int indices_above(const float* x, Eigen::Index K, float thr, int* out) {
+#ifdef PPI_PBVI_X86_KERNELS
+  if (cpu_has_avx2_fma()) return above_avx2(x, K, thr, out);
+#endif
+  int n = 0;
+  for (Eigen::Index k = 0; k < K; ++k)
+    if (x[k] >= thr) out[n++] = static_cast<int>(k);
+  return n;
+}
+
+// ---------------------------------------------------------------------------------------------
+
 using RowMajorSparse = Eigen::SparseMatrix<double, Eigen::RowMajor>;
 
-/// Rows of a sparse N×S matrix that share an (action, observation): P_ao, or B itself.
+constexpr double kDenseMinDensity = 0.3;  // below this fill the CSR axpy path beats a GEMM on the block
+constexpr Eigen::Index kGemmChunk = 128;  // beliefs per GEMM call: the K×chunk scores stay in L2
+constexpr float kFloatTiny = 1e-30f;      // normalised entries below this are dropped from the float copy
+constexpr double kFloatEps = 0x1p-24;     // unit roundoff of float
+
+/// Sparse rows (CSR): B itself, or the predicted beliefs B·T[a] of one action.
+struct Csr {
+  std::vector<int> ptr{0}, col;
+  std::vector<double> val;
+  int row_begin(int r) const { return ptr[static_cast<std::size_t>(r)]; }
+  int row_end(int r) const { return ptr[static_cast<std::size_t>(r) + 1]; }
+};
+
+/// The rows of P_ao = (B·T[a]) ∘ O[a](·,o)ᵀ with nonzero mass (or of B itself, with o ≡ 1).
+/// Built in two passes over the same entries (rows in increasing order): count() then, after
+/// allocate(), add(); exactly-sized storage.
+///   sparse form: the entries as CSR (row_ptr/cols/vals), scored in double by axpys;
+///   dense form:  Xf, the rows divided by their mass, in float over the union of columns
+///                (screening GEMM); exact scores are recomputed from the source CSR row
+///                (src, row b) times ocol, so no double copy of the block is kept.
 struct RowBlock {
   std::vector<int> rows;     ///< belief ids, increasing
-  std::vector<int> row_ptr;  ///< CSR offsets (rows.size() + 1), sparse form only
+  std::vector<double> mass;  ///< row sums (P(o|b,a) for P_ao; 1 for B)
+  std::vector<int> row_ptr;  ///< sparse form
   std::vector<int> cols;
   std::vector<double> vals;
   bool dense = false;
   bool all_cols = false;     ///< dense block spans every state in order (no gather needed)
   std::vector<int> ucols;    ///< dense form: the union of columns, increasing
-  Eigen::MatrixXd Xt;        ///< dense form: |ucols| × rows, column r = row r restricted to ucols
+  std::vector<int> pos;      ///< dense form, during the build: state → index in ucols
+  Eigen::MatrixXf Xf;        ///< dense form: |ucols| × rows (padded to kTileN columns)
+  const Csr* src = nullptr;  ///< dense form: the rows before ∘ O (B·T[a], or B)
+  std::vector<double> ocol;  ///< dense form: O[a](s, o) for every s (empty: all ones)
 
-  std::size_t nnz() const { return vals.size(); }
-
-  void begin_row(int r) {
-    rows.push_back(r);
-    row_ptr.push_back(static_cast<int>(cols.size()));
-  }
-  void finish() { row_ptr.push_back(static_cast<int>(cols.size())); }
-
-  /// Switches to the dense form when the entries fill at least `min_density` of the rows ×
-  /// (union of columns) rectangle.
-  void choose_form(int num_states, double min_density, std::vector<int>& pos) {
-    if (rows.empty()) return;
-    ucols = cols;
-    std::sort(ucols.begin(), ucols.end());
-    ucols.erase(std::unique(ucols.begin(), ucols.end()), ucols.end());
-    const double area = static_cast<double>(rows.size()) * static_cast<double>(ucols.size());
-    if (static_cast<double>(nnz()) < min_density * area) {
-      ucols.clear();
-      return;
+  // Pass 1: counts and masses.
+  std::size_t nnz = 0;
+  int last_row = -1;
+  void count(int row, double v) {
+    if (row != last_row) {
+      last_row = row;
+      mass.push_back(0.0);
     }
-    dense = true;
-    all_cols = static_cast<int>(ucols.size()) == num_states;
-    for (std::size_t j = 0; j < ucols.size(); ++j) pos[static_cast<std::size_t>(ucols[j])] = static_cast<int>(j);
-    Xt.setZero(static_cast<Eigen::Index>(ucols.size()), static_cast<Eigen::Index>(rows.size()));
-    for (std::size_t r = 0; r < rows.size(); ++r)
-      for (int j = row_ptr[r]; j < row_ptr[r + 1]; ++j)
-        Xt(pos[static_cast<std::size_t>(cols[static_cast<std::size_t>(j)])], static_cast<Eigen::Index>(r)) =
-            vals[static_cast<std::size_t>(j)];
-    for (int c : ucols) pos[static_cast<std::size_t>(c)] = -1;
-    std::vector<int>().swap(row_ptr);
-    std::vector<int>().swap(cols);
-    std::vector<double>().swap(vals);
+    mass.back() += v;
+    ++nnz;
+  }
+
+  /// Chooses the form: dense when the entries fill at least `min_density` of the rows × (union
+  /// of columns) rectangle. `used` flags the columns seen in pass 1 (size S).
+  void allocate(const char* used, int num_states, double min_density) {
+    last_row = -1;
+    if (mass.empty()) return;
+    std::vector<int> u;
+    for (int c = 0; c < num_states; ++c)
+      if (used[c]) u.push_back(c);
+    rows.reserve(mass.size());
+    const double area = static_cast<double>(mass.size()) * static_cast<double>(u.size());
+    if (static_cast<double>(nnz) >= min_density * area) {
+      dense = true;
+      ucols = std::move(u);
+      all_cols = static_cast<int>(ucols.size()) == num_states;
+      pos.assign(static_cast<std::size_t>(num_states), -1);
+      for (std::size_t j = 0; j < ucols.size(); ++j) pos[static_cast<std::size_t>(ucols[j])] = static_cast<int>(j);
+      // zero columns pad the last micro-tile
+      Xf.setZero(static_cast<Eigen::Index>(ucols.size()), round_up(static_cast<Eigen::Index>(mass.size()), kTileN));
+    } else {
+      row_ptr.reserve(mass.size() + 1);
+      cols.reserve(nnz);
+      vals.reserve(nnz);
+    }
+  }
+
+  // Pass 2.
+  void add(int row, int col, double v) {
+    if (row != last_row) {
+      last_row = row;
+      rows.push_back(row);
+      if (!dense) row_ptr.push_back(static_cast<int>(cols.size()));
+    }
+    if (dense) {
+      const std::size_t r = rows.size() - 1;
+      const auto q = static_cast<float>(v / mass[r]);
+      Xf(pos[static_cast<std::size_t>(col)], static_cast<Eigen::Index>(r)) = q < kFloatTiny ? 0.0f : q;
+    } else {
+      cols.push_back(col);
+      vals.push_back(v);
+    }
+  }
+
+  void finish() {
+    if (!dense && !rows.empty()) row_ptr.push_back(static_cast<int>(cols.size()));
+    std::vector<int>().swap(pos);
+  }
+
+  /// Exact x·α for row r of a dense block (α = column of Γ, S entries).
+  double exact_dot(std::size_t r, const double* alpha) const {
+    const int b = rows[r];
+    double v0 = 0, v1 = 0;
+    int j = src->row_begin(b);
+    const int end = src->row_end(b);
+    const int* c = src->col.data();
+    const double* x = src->val.data();
+    if (ocol.empty()) {
+      for (; j + 1 < end; j += 2) {
+        v0 += x[j] * alpha[c[j]];
+        v1 += x[j + 1] * alpha[c[j + 1]];
+      }
+      if (j < end) v0 += x[j] * alpha[c[j]];
+    } else {
+      const double* oc = ocol.data();
+      for (; j + 1 < end; j += 2) {
+        v0 += x[j] * oc[c[j]] * alpha[c[j]];
+        v1 += x[j + 1] * oc[c[j + 1]] * alpha[c[j + 1]];
+      }
+      if (j < end) v0 += x[j] * oc[c[j]] * alpha[c[j]];
+    }
+    return v0 + v1;
   }
 };
-
-/// First index of the maximum of a contiguous vector (ties → lowest index, as the definition).
-inline int first_argmax(const double* x, Eigen::Index n, double max_value) {
-  for (Eigen::Index k = 0; k < n; ++k)
-    if (x[k] == max_value) return static_cast<int>(k);
-  return 0;  // unreachable for finite input
-}
 
 struct TupleHash {
   std::size_t operator()(const std::vector<int>& v) const noexcept {
@@ -111,10 +320,16 @@ struct VectorHash {
   }
 };
 
-constexpr double kDenseMinDensity = 0.3;  // below this the CSR axpy path wins (measured on the bench problems)
-constexpr Eigen::Index kGemmChunk = 128;  // beliefs per GEMM call: keeps the K×chunk scores in L2
-
 }  // namespace
+
+double pbvi_tie_tolerance(const AlphaVectors& gamma) {
+  const double gmax = gamma.empty() ? 0.0 : gamma.vectors().cwiseAbs().maxCoeff();
+  return kPbviTieRelative * std::max(1.0, gmax);
+}
+
+#ifdef PPI_PBVI_STATS
+long g_stats_queries = 0, g_stats_candidates = 0;
+#endif
 
 // ---------------------------------------------------------------------------------------------
 
@@ -124,16 +339,23 @@ struct PbviBackup::Impl {
   double gamma = 0;
   std::vector<RowMajorSparse> O_rows;  // O[a] with row access (s' → its observations)
   Eigen::MatrixXd Rb;                  // N×A: b·R̄_a
-  RowBlock beliefs;                    // B itself
+  Csr bcsr;                            // B
+  std::vector<Csr> pred;               // B·T[a] per action
+  RowBlock beliefs;                    // B itself, as a row block (values())
   std::vector<RowBlock> blocks;        // P_ao, index a*Z + o
 
-  // Per-backup scratch.
-  Eigen::MatrixXd GT;       // K×S: Γᵀ
-  Eigen::MatrixXd gather;   // K×|ucols|
-  Eigen::MatrixXd scores;   // K×chunk
-  Eigen::VectorXd acc;      // K
-  Eigen::MatrixXd future;   // N×A: Σ_o max_k scores
-  std::vector<int> best_k;  // (a*Z + o)*N + b
+  // Per-backup state.
+  const Eigen::MatrixXd* G = nullptr;  // S×K: Γ
+  Eigen::MatrixXd GT;                  // K×S: Γᵀ (columns = the K values at one state)
+  Eigen::MatrixXf GTf;                 // the same in float
+  double gmax = 0, tie = 0;
+  Eigen::MatrixXf gather_f;            // K×|ucols|
+  Eigen::MatrixXf scores;              // K×chunk
+  Eigen::VectorXd acc;                 // K
+  std::vector<int> cand_k;
+  std::vector<double> cand_v;
+  Eigen::MatrixXd future;              // N×A: Σ_o (selected score)
+  std::vector<int> best_k;             // (a*Z + o)*N + b
 
   Impl(const Pomdp& p, const BeliefSet& B) : pomdp(p) {
     N = static_cast<int>(B.size());
@@ -148,88 +370,149 @@ struct PbviBackup::Impl {
     O_rows.reserve(p.O.size());
     for (const auto& o : p.O) O_rows.emplace_back(o);
 
-    std::vector<int> pos(static_cast<std::size_t>(S), -1);
     Rb.resize(N, A);
-    for (int b = 0; b < N; ++b) {
-      beliefs.begin_row(b);
-      for (int s = 0; s < S; ++s)
-        if (B[static_cast<std::size_t>(b)][s] != 0) {
-          beliefs.cols.push_back(s);
-          beliefs.vals.push_back(B[static_cast<std::size_t>(b)][s]);
-        }
-      Rb.row(b) = B[static_cast<std::size_t>(b)].transpose() * p.R;
-    }
-    beliefs.finish();
+    for (int b = 0; b < N; ++b) Rb.row(b) = B[static_cast<std::size_t>(b)].transpose() * p.R;
 
-    blocks.resize(static_cast<std::size_t>(A) * static_cast<std::size_t>(Z));
-    Eigen::VectorXd pred = Eigen::VectorXd::Zero(S);
+    // B as CSR, and its own row block (for values()).
+    std::vector<char> used(static_cast<std::size_t>(S), 0);
+    for (int b = 0; b < N; ++b) {
+      for (int s = 0; s < S; ++s) {
+        const double v = B[static_cast<std::size_t>(b)][s];
+        if (v == 0) continue;
+        bcsr.col.push_back(s);
+        bcsr.val.push_back(v);
+        beliefs.count(b, v);
+        used[static_cast<std::size_t>(s)] = 1;
+      }
+      bcsr.ptr.push_back(static_cast<int>(bcsr.col.size()));
+    }
+    beliefs.allocate(used.data(), S, kDenseMinDensity);
+    for (int b = 0; b < N; ++b)
+      for (int j = bcsr.row_begin(b); j < bcsr.row_end(b); ++j)
+        beliefs.add(b, bcsr.col[static_cast<std::size_t>(j)], bcsr.val[static_cast<std::size_t>(j)]);
+    beliefs.finish();
+    beliefs.src = &bcsr;
+
+    // The predicted beliefs B·T[a] (CSR, columns increasing).
+    pred.resize(static_cast<std::size_t>(A));
+    Eigen::VectorXd acc_s = Eigen::VectorXd::Zero(S);
     std::vector<char> touched_flag(static_cast<std::size_t>(S), 0);
     std::vector<int> touched;
     for (int a = 0; a < A; ++a) {
       const RowMajorSparse& T = p.T[static_cast<std::size_t>(a)];
-      const RowMajorSparse& Orow = O_rows[static_cast<std::size_t>(a)];
-      RowBlock* bl = &blocks[static_cast<std::size_t>(a) * static_cast<std::size_t>(Z)];
+      Csr& P = pred[static_cast<std::size_t>(a)];
       for (int b = 0; b < N; ++b) {
-        // pred = b·T[a], over the touched states only.
-        for (int j = beliefs.row_ptr[static_cast<std::size_t>(b)]; j < beliefs.row_ptr[static_cast<std::size_t>(b) + 1]; ++j) {
-          const int s = beliefs.cols[static_cast<std::size_t>(j)];
-          const double w = beliefs.vals[static_cast<std::size_t>(j)];
-          for (RowMajorSparse::InnerIterator it(T, s); it; ++it) {
+        for (int j = bcsr.row_begin(b); j < bcsr.row_end(b); ++j) {
+          const double w = bcsr.val[static_cast<std::size_t>(j)];
+          for (RowMajorSparse::InnerIterator it(T, bcsr.col[static_cast<std::size_t>(j)]); it; ++it) {
             const auto s2 = static_cast<std::size_t>(it.col());
             if (!touched_flag[s2]) {
               touched_flag[s2] = 1;
               touched.push_back(static_cast<int>(s2));
             }
-            pred[static_cast<Eigen::Index>(s2)] += w * it.value();
+            acc_s[static_cast<Eigen::Index>(s2)] += w * it.value();
           }
         }
         std::sort(touched.begin(), touched.end());
         for (int s2 : touched) {
-          const double q = pred[s2];
-          if (q > 0)
-            for (RowMajorSparse::InnerIterator it(Orow, s2); it; ++it) {
-              const double v = q * it.value();
-              if (!(v > 0)) continue;
-              RowBlock& blk = bl[it.col()];
-              if (blk.rows.empty() || blk.rows.back() != b) blk.begin_row(b);
-              blk.cols.push_back(s2);
-              blk.vals.push_back(v);
-            }
-          pred[s2] = 0;
+          if (acc_s[s2] > 0) {
+            P.col.push_back(s2);
+            P.val.push_back(acc_s[s2]);
+          }
+          acc_s[s2] = 0;
           touched_flag[static_cast<std::size_t>(s2)] = 0;
         }
         touched.clear();
+        P.ptr.push_back(static_cast<int>(P.col.size()));
       }
     }
-    for (auto& blk : blocks) {
-      if (blk.rows.empty()) continue;
-      blk.finish();
-      blk.choose_form(S, kDenseMinDensity, pos);
+
+    // P_ao for every (a, o): two passes over the entries pred(b, s') · O[a](s', o) > 0.
+    const std::size_t AZ = static_cast<std::size_t>(A) * static_cast<std::size_t>(Z);
+    blocks.resize(AZ);
+    std::vector<char> used_ao(AZ * static_cast<std::size_t>(S), 0);
+    for (int pass = 0; pass < 2; ++pass) {
+      for (int a = 0; a < A; ++a) {
+        const RowMajorSparse& Orow = O_rows[static_cast<std::size_t>(a)];
+        const Csr& P = pred[static_cast<std::size_t>(a)];
+        RowBlock* bl = &blocks[static_cast<std::size_t>(a) * static_cast<std::size_t>(Z)];
+        char* used_a = &used_ao[static_cast<std::size_t>(a) * static_cast<std::size_t>(Z) * static_cast<std::size_t>(S)];
+        for (int b = 0; b < N; ++b)
+          for (int j = P.row_begin(b); j < P.row_end(b); ++j) {
+            const int s2 = P.col[static_cast<std::size_t>(j)];
+            const double q = P.val[static_cast<std::size_t>(j)];
+            for (RowMajorSparse::InnerIterator it(Orow, s2); it; ++it) {
+              const double v = q * it.value();
+              if (!(v > 0)) continue;
+              if (pass == 0) {
+                bl[it.col()].count(b, v);
+                used_a[static_cast<std::size_t>(it.col()) * static_cast<std::size_t>(S) + static_cast<std::size_t>(s2)] = 1;
+              } else {
+                bl[it.col()].add(b, s2, v);
+              }
+            }
+          }
+      }
+      if (pass == 0) {
+        for (std::size_t ao = 0; ao < AZ; ++ao) blocks[ao].allocate(&used_ao[ao * static_cast<std::size_t>(S)], S, kDenseMinDensity);
+        std::vector<char>().swap(used_ao);
+      }
     }
-    beliefs.choose_form(S, kDenseMinDensity, pos);
+    for (int a = 0; a < A; ++a)
+      for (int o = 0; o < Z; ++o) {
+        RowBlock& blk = blocks[static_cast<std::size_t>(a) * static_cast<std::size_t>(Z) + static_cast<std::size_t>(o)];
+        blk.finish();
+        if (blk.dense) {
+          blk.src = &pred[static_cast<std::size_t>(a)];
+          const Eigen::VectorXd oc = p.O[static_cast<std::size_t>(a)].col(o);
+          blk.ocol.assign(oc.data(), oc.data() + S);
+        }
+      }
     future.resize(N, A);
   }
 
-  /// For every row of `blk`: the maximum over k of (row · Γ_k) and its first argmax.
+  /// For every row x of `blk` (an unnormalised successor belief of mass m): the selected vector
+  /// k* = the lowest k with x·α_k ≥ max_j x·α_j − tie·m, and its exact score x·α_{k*}.
   template <class Sink>
   void row_max(const RowBlock& blk, Sink&& sink) {
     const Eigen::Index K = GT.rows();
     const auto R = static_cast<Eigen::Index>(blk.rows.size());
     if (R == 0) return;
     if (blk.dense) {
-      const Eigen::MatrixXd* G = &GT;
+      // Screen in float, decide in double. With q = x/m (Σq = 1) every float score is within
+      // e = (U+4)·u_f·max|Γ| (+ the dropped tiny entries) of the exact q·α_k, so every k that
+      // can be within the tie tolerance of the exact maximum has a float score ≥ max − 2e − tie.
+      const auto U = static_cast<Eigen::Index>(blk.ucols.size());
+      const Eigen::MatrixXf* Gf = &GTf;
       if (!blk.all_cols) {
-        gather.resize(K, static_cast<Eigen::Index>(blk.ucols.size()));
-        for (std::size_t j = 0; j < blk.ucols.size(); ++j) gather.col(static_cast<Eigen::Index>(j)) = GT.col(blk.ucols[j]);
-        G = &gather;
+        gather_f.resize(GTf.rows(), U);
+        for (Eigen::Index j = 0; j < U; ++j) gather_f.col(j) = GTf.col(blk.ucols[static_cast<std::size_t>(j)]);
+        Gf = &gather_f;
       }
+      const double e = (static_cast<double>(U) + 4) * kFloatEps * 1.01 * gmax +
+                       static_cast<double>(U) * static_cast<double>(kFloatTiny) * gmax;
+      const auto slack = static_cast<float>(2 * e + tie) * 1.001f;
+      cand_k.resize(static_cast<std::size_t>(K));
       for (Eigen::Index c0 = 0; c0 < R; c0 += kGemmChunk) {
         const Eigen::Index n = std::min(kGemmChunk, R - c0);
-        scores.resize(K, n);
-        scores.noalias() = *G * blk.Xt.middleCols(c0, n);
+        screen_gemm(*Gf, blk.Xf, c0, round_up(n, kTileN), scores);
         for (Eigen::Index r = 0; r < n; ++r) {
-          const double m = scores.col(r).maxCoeff();
-          sink(blk.rows[static_cast<std::size_t>(c0 + r)], m, first_argmax(scores.col(r).data(), K, m));
+          const float* sc = scores.col(r).data();
+          const int nc = indices_above(sc, K, max_of(sc, K) - slack, cand_k.data());
+          cand_v.resize(static_cast<std::size_t>(nc));
+          double best = -std::numeric_limits<double>::infinity();
+          for (int i = 0; i < nc; ++i) {
+            const double v = blk.exact_dot(static_cast<std::size_t>(c0 + r), G->col(cand_k[static_cast<std::size_t>(i)]).data());
+            cand_v[static_cast<std::size_t>(i)] = v;
+            best = std::max(best, v);
+          }
+#ifdef PPI_PBVI_STATS
+          g_stats_queries++; g_stats_candidates += nc;
+#endif
+          const double cut = best - tie * blk.mass[static_cast<std::size_t>(c0 + r)];
+          std::size_t i = 0;
+          while (cand_v[i] < cut) ++i;
+          sink(blk.rows[static_cast<std::size_t>(c0 + r)], cand_v[i], cand_k[i]);
         }
       }
       return;
@@ -246,8 +529,10 @@ struct PbviBackup::Impl {
         acc.noalias() += v[j] * GT.col(c[j]) + v[j + 1] * GT.col(c[j + 1]) + v[j + 2] * GT.col(c[j + 2]) +
                          v[j + 3] * GT.col(c[j + 3]);
       for (; j < end; ++j) acc.noalias() += v[j] * GT.col(c[j]);
-      const double m = acc.maxCoeff();
-      sink(blk.rows[static_cast<std::size_t>(r)], m, first_argmax(acc.data(), K, m));
+      const double cut = acc.maxCoeff() - tie * blk.mass[static_cast<std::size_t>(r)];
+      Eigen::Index k = 0;
+      while (acc[k] < cut) ++k;
+      sink(blk.rows[static_cast<std::size_t>(r)], acc[k], static_cast<int>(k));
     }
   }
 
@@ -255,7 +540,12 @@ struct PbviBackup::Impl {
     if (gamma_in.empty()) throw std::invalid_argument("PBVI backup of an empty alpha-vector set");
     if (gamma_in.num_states() != S)
       throw std::invalid_argument(fmt::format("alpha vectors have {} states, the model {}", gamma_in.num_states(), S));
-    GT = gamma_in.vectors().transpose();
+    G = &gamma_in.vectors();
+    GT = G->transpose();
+    GTf.setZero(round_up(GT.rows(), kTileK), S);  // zero rows pad the last micro-tile
+    GTf.topRows(GT.rows()) = GT.cast<float>();
+    gmax = G->cwiseAbs().maxCoeff();
+    tie = pbvi_tie_tolerance(gamma_in);
   }
 
   Eigen::VectorXd values(const AlphaVectors& gamma_in) {
@@ -267,7 +557,6 @@ struct PbviBackup::Impl {
 
   AlphaVectors backup(const AlphaVectors& gamma_in, Eigen::VectorXd* values_out) {
     load(gamma_in);
-    const Eigen::Index K = GT.rows();
     future.setZero();
     best_k.assign(static_cast<std::size_t>(A) * static_cast<std::size_t>(Z) * static_cast<std::size_t>(N), 0);
     for (int a = 0; a < A; ++a)
@@ -280,22 +569,19 @@ struct PbviBackup::Impl {
         });
       }
 
-    // a*(b), the value, and the distinct tuples (a*, k*(a*, ·, b)).
+    // a*(b) (lowest action within the tie tolerance of the best), the value, and the distinct
+    // tuples (a*, k*(a*, ·, b)).
     std::unordered_map<std::vector<int>, int, TupleHash> tuple_ids;
     std::vector<std::vector<int>> tuples;
     if (values_out) values_out->resize(N);
     std::vector<int> key(static_cast<std::size_t>(Z) + 1);
+    Eigen::VectorXd va(A);
     for (int b = 0; b < N; ++b) {
+      for (int a = 0; a < A; ++a) va[a] = Rb(b, a) + gamma * future(b, a);
+      const double cut = va.maxCoeff() - tie;
       int best_a = 0;
-      double best_v = Rb(b, 0) + gamma * future(b, 0);
-      for (int a = 1; a < A; ++a) {
-        const double v = Rb(b, a) + gamma * future(b, a);
-        if (v > best_v) {
-          best_v = v;
-          best_a = a;
-        }
-      }
-      if (values_out) (*values_out)[b] = best_v;
+      while (va[best_a] < cut) ++best_a;
+      if (values_out) (*values_out)[b] = va[best_a];
       key[0] = best_a;
       for (int o = 0; o < Z; ++o)
         key[static_cast<std::size_t>(o) + 1] =
@@ -310,15 +596,13 @@ struct PbviBackup::Impl {
     std::vector<std::vector<double>> out_vecs;
     std::vector<int> out_actions;
     Eigen::VectorXd v(S), alpha(S);
-    const Eigen::MatrixXd& G = gamma_in.vectors();
-    (void)K;
     for (const auto& t : tuples) {
       const int a = t[0];
       const RowMajorSparse& Orow = O_rows[static_cast<std::size_t>(a)];
       for (int s2 = 0; s2 < S; ++s2) {
         double x = 0;
         for (RowMajorSparse::InnerIterator it(Orow, s2); it; ++it)
-          x += it.value() * G(s2, t[static_cast<std::size_t>(it.col()) + 1]);
+          x += it.value() * (*G)(s2, t[static_cast<std::size_t>(it.col()) + 1]);
         v[s2] = x;
       }
       alpha.noalias() = pomdp.T[static_cast<std::size_t>(a)] * v;
@@ -332,6 +616,7 @@ struct PbviBackup::Impl {
     Eigen::MatrixXd M(S, static_cast<Eigen::Index>(out_vecs.size()));
     for (std::size_t k = 0; k < out_vecs.size(); ++k)
       M.col(static_cast<Eigen::Index>(k)) = Eigen::Map<const Eigen::VectorXd>(out_vecs[k].data(), S);
+    G = nullptr;
     return AlphaVectors(std::move(M), std::move(out_actions));
   }
 };

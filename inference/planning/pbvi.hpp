@@ -10,9 +10,13 @@
 // One backup at every b ∈ B (all beliefs at once, as matrix products; see pbvi.cpp):
 //   α^b = R̄(·,a*) + γ Σ_o T[a*] diag(O[a*](·,o)) Γ_{k*(a*,o,b)},
 //   k*(a,o,b) = argmax_k b·T[a] diag(O[a](·,o)) α_k,   a* = argmax_a of the resulting b·α.
-// Ties go to the lowest index (vector k, action a); for an observation with P(o|b,a) = 0 every
-// vector ties at 0, so k* = 0 there. Γ' = the distinct α^b, in order of first appearance over
-// B; they are deduplicated exactly (same (a*, k*(a*,·,b)) tuple, then identical entries).
+// Ties go to the lowest index: k* is the lowest k whose score is within τ·P(o|b,a) of the best,
+// a* the lowest action within τ of the best, with τ = pbvi_tie_tolerance(Γ) = 1e-12·max(1, max|Γ|)
+// (a tolerance far above rounding error, so different summation orders, SIMD widths or a naive
+// implementation make the same choices; it costs at most τ per backup in value). For an
+// observation with P(o|b,a) = 0 every vector ties at 0, so k* = 0 there. Γ' = the distinct α^b,
+// in order of first appearance over B; they are deduplicated exactly (same (a*, k*(a*,·,b))
+// tuple, then identical entries).
 //
 // Guarantees: every vector is the exact value of an n-step conditional plan, so V_Γ(b) is a lower
 // bound on the n-step optimal value at every belief; when B holds every belief reachable from b
@@ -26,6 +30,11 @@
 #include "runtime/pomdp.hpp"
 
 namespace ppi {
+
+/// Relative tie tolerance of the backup's argmax choices (see above).
+inline constexpr double kPbviTieRelative = 1e-12;
+/// τ = kPbviTieRelative · max(1, max |Γ|): the absolute tie tolerance used when backing up Γ.
+double pbvi_tie_tolerance(const AlphaVectors& gamma);
 
 struct PbviOptions {
   int beliefs = 500;       ///< size cap of the belief set built by expand_beliefs (CHOICE C6)

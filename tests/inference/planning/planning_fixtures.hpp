@@ -2,6 +2,7 @@
 // Shared helpers for the planning tests: random models and a textbook (belief-by-belief) PBVI
 // backup to compare the matrix formulation against.
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -10,6 +11,7 @@
 
 #include "inference/planning/alpha_vectors.hpp"
 #include "inference/planning/belief_set.hpp"
+#include "inference/planning/pbvi.hpp"
 #include "runtime/pomdp.hpp"
 #include "runtime/rng.hpp"
 
@@ -55,12 +57,16 @@ inline Eigen::VectorXd random_belief(Rng& rng, int S, bool sparse = false) {
 }
 
 /// The textbook PBVI backup (algorithms.md §5.1), one belief at a time: project every vector,
-/// g_{a,o}^k = γ T_a diag(O_a(·,o)) α_k, then per belief take argmax_k g·b (first index on ties),
-/// sum over o, pick argmax_a, keep the distinct results. `values` receives α^b·b as computed.
+/// g_{a,o}^k = γ T_a diag(O_a(·,o)) α_k, then per belief take argmax_k g·b, sum over o, pick
+/// argmax_a, keep the distinct results. Ties as pbvi.hpp defines them: the lowest k within
+/// γ·τ·P(o|b,a) of the best, the lowest a within τ, τ = pbvi_tie_tolerance(Γ).
+/// `values` receives α^b·b as computed.
 inline AlphaVectors naive_backup(const Pomdp& p, const BeliefSet& B, const AlphaVectors& gamma,
                                  std::vector<double>* values = nullptr) {
   const int S = p.num_states(), A = p.num_actions(), Z = p.num_observations(), K = gamma.size();
+  const double tie = pbvi_tie_tolerance(gamma);
   std::vector<Eigen::MatrixXd> g(static_cast<std::size_t>(A * Z));  // S×K per (a,o)
+  std::vector<Eigen::VectorXd> reach(static_cast<std::size_t>(A * Z));  // P(o | s, a)
   for (int a = 0; a < A; ++a) {
     const Eigen::MatrixXd T = Eigen::MatrixXd(p.T[static_cast<std::size_t>(a)]);
     const Eigen::MatrixXd O = Eigen::MatrixXd(p.O[static_cast<std::size_t>(a)]);
@@ -73,42 +79,42 @@ inline AlphaVectors naive_backup(const Pomdp& p, const BeliefSet& B, const Alpha
           for (int s2 = 0; s2 < S; ++s2) x += T(s, s2) * O(s2, o) * gamma.vectors()(s2, k);
           G(s, k) = p.discount * x;
         }
+      reach[static_cast<std::size_t>(a * Z + o)] = T * O.col(o);
     }
   }
   std::vector<Eigen::VectorXd> out;
   std::vector<int> actions;
   if (values) values->clear();
   for (const auto& b : B) {
-    double best_value = -std::numeric_limits<double>::infinity();
-    Eigen::VectorXd best_alpha;
-    int best_a = 0;
+    std::vector<Eigen::VectorXd> alpha(static_cast<std::size_t>(A));
+    std::vector<double> v(static_cast<std::size_t>(A));
     for (int a = 0; a < A; ++a) {
-      Eigen::VectorXd alpha = p.R.col(a);
+      alpha[static_cast<std::size_t>(a)] = p.R.col(a);
       for (int o = 0; o < Z; ++o) {
         const Eigen::MatrixXd& G = g[static_cast<std::size_t>(a * Z + o)];
-        int bk = 0;
-        double bv = -std::numeric_limits<double>::infinity();
+        std::vector<double> x(static_cast<std::size_t>(K));
+        double best = -std::numeric_limits<double>::infinity();
         for (int k = 0; k < K; ++k) {
-          double x = 0;
-          for (int s = 0; s < S; ++s) x += b[s] * G(s, k);
-          if (x > bv) {
-            bv = x;
-            bk = k;
-          }
+          double y = 0;
+          for (int s = 0; s < S; ++s) y += b[s] * G(s, k);
+          x[static_cast<std::size_t>(k)] = y;
+          best = std::max(best, y);
         }
-        alpha += G.col(bk);
+        const double mass = b.dot(reach[static_cast<std::size_t>(a * Z + o)]);
+        int bk = 0;
+        while (x[static_cast<std::size_t>(bk)] < best - p.discount * tie * mass) ++bk;
+        alpha[static_cast<std::size_t>(a)] += G.col(bk);
       }
-      const double v = alpha.dot(b);
-      if (v > best_value) {
-        best_value = v;
-        best_alpha = alpha;
-        best_a = a;
-      }
+      v[static_cast<std::size_t>(a)] = alpha[static_cast<std::size_t>(a)].dot(b);
     }
-    if (values) values->push_back(best_value);
+    const double vmax = *std::max_element(v.begin(), v.end());
+    int best_a = 0;
+    while (v[static_cast<std::size_t>(best_a)] < vmax - tie) ++best_a;
+    if (values) values->push_back(v[static_cast<std::size_t>(best_a)]);
+    const Eigen::VectorXd& best_alpha = alpha[static_cast<std::size_t>(best_a)];
     bool dup = false;
-    for (const auto& x : out)
-      if (x == best_alpha) dup = true;
+    for (const auto& y : out)
+      if (y == best_alpha) dup = true;
     if (!dup) {
       out.push_back(best_alpha);
       actions.push_back(best_a);
