@@ -28,6 +28,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <unordered_map>
@@ -55,7 +56,8 @@ Eigen::Index round_up(Eigen::Index x, Eigen::Index m) { return (x + m - 1) / m *
 
 #ifdef PPI_PBVI_X86_KERNELS
 bool cpu_has_avx2_fma() {
-  static const bool ok = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  static const bool ok = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") &&
+                         std::getenv("PPI_PBVI_PORTABLE_KERNEL") == nullptr;
   return ok;
 }
 
@@ -321,6 +323,13 @@ struct VectorHash {
 };
 
 }  // namespace
+
+const char* pbvi_screening_kernel() {
+#ifdef PPI_PBVI_X86_KERNELS
+  if (cpu_has_avx2_fma()) return "avx2+fma";
+#endif
+  return "eigen (portable)";
+}
 
 double pbvi_tie_tolerance(const AlphaVectors& gamma) {
   const double gmax = gamma.empty() ? 0.0 : gamma.vectors().cwiseAbs().maxCoeff();

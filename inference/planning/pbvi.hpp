@@ -36,6 +36,11 @@ inline constexpr double kPbviTieRelative = 1e-12;
 /// τ = kPbviTieRelative · max(1, max |Γ|): the absolute tie tolerance used when backing up Γ.
 double pbvi_tie_tolerance(const AlphaVectors& gamma);
 
+/// The float screening kernel the dense blocks use on this CPU: "avx2+fma" (chosen at run time
+/// when the CPU has AVX2 and FMA, unless the environment variable PPI_PBVI_PORTABLE_KERNEL is
+/// set) or "eigen (portable)". Results do not depend on it; only speed does.
+const char* pbvi_screening_kernel();
+
 struct PbviOptions {
   int beliefs = 500;       ///< size cap of the belief set built by expand_beliefs (CHOICE C6)
   int backups = 25;        ///< Γ_0 counts as the first (CHOICE C5)

@@ -5,6 +5,7 @@
 #include "planning_fixtures.hpp"
 #include "runtime/diagnostic.hpp"
 #include "runtime/evaluation.hpp"
+#include "stdlib/cassandra.hpp"
 #include "stdlib/domains/tiger.hpp"
 
 using namespace ppi;
@@ -71,10 +72,15 @@ TEST_CASE("PBVI on tiger, 25 backups: regression value and simulated return", "[
   const Pomdp tiger = domains::tiger();
   const PbviResult r = solve_pbvi(tiger, PbviOptions{});
   CHECK(r.backups_done == 25);
-  // The horizon-25 value from Γ_0 = R (regression number: recorded at the first implementation).
+  // Regression value (recorded at the first implementation, seed 0, 5 beliefs): the C6 set keeps
+  // only beliefs 0.05 apart, so this is a little below the exact horizon-25 value.
   INFO("V25(b0) = " << r.value_at_start);
-  CHECK(r.value_at_start > 10);
-  CHECK(r.value_at_start < 19.3715);
+  CHECK(r.value_at_start == Approx(13.41455).margin(1e-4));
+  // The exact horizon-25 value: PBVI on every belief reachable within 25 steps
+  // (reference-values.md §0: "about 13.55 after 25 backups").
+  const PbviResult exact = solve_pbvi(tiger, reachable_beliefs(tiger, tiger.start, 25), PbviOptions{});
+  CHECK(exact.value_at_start == Approx(13.5526).margin(1e-3));
+  CHECK(r.value_at_start <= exact.value_at_start + 1e-9);
   AlphaVectorController c(tiger, r.policy);
   const SimulatedReturn sim = simulate_return(tiger, c, 10000, 100, 7);
   INFO("simulated " << sim.mean << " ± " << sim.ci95);
@@ -202,4 +208,52 @@ TEST_CASE("The tolerance stops PBVI once values settle", "[pbvi][planning]") {
   CHECK(loose.backups_done < tight.backups_done);
   CHECK(tight.backups_done < 1000);
   CHECK(tight.value_at_start >= loose.value_at_start - 1e-9);
+}
+
+TEST_CASE("PBVI on the Cassandra files: tiger.95 and shuttle.95 converge to the exact values", "[pbvi][planning]") {
+  PbviOptions o;
+  o.backups = 2000;
+  o.tolerance = 1e-7;
+  SECTION("tiger.95.POMDP: 19.3714 (reference-values.md §0)") {
+    const Pomdp p = read_cassandra_file(ppi::testing::problem_path("tiger.95.POMDP"));
+    const PbviResult r = solve_pbvi(p, o);
+    CHECK(r.value_at_start == Approx(19.3714).margin(0.05));
+  }
+  SECTION("shuttle.95.POMDP: 32.8897 (reference-values.md §0)") {
+    const Pomdp p = read_cassandra_file(ppi::testing::problem_path("shuttle.95.POMDP"));
+    const PbviResult r = solve_pbvi(p, o);
+    INFO("backups " << r.backups_done << ", beliefs " << r.beliefs_used << ", vectors " << r.policy.size());
+    CHECK(r.value_at_start == Approx(32.8897).margin(0.05));
+    CHECK(r.backups_done < 2000);
+  }
+}
+
+TEST_CASE("PBVI on hallway.POMDP reaches 0.95 (SARSOP bounds 0.989-1.208)", "[pbvi][planning][slow]") {
+  const Pomdp p = read_cassandra_file(ppi::testing::problem_path("hallway.POMDP"));
+  PbviOptions o;
+  o.backups = 100;
+  const PbviResult r = solve_pbvi(p, o);
+  INFO("V(b0) = " << r.value_at_start << " after " << r.backups_done << " backups, " << r.policy.size() << " vectors");
+  CHECK(r.value_at_start >= 0.95);
+  CHECK(r.value_at_start <= 1.208 + 1e-9);  // a lower bound can never exceed SARSOP's upper bound
+}
+
+TEST_CASE("The matrix backup agrees with the textbook backup on RockSample(4,4) and TagAvoid", "[pbvi][planning][slow]") {
+  for (const char* file : {"RockSample_4_4.pomdp", "TagAvoid.pomdp", "hallway.POMDP"}) {
+    const Pomdp p = read_cassandra_file(ppi::testing::problem_path(file));
+    Rng rng = make_rng(0);
+    BeliefExpansionOptions ex;
+    ex.max_beliefs = 60;
+    const BeliefSet B = expand_beliefs(p, ex, rng);
+    PbviBackup op(p, B);
+    AlphaVectors fast = AlphaVectors::immediate_reward(p), slow = fast;
+    for (int n = 0; n < 3; ++n) {
+      fast = op(fast);
+      slow = naive_backup(p, B, slow);
+      INFO(file << ", backup " << n + 1);
+      REQUIRE(fast.size() == slow.size());
+      const std::vector<double> vf = values_at(fast, B), vs = values_at(slow, B);
+      for (std::size_t b = 0; b < B.size(); ++b) CHECK(vf[b] == Approx(vs[b]).margin(1e-9));
+    }
+  }
 }

@@ -68,7 +68,7 @@ inline AlphaVectors naive_backup(const Pomdp& p, const BeliefSet& B, const Alpha
   std::vector<Eigen::MatrixXd> g(static_cast<std::size_t>(A * Z));  // S×K per (a,o)
   std::vector<Eigen::VectorXd> reach(static_cast<std::size_t>(A * Z));  // P(o | s, a)
   for (int a = 0; a < A; ++a) {
-    const Eigen::MatrixXd T = Eigen::MatrixXd(p.T[static_cast<std::size_t>(a)]);
+    const TransitionMatrix& T = p.T[static_cast<std::size_t>(a)];
     const Eigen::MatrixXd O = Eigen::MatrixXd(p.O[static_cast<std::size_t>(a)]);
     for (int o = 0; o < Z; ++o) {
       Eigen::MatrixXd& G = g[static_cast<std::size_t>(a * Z + o)];
@@ -76,7 +76,8 @@ inline AlphaVectors naive_backup(const Pomdp& p, const BeliefSet& B, const Alpha
       for (int k = 0; k < K; ++k)
         for (int s = 0; s < S; ++s) {
           double x = 0;
-          for (int s2 = 0; s2 < S; ++s2) x += T(s, s2) * O(s2, o) * gamma.vectors()(s2, k);
+          for (TransitionMatrix::InnerIterator it(T, s); it; ++it)
+            x += it.value() * O(it.col(), o) * gamma.vectors()(it.col(), k);
           G(s, k) = p.discount * x;
         }
       reach[static_cast<std::size_t>(a * Z + o)] = T * O.col(o);
