@@ -411,7 +411,7 @@ void BeamSampler::initialise(Rng& rng) {
   for (std::size_t e = 0; e + 1 < offset_.size(); ++e)
     for (int p = offset_[e]; p < offset_[e + 1]; ++p)
       s_[static_cast<std::size_t>(p)] =
-          (options_.fixed_start && p == offset_[e]) ? 0 : std::min(static_cast<int>(uniform01(rng) * K0), K0 - 1);
+          (options_.fixed_start && p == offset_[e]) ? 0 : std::min(static_cast<int>(dist::uniform01_fast(rng) * K0), K0 - 1);
   params_.K = K0;
   params_.beta = Eigen::VectorXd::Constant(K0 + 1, 1.0 / (K0 + 1));
   params_.start = Eigen::VectorXd::Constant(K0 + 1, 1.0 / (K0 + 1));
@@ -596,18 +596,6 @@ void BeamSampler::ready_emissions(int k, Rng& rng) {
   emis_pending_[static_cast<std::size_t>(k)] = 0;
 }
 
-double BeamSampler::emission(int p, int k) const {
-  const std::size_t C = params_.emissions.size();
-  double v = 1.0;
-  for (std::size_t c = 0; c < C; ++c) {
-    const std::size_t i = static_cast<std::size_t>(p) * C + c;
-    const int row = emit_row_[i];
-    if (row < 0) continue;
-    v *= params_.emissions[c][static_cast<std::size_t>(row)](k, emit_sym_[i]);
-  }
-  return v;
-}
-
 // Step 3: forward filtering over the above-slice pairs (sparse supports), backward sampling.
 void BeamSampler::ffbs(Rng& rng) {
   const int K = params_.K;
@@ -625,7 +613,10 @@ void BeamSampler::ffbs(Rng& rng) {
   std::vector<int> path;
   std::vector<double> w;
   std::int64_t pairs = 0;
-  double log_evidence = 0.0;
+  // Σ log of the normalisers, kept as mantissa × 2^exponent so that each step costs a multiply
+  // (renormalised with frexp when it drifts), not a log.
+  double evidence_mantissa = 1.0;
+  long evidence_exponent = 0;
 
   // Normalises the support entries [begin, end); false if they sum to 0.
   auto normalise = [&](std::size_t begin) {
@@ -634,7 +625,12 @@ void BeamSampler::ffbs(Rng& rng) {
     if (!(s > 0.0)) return false;
     const double inv = 1.0 / s;
     for (std::size_t i = begin; i < sup_f_.size(); ++i) sup_f_[i] *= inv;
-    log_evidence += std::log(s);
+    evidence_mantissa *= s;
+    if (evidence_mantissa < 1e-150 || evidence_mantissa > 1e150) {
+      int ex = 0;
+      evidence_mantissa = std::frexp(evidence_mantissa, &ex);
+      evidence_exponent += ex;
+    }
     return true;
   };
   auto push = [&](int k, double v) {
@@ -643,6 +639,29 @@ void BeamSampler::ffbs(Rng& rng) {
       sup_f_.push_back(v);
     }
   };
+  // Emission lookup without the nested containers: base pointer of every (channel, row) matrix
+  // (no reallocation can happen during the FFBS: the extension is over).
+  const std::size_t C = params_.emissions.size();
+  std::vector<const double*> base;
+  std::vector<std::size_t> first(C + 1, 0);
+  std::vector<int> stride(C);
+  for (std::size_t c = 0; c < C; ++c) {
+    first[c + 1] = first[c] + params_.emissions[c].size();
+    stride[c] = static_cast<int>(data_.spec.channels[c].num_symbols);
+    for (const auto& E : params_.emissions[c]) base.push_back(E.data());
+  }
+  auto emission_of = [&](int p, int k) {
+    double v = 1.0;
+    for (std::size_t c = 0; c < C; ++c) {
+      const std::size_t i = static_cast<std::size_t>(p) * C + c;
+      const int row = emit_row_[i];
+      if (row < 0) continue;
+      v *= base[first[c] + static_cast<std::size_t>(row)][k * stride[c] + emit_sym_[i]];
+    }
+    return v;
+  };
+  int* mark = mark_.data();
+  double* acc = acc_.data();
 
   for (std::size_t e = 0; e + 1 < offset_.size(); ++e) {
     const int p0 = offset_[e], p1 = offset_[e + 1];
@@ -651,13 +670,13 @@ void BeamSampler::ffbs(Rng& rng) {
     sup_off_[static_cast<std::size_t>(p0)] = static_cast<int>(rollback);
     if (options_.fixed_start) {
       ready_emissions(0, rng);
-      push(0, emission(p0, 0));
+      push(0, emission_of(p0, 0));
     } else {
       const double u = u_[static_cast<std::size_t>(p0)];
       for (int k = 0; k < K; ++k)
         if (params_.start[k] > u) {
           ready_emissions(k, rng);
-          push(k, emission(p0, k));
+          push(k, emission_of(p0, k));
         }
     }
     bool ok = normalise(rollback);
@@ -672,20 +691,20 @@ void BeamSampler::ffbs(Rng& rng) {
       for (int i = b; i < end; ++i) {
         const int j = sup_k_[static_cast<std::size_t>(i)];
         const double fj = sup_f_[static_cast<std::size_t>(i)];
-        ready_row(x, j, rng);
         const std::size_t idx = static_cast<std::size_t>(j * X + x);
+        if (order_off_[idx] < 0) ready_row(x, j, rng);
         const double* row = T.row(j).data();
         const int* ord = order_pool_.data() + order_off_[idx];
         const int len = order_len_[idx];
         for (int r = 0; r < len; ++r) {
           const int k = ord[r];
           if (!(row[k] > u)) break;
-          if (mark_[static_cast<std::size_t>(k)] != stamp_) {
-            mark_[static_cast<std::size_t>(k)] = stamp_;
-            acc_[static_cast<std::size_t>(k)] = fj;
+          if (mark[k] != stamp_) {
+            mark[k] = stamp_;
+            acc[k] = fj;
             touched_.push_back(k);
           } else {
-            acc_[static_cast<std::size_t>(k)] += fj;
+            acc[k] += fj;
           }
           ++pairs;
         }
@@ -693,7 +712,7 @@ void BeamSampler::ffbs(Rng& rng) {
       const std::size_t begin = sup_k_.size();
       for (int k : touched_) {
         ready_emissions(k, rng);
-        push(k, acc_[static_cast<std::size_t>(k)] * emission(p, k));
+        push(k, acc[k] * emission_of(p, k));
       }
       ok = normalise(begin);
       sup_off_[static_cast<std::size_t>(p) + 1] = static_cast<int>(sup_k_.size());
@@ -713,7 +732,7 @@ void BeamSampler::ffbs(Rng& rng) {
     path.resize(static_cast<std::size_t>(p1 - p0));
     {
       const int b = sup_off_[static_cast<std::size_t>(p1 - 1)], end = sup_off_[static_cast<std::size_t>(p1)];
-      const int i = sample_index(rng, std::span<const double>(sup_f_.data() + b, static_cast<std::size_t>(end - b)), 1.0);
+      const int i = dist::categorical(rng, sup_f_.data() + b, end - b, 1.0);
       path.back() = sup_k_[static_cast<std::size_t>(b + i)];
     }
     for (int p = p1 - 2; p >= p0; --p) {
@@ -730,12 +749,12 @@ void BeamSampler::ffbs(Rng& rng) {
         w[static_cast<std::size_t>(i - b)] = v;
         total += v;
       }
-      path[static_cast<std::size_t>(p - p0)] = sup_k_[static_cast<std::size_t>(b + sample_index(rng, w, total))];
+      path[static_cast<std::size_t>(p - p0)] = sup_k_[static_cast<std::size_t>(b + dist::categorical(rng, w, end - b, total))];
     }
     std::copy(path.begin(), path.end(), s_.begin() + p0);
   }
   stats_.trellis_pairs = pairs;
-  stats_.slice_log_evidence = log_evidence;
+  stats_.slice_log_evidence = std::log(evidence_mantissa) + static_cast<double>(evidence_exponent) * std::log(2.0);
 }
 
 // Step 4: drop unvisited states, relabel compactly (order kept, so a fixed start stays state 0).
@@ -853,7 +872,7 @@ void BeamSampler::sample_alpha0(Rng& rng) {
     int sum_s = 0;
     for (int nr : restaurant_sizes_) {
       sum_log_w += dist::log_beta_variate(rng, a0 + 1.0, nr).log_x;
-      if (uniform01(rng) * (nr + a0) < nr) ++sum_s;
+      if (dist::uniform01_fast(rng) * (nr + a0) < nr) ++sum_s;
     }
     a0 = dist::gamma_variate(rng, prior.shape + alpha_tables_ - sum_s, prior.rate - sum_log_w);
     if (!(a0 > 0.0)) a0 = std::numeric_limits<double>::min();  // underflow guard (shape ≥ prior shape > 0)
@@ -880,7 +899,7 @@ void BeamSampler::sample_gamma(Rng& rng) {
       const double log_eta = dist::log_beta_variate(rng, g + 1.0, m).log_x;
       const double rate = prior.rate - log_eta;
       const double odds = (prior.shape + k_dishes - 1.0) / (m * rate);
-      const bool upper = uniform01(rng) * (1.0 + odds) < odds;
+      const bool upper = dist::uniform01_fast(rng) * (1.0 + odds) < odds;
       g = dist::gamma_variate(rng, prior.shape + k_dishes - (upper ? 0.0 : 1.0), rate);
     }
     if (!(g > 0.0)) g = std::numeric_limits<double>::min();
@@ -955,14 +974,19 @@ void BeamSampler::compute_stats() {
   stats_.num_states = K;
   stats_.alpha0 = params_.alpha0;
   stats_.gamma = params_.gamma;
-  // log p(Y | S, Θ) along the path.
+  // log p(Y | S, Θ) along the path, from the counts: Σ count · log E.
   double ll = 0.0;
-  for (std::size_t p = 0; p < s_.size(); ++p)
-    for (std::size_t c = 0; c < C; ++c) {
-      const int row = emit_row_[p * C + c];
-      if (row < 0) continue;
-      ll += std::log(params_.emissions[c][static_cast<std::size_t>(row)](s_[p], emit_sym_[p * C + c]));
+  for (std::size_t c = 0; c < C; ++c) {
+    const int Y = spec.channels[c].num_symbols;
+    for (std::size_t r = 0; r < params_.emissions[c].size(); ++r) {
+      const auto& E = params_.emissions[c][r];
+      for (int k = 0; k < K; ++k) {
+        const int* cnt = &ce_[c][(r * Ku + static_cast<std::size_t>(k)) * static_cast<std::size_t>(Y)];
+        for (int y = 0; y < Y; ++y)
+          if (cnt[y] > 0) ll += cnt[y] * std::log(E(k, y));
+      }
     }
+  }
   stats_.log_likelihood = ll;
   if (!options_.compute_log_joint) {
     stats_.log_joint = std::numeric_limits<double>::quiet_NaN();
@@ -1052,7 +1076,7 @@ BeamState sample_prior(IohmmData& data, const BeamSamplerOptions& options, Rng& 
   // states while the uniform falls in the remainder.
   auto draw = [&](int x, int j) {
     auto entry = [&](int k) { return x < 0 ? p.start[k] : p.transitions[static_cast<std::size_t>(x)](j, k); };
-    const double u = uniform01(rng);
+    const double u = dist::uniform01_fast(rng);
     double cum = 0.0;
     for (int k = 0; k < p.K; ++k) {
       cum += entry(k);
@@ -1111,7 +1135,7 @@ void sample_outputs(const BeamState& state, IohmmData& data, Rng& rng) {
         const int row = ch.depends_on_input ? ep.inputs[static_cast<std::size_t>(t)] : 0;
         const auto& E = state.params.emissions[c][static_cast<std::size_t>(row)];
         const int k = s.at(static_cast<std::size_t>(pos));
-        ep.outputs[c][static_cast<std::size_t>(t)] = sample_index(rng, E.row(k), 1.0);
+        ep.outputs[c][static_cast<std::size_t>(t)] = dist::categorical(rng, E.row(k), static_cast<int>(E.cols()), 1.0);
       }
     }
   }

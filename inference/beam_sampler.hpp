@@ -181,7 +181,6 @@ class BeamSampler {
   void add_state_lazy(Rng& rng);
   void ready_row(int x, int j, Rng& rng);
   void ready_emissions(int k, Rng& rng);
-  double emission(int p, int k) const;
   void ffbs(Rng& rng);
   void prune();
   void count();

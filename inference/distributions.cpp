@@ -29,13 +29,6 @@ double log_gamma_mt(Rng& rng, double a) {
 }
 }  // namespace
 
-double uniform_open01(Rng& rng) {
-  for (;;) {
-    const double u = uniform01(rng);
-    if (u > 0.0) return u;
-  }
-}
-
 double standard_normal(Rng& rng) { return boost::random::normal_distribution<double>(0.0, 1.0)(rng); }
 
 double log_gamma_variate(Rng& rng, double shape) {
@@ -63,7 +56,7 @@ LogBeta log_beta_variate(Rng& rng, double a, double b) {
 
 double beta_variate(Rng& rng, double a, double b) { return std::exp(log_beta_variate(rng, a, b).log_x); }
 
-bool bernoulli(Rng& rng, double p) { return uniform01(rng) < p; }
+bool bernoulli(Rng& rng, double p) { return uniform01_fast(rng) < p; }
 
 void dirichlet(Rng& rng, std::span<const double> alpha, std::span<double> out) {
   if (alpha.size() != out.size()) throw std::invalid_argument("dirichlet: output size differs from parameter size");
@@ -93,7 +86,7 @@ int crt(Rng& rng, int n, double concentration) {
   if (n <= 0) return 0;
   int m = 1;  // the first customer always opens a table
   for (int l = 2; l <= n; ++l)
-    if (uniform01(rng) * (concentration + l - 1) < concentration) ++m;
+    if (uniform01_fast(rng) * (concentration + l - 1) < concentration) ++m;
   return m;
 }
 
@@ -128,7 +121,7 @@ int categorical_from_log(Rng& rng, std::span<const double> log_w) {
   if (m == kNegInf) throw std::invalid_argument("categorical_from_log: every log-weight is -inf");
   double total = 0.0;
   for (double v : log_w) total += std::exp(v - m);
-  double u = uniform01(rng) * total;
+  double u = uniform01_fast(rng) * total;
   int last = -1;
   for (std::size_t i = 0; i < log_w.size(); ++i) {
     if (log_w[i] == kNegInf) continue;

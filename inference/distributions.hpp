@@ -13,8 +13,31 @@
 
 namespace ppi::dist {
 
+/// A uniform double in [0, 1) from the top 53 bits of one engine output (inline: the samplers'
+/// hot loops draw ~10^4 of these per sweep).
+inline double uniform01_fast(Rng& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+
 /// A uniform double in the open interval (0, 1): never exactly 0, so log(U) and U·x > 0 are safe.
-double uniform_open01(Rng& rng);
+inline double uniform_open01(Rng& rng) {
+  for (;;) {
+    const double u = uniform01_fast(rng);
+    if (u > 0.0) return u;
+  }
+}
+
+/// An index drawn with probability ∝ w[i] ≥ 0 (total = Σ w, > 0); never returns a zero-weight index.
+template <class Weights>
+int categorical(Rng& rng, const Weights& w, int n, double total) {
+  double u = uniform01_fast(rng) * total;
+  int last = -1;
+  for (int i = 0; i < n; ++i) {
+    if (!(w[i] > 0.0)) continue;
+    last = i;
+    u -= w[i];
+    if (u < 0.0) return i;
+  }
+  return last;  // rounding pushed u past the end: the last positive weight
+}
 
 /// A standard normal variate.
 double standard_normal(Rng& rng);

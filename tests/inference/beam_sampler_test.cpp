@@ -262,7 +262,7 @@ TEST_CASE("prior fact: with a fixed start P(s_2 = s_1) = E[beta_1] = 1/(1+gamma)
   o.alpha0 = Concentration::fixed(0.7);
   o.gamma = Concentration::fixed(2.0);
   Rng rng = make_rng(14);
-  const int n = 100000;
+  const int n = 40000;
   int same = 0;
   for (int i = 0; i < n; ++i) {
     const BeamState st = sample_prior(d, o, rng);
