@@ -187,6 +187,15 @@ constexpr double kFloatEps = 0x1p-24;     // unit roundoff of float
 struct Csr {
   std::vector<int> ptr{0}, col;
   std::vector<double> val;
+  /// The same rows stored densely (N×S) when at least half full, for fast exact dot products.
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> dense;
+  void make_dense_if_full(int num_rows, int num_cols) {
+    if (2 * val.size() < static_cast<std::size_t>(num_rows) * static_cast<std::size_t>(num_cols)) return;
+    dense.setZero(num_rows, num_cols);
+    for (int r = 0; r < num_rows; ++r)
+      for (int j = row_begin(r); j < row_end(r); ++j)
+        dense(r, col[static_cast<std::size_t>(j)]) = val[static_cast<std::size_t>(j)];
+  }
   int row_begin(int r) const { return ptr[static_cast<std::size_t>(r)]; }
   int row_end(int r) const { return ptr[static_cast<std::size_t>(r) + 1]; }
 };
@@ -274,6 +283,12 @@ struct RowBlock {
   /// Exact x·α for row r of a dense block (α = column of Γ, S entries).
   double exact_dot(std::size_t r, const double* alpha) const {
     const int b = rows[r];
+    if (src->dense.size() > 0) {
+      const Eigen::Index S = src->dense.cols();
+      const Eigen::Map<const Eigen::ArrayXd> x(src->dense.row(b).data(), S), a(alpha, S);
+      if (ocol.empty()) return (x * a).sum();
+      return (x * Eigen::Map<const Eigen::ArrayXd>(ocol.data(), S) * a).sum();
+    }
     double v0 = 0, v1 = 0;
     int j = src->row_begin(b);
     const int end = src->row_end(b);
@@ -400,6 +415,7 @@ struct PbviBackup::Impl {
       for (int j = bcsr.row_begin(b); j < bcsr.row_end(b); ++j)
         beliefs.add(b, bcsr.col[static_cast<std::size_t>(j)], bcsr.val[static_cast<std::size_t>(j)]);
     beliefs.finish();
+    bcsr.make_dense_if_full(N, S);
     beliefs.src = &bcsr;
 
     // The predicted beliefs B·T[a] (CSR, columns increasing).
@@ -434,6 +450,7 @@ struct PbviBackup::Impl {
         touched.clear();
         P.ptr.push_back(static_cast<int>(P.col.size()));
       }
+      P.make_dense_if_full(N, S);
     }
 
     // P_ao for every (a, o): two passes over the entries pred(b, s') · O[a](s', o) > 0.
@@ -500,14 +517,19 @@ struct PbviBackup::Impl {
       }
       const double e = (static_cast<double>(U) + 4) * kFloatEps * 1.01 * gmax +
                        static_cast<double>(U) * static_cast<double>(kFloatTiny) * gmax;
-      const auto slack = static_cast<float>(2 * e + tie) * 1.001f;
+      // 1.05: room for the float rounding of max − slack itself (≤ u_f·max|Γ|, ~1% of e).
+      const auto slack = static_cast<float>((2 * e + tie) * 1.05);
+      // Values beyond float range (absurd models) cannot be screened: score every vector.
+      const bool screen = gmax < 1e30;
       cand_k.resize(static_cast<std::size_t>(K));
+      if (!screen)
+        for (Eigen::Index k = 0; k < K; ++k) cand_k[static_cast<std::size_t>(k)] = static_cast<int>(k);
       for (Eigen::Index c0 = 0; c0 < R; c0 += kGemmChunk) {
         const Eigen::Index n = std::min(kGemmChunk, R - c0);
-        screen_gemm(*Gf, blk.Xf, c0, round_up(n, kTileN), scores);
+        if (screen) screen_gemm(*Gf, blk.Xf, c0, round_up(n, kTileN), scores);
         for (Eigen::Index r = 0; r < n; ++r) {
-          const float* sc = scores.col(r).data();
-          const int nc = indices_above(sc, K, max_of(sc, K) - slack, cand_k.data());
+          const float* sc = screen ? scores.col(r).data() : nullptr;
+          const int nc = screen ? indices_above(sc, K, max_of(sc, K) - slack, cand_k.data()) : static_cast<int>(K);
           cand_v.resize(static_cast<std::size_t>(nc));
           double best = -std::numeric_limits<double>::infinity();
           for (int i = 0; i < nc; ++i) {
@@ -551,9 +573,9 @@ struct PbviBackup::Impl {
       throw std::invalid_argument(fmt::format("alpha vectors have {} states, the model {}", gamma_in.num_states(), S));
     G = &gamma_in.vectors();
     GT = G->transpose();
-    GTf.setZero(round_up(GT.rows(), kTileK), S);  // zero rows pad the last micro-tile
-    GTf.topRows(GT.rows()) = GT.cast<float>();
     gmax = G->cwiseAbs().maxCoeff();
+    GTf.setZero(round_up(GT.rows(), kTileK), S);  // zero rows pad the last micro-tile
+    if (gmax < 1e30) GTf.topRows(GT.rows()) = GT.cast<float>();
     tie = pbvi_tie_tolerance(gamma_in);
   }
 

@@ -257,3 +257,54 @@ TEST_CASE("The matrix backup agrees with the textbook backup on RockSample(4,4) 
     }
   }
 }
+
+TEST_CASE("Float screening keeps every near-tie: selections match the textbook backup exactly", "[pbvi][planning]") {
+  // Γ holds random vectors and copies perturbed by 1e-7..1e-13 (inside the float error, around
+  // and below the tie tolerance), so the exact double decision is needed among the candidates.
+  for (std::uint64_t seed : {31u, 32u, 33u}) {
+    const Pomdp m = random_pomdp(seed, 10, 3, 3, 0.0);
+    Rng rng = make_rng(seed);
+    BeliefExpansionOptions ex;
+    ex.max_beliefs = 60;
+    const BeliefSet B = expand_beliefs(m, ex, rng);
+    Eigen::MatrixXd G(10, 40);
+    std::vector<int> acts;
+    for (int k = 0; k < 10; ++k) {
+      for (int s = 0; s < 10; ++s) G(s, k) = 10 * uniform01(rng);
+      acts.push_back(k % 3);
+    }
+    const double eps[] = {1e-7, 1e-9, 1e-11, 1e-13};
+    for (int k = 10; k < 40; ++k) {
+      G.col(k) = G.col(k % 10);
+      for (int s = 0; s < 10; ++s) G(s, k) += eps[(k / 10 + s) % 4] * (uniform01(rng) - 0.5);
+      acts.push_back(k % 3);
+    }
+    const AlphaVectors gamma(G, acts);
+    std::vector<double> slow_values;
+    Eigen::VectorXd fast_values;
+    const AlphaVectors fast = pbvi_backup(m, B, gamma, &fast_values);
+    const AlphaVectors slow = naive_backup(m, B, gamma, &slow_values);
+    REQUIRE(fast.size() == slow.size());
+    CHECK(fast.actions() == slow.actions());
+    CHECK((fast.vectors() - slow.vectors()).cwiseAbs().maxCoeff() < 1e-12);
+    for (std::size_t b = 0; b < B.size(); ++b)
+      CHECK(fast_values[static_cast<Eigen::Index>(b)] == Approx(slow_values[b]).margin(1e-12));
+  }
+}
+
+TEST_CASE("Values beyond float range are scored in double", "[pbvi][planning]") {
+  Pomdp m = random_pomdp(41, 6, 3, 3, 0.0);
+  m.R *= 1e33;
+  Rng rng = make_rng(1);
+  BeliefExpansionOptions ex;
+  ex.max_beliefs = 30;
+  const BeliefSet B = expand_beliefs(m, ex, rng);
+  AlphaVectors fast = AlphaVectors::immediate_reward(m), slow = fast;
+  for (int n = 0; n < 3; ++n) {
+    fast = pbvi_backup(m, B, fast);
+    slow = naive_backup(m, B, slow);
+  }
+  REQUIRE(fast.size() == slow.size());
+  const std::vector<double> vf = values_at(fast, B), vs = values_at(slow, B);
+  for (std::size_t b = 0; b < B.size(); ++b) CHECK(vf[b] == Approx(vs[b]).epsilon(1e-12));
+}
