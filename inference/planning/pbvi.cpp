@@ -462,7 +462,9 @@ struct PbviBackup::Impl {
         const RowMajorSparse& Orow = O_rows[static_cast<std::size_t>(a)];
         const Csr& P = pred[static_cast<std::size_t>(a)];
         RowBlock* bl = &blocks[static_cast<std::size_t>(a) * static_cast<std::size_t>(Z)];
-        char* used_a = &used_ao[static_cast<std::size_t>(a) * static_cast<std::size_t>(Z) * static_cast<std::size_t>(S)];
+        char* used_a =  // pass 0 only (freed before pass 1)
+            pass == 0 ? used_ao.data() + static_cast<std::size_t>(a) * static_cast<std::size_t>(Z) * static_cast<std::size_t>(S)
+                      : nullptr;
         for (int b = 0; b < N; ++b)
           for (int j = P.row_begin(b); j < P.row_end(b); ++j) {
             const int s2 = P.col[static_cast<std::size_t>(j)];
