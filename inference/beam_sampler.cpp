@@ -862,22 +862,9 @@ void BeamSampler::sample_tables(Rng& rng) {
 // Step 6c: α0 | m, n by auxiliary variables (Teh et al. 2006, appendix A), R_h rounds.
 void BeamSampler::sample_alpha0(Rng& rng) {
   const auto& prior = options_.alpha0;
-  if (!prior.sampled) {
-    params_.alpha0 = prior.value;
-    return;
-  }
-  double a0 = params_.alpha0;
-  for (int it = 0; it < options_.hyper_iterations; ++it) {
-    double sum_log_w = 0.0;
-    int sum_s = 0;
-    for (int nr : restaurant_sizes_) {
-      sum_log_w += dist::log_beta_variate(rng, a0 + 1.0, nr).log_x;
-      if (dist::uniform01_fast(rng) * (nr + a0) < nr) ++sum_s;
-    }
-    a0 = dist::gamma_variate(rng, prior.shape + alpha_tables_ - sum_s, prior.rate - sum_log_w);
-    if (!(a0 > 0.0)) a0 = std::numeric_limits<double>::min();  // underflow guard (shape ≥ prior shape > 0)
-  }
-  params_.alpha0 = a0;
+  params_.alpha0 = prior.sampled ? resample_alpha0(rng, params_.alpha0, restaurant_sizes_, alpha_tables_, prior.shape,
+                                                   prior.rate, options_.hyper_iterations)
+                                 : prior.value;
 }
 
 // Step 6d: γ | K, m (Escobar & West 1995) with K = the instantiated dishes (C25), R_h rounds.
@@ -887,24 +874,11 @@ void BeamSampler::sample_gamma(Rng& rng) {
     params_.gamma = prior.value;
     return;
   }
-  const int m = stats_.total_tables;
   int k_dishes = 0;
   for (int t : tables_) k_dishes += t > 0 ? 1 : 0;
   if (options_.inject == InjectedBug::escobar_west_k_plus_one) ++k_dishes;
-  double g = params_.gamma;
-  for (int it = 0; it < options_.hyper_iterations; ++it) {
-    if (m == 0) {
-      g = dist::gamma_variate(rng, prior.shape, prior.rate);
-    } else {
-      const double log_eta = dist::log_beta_variate(rng, g + 1.0, m).log_x;
-      const double rate = prior.rate - log_eta;
-      const double odds = (prior.shape + k_dishes - 1.0) / (m * rate);
-      const bool upper = dist::uniform01_fast(rng) * (1.0 + odds) < odds;
-      g = dist::gamma_variate(rng, prior.shape + k_dishes - (upper ? 0.0 : 1.0), rate);
-    }
-    if (!(g > 0.0)) g = std::numeric_limits<double>::min();
-  }
-  params_.gamma = g;
+  params_.gamma = resample_gamma(rng, params_.gamma, k_dishes, stats_.total_tables, prior.shape, prior.rate,
+                                 options_.hyper_iterations);
 }
 
 // Step 6b: β ~ Dir(m_·1, ..., m_·K, γ).
@@ -1039,6 +1013,47 @@ void BeamSampler::compute_stats() {
 }
 
 // ------------------------------------------------------------------------------------------------
+
+double resample_alpha0(Rng& rng, double alpha0, const std::vector<int>& restaurant_sizes, int tables, double shape,
+                       double rate, int rounds) {
+  double a0 = alpha0;
+  for (int it = 0; it < rounds; ++it) {
+    double sum_log_w = 0.0;
+    int sum_s = 0;
+    for (int nr : restaurant_sizes) {
+      if (nr <= 0) continue;  // Beta(·, 0) is degenerate: empty restaurants carry no information
+      sum_log_w += dist::log_beta_variate(rng, a0 + 1.0, nr).log_x;
+      if (dist::uniform01_fast(rng) * (nr + a0) < nr) ++sum_s;
+    }
+    a0 = dist::gamma_variate(rng, shape + tables - sum_s, rate - sum_log_w);
+    if (!(a0 > 0.0)) a0 = std::numeric_limits<double>::min();  // underflow guard (shape ≥ prior shape > 0)
+  }
+  return a0;
+}
+
+double resample_gamma(Rng& rng, double gamma, int components, int tables, double shape, double rate, int rounds) {
+  double g = gamma;
+  for (int it = 0; it < rounds; ++it) {
+    if (tables == 0) {
+      g = dist::gamma_variate(rng, shape, rate);
+    } else {
+      const double log_eta = dist::log_beta_variate(rng, g + 1.0, tables).log_x;
+      const double r = rate - log_eta;
+      const double odds = (shape + components - 1.0) / (tables * r);
+      const bool upper = dist::uniform01_fast(rng) * (1.0 + odds) < odds;
+      g = dist::gamma_variate(rng, shape + components - (upper ? 0.0 : 1.0), r);
+    }
+    if (!(g > 0.0)) g = std::numeric_limits<double>::min();
+  }
+  return g;
+}
+
+void instantiate_state(HdpParameters& params, const IohmmSpec& spec, const BeamSamplerOptions& options, Rng& rng) {
+  if (static_cast<int>(params.transitions.size()) != spec.num_inputs)
+    throw std::invalid_argument("instantiate_state: one transition matrix per input expected");
+  add_state_full(params, spec, options, rng);
+  params = crop(params);
+}
 
 RunResult run_beam_sampler(BeamSampler& sampler, const RunSchedule& schedule, Rng& rng, const RunCallbacks& callbacks) {
   if (schedule.burn_in < 0 || schedule.samples < 0 || schedule.thin < 1)

@@ -262,6 +262,25 @@ struct RunResult {
 RunResult run_beam_sampler(BeamSampler& sampler, const RunSchedule& schedule, Rng& rng,
                            const RunCallbacks& callbacks = {});
 
+// Building blocks, exposed for tests and for other samplers.
+
+/// α0 | m, n by the auxiliary variables of Teh et al. (2006, appendix A), `rounds` rounds from
+/// `alpha0`: per restaurant w_r ~ Beta(α0 + 1, n_r), s_r ~ Bernoulli(n_r / (n_r + α0)), then
+/// α0 ~ Gamma(shape + m − Σ s_r, rate − Σ log w_r). Restaurants with n_r = 0 are skipped.
+double resample_alpha0(Rng& rng, double alpha0, const std::vector<int>& restaurant_sizes, int tables, double shape,
+                       double rate, int rounds);
+
+/// γ | K, m by Escobar & West (1995), `rounds` rounds from `gamma`: η ~ Beta(γ + 1, m), then γ from
+/// the two-component Gamma mixture with odds (shape + K − 1) / (m (rate − log η)). m = 0 gives a
+/// prior draw. K is the number of instantiated components (C25).
+double resample_gamma(Rng& rng, double gamma, int components, int tables, double shape, double rate, int rounds);
+
+/// The §1.3 stick split as the sampler's extension step does it: draws state K's rows from the
+/// prior with the current β (transitions Dir(α0 β), emissions Dir(H)), breaks ν ~ Beta(1, γ) off
+/// β_rem, and splits every row's remainder (P0 too unless options.fixed_start) with independent
+/// ξ ~ Beta(α0 β_K, α0 β_rem). `params` must be compact (K × (K+1) blocks); K grows by one.
+void instantiate_state(HdpParameters& params, const IohmmSpec& spec, const BeamSamplerOptions& options, Rng& rng);
+
 /// Forward (ancestral) draw from the HDP-IOHMM prior given the inputs and lengths in `data`:
 /// (α0, γ) from their priors, then β, rows and states lazily by stick-breaking (§1.3), then the
 /// outputs, which are written into `data`. Returns the state pruned to visited states, in the form
