@@ -43,6 +43,14 @@ struct Entry {
 // The state limit keeps rocksample within memory (T and O hold about 2·S entries per action).
 constexpr long long kMaxRockSampleStates = (1LL << 18) + 1;
 
+std::string rocksample_constraint(int n, int k) {
+  if (k >= n * n) return fmt::format("rocksample: k = {} rocks do not fit on {} cells", k, n * n);
+  if (static_cast<long long>(n) * n * (1LL << k) + 1 > kMaxRockSampleStates)
+    return fmt::format("rocksample({}, {}) would have {} states; the limit is {}", n, k,
+                       static_cast<long long>(n) * n * (1LL << k) + 1, kMaxRockSampleStates);
+  return "";
+}
+
 const std::vector<Entry>& entries() {
   static const std::vector<Entry> table = {
       {{"tiger", "listen or open a door",
@@ -88,12 +96,8 @@ const std::vector<Entry>& entries() {
         "Smith & Simmons, UAI 2004; rocksample(4,4) equals RockSample_4_4.pomdp",
         {{"n", "side of the grid", "4", {}, 2, 20}, {"k", "number of rocks", "4", {}, 0, 17}}},
        [](const Args& a) {
-         const int n = a.integer("n"), k = a.integer("k");
-         if (k >= n * n) throw UsageError(fmt::format("rocksample: k = {} rocks do not fit on {} cells", k, n * n));
-         if (static_cast<long long>(n) * n * (1LL << k) + 1 > kMaxRockSampleStates)
-           throw UsageError(fmt::format("rocksample({}, {}) would have {} states; the limit is {}", n, k,
-                                        static_cast<long long>(n) * n * (1LL << k) + 1, kMaxRockSampleStates));
-         return rocksample(n, k);
+         if (const std::string why = rocksample_constraint(a.integer("n"), a.integer("k")); !why.empty()) throw UsageError(why);
+         return rocksample(a.integer("n"), a.integer("k"));
        }},
       {{"tag", "catch an opponent that runs away",
         "Pineau, Gordon & Thrun, IJCAI 2003, in the encoding of SARSOP's TagAvoid.pomdp",
@@ -206,6 +210,12 @@ const std::vector<BuiltinInfo>& builtin_problems() {
     return v;
   }();
   return infos;
+}
+
+std::string builtin_constraint_error(const std::string& name, const std::map<std::string, std::string>& values) {
+  if (name == "rocksample" && values.count("n") && values.count("k"))
+    return rocksample_constraint(std::stoi(values.at("n")), std::stoi(values.at("k")));
+  return "";
 }
 
 Pomdp make_builtin(const std::string& text) {

@@ -1,0 +1,405 @@
+#pragma once
+// The registry: ONE table of everything a spec can name — environments, experts, world-model
+// and policy priors, hyperpriors, couplings, schedules, planners, inference approaches, the
+// `experiment` settings and the kernels the inference programs are made of. Each entry is a name,
+// a one-line doc, a declared parameter signature (name, type, range, default, required, doc) and
+// the factory the runtime uses. The checker (lang/check), `ppi kernels`, "did you mean", the
+// generated reference of docs/language.md and the inference-program builder all read this table;
+// nothing else knows which names exist.
+//
+// Built-ins are added by register_builtins(); a user kernel is added through exactly the same
+// register_... calls, either from their own executable linking ppi::ppi or from a plugin loaded
+// with `--plugin` (runtime/plugin.hpp). There are no special cases for built-ins.
+//
+// A Registry is an ordinary object. The only shared instance is default_registry(): the
+// built-ins, constructed on first use and immutable afterwards (safe to read from any thread).
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "inference/beam_sampler.hpp"
+#include "inference/planning/planner.hpp"
+#include "runtime/pomdp.hpp"
+
+namespace ppi {
+
+// ---- kinds ------------------------------------------------------------------------------------
+
+enum class EntryKind {
+  environment,   ///< the world the agent acts in (`tiger`, `rocksample(n = 4, k = 4)`, `pomdp("f")`)
+  expert,        ///< how demonstrations are produced
+  world_prior,   ///< g_M
+  policy_prior,  ///< g_π
+  hyperprior,    ///< a distribution on a prior's parameter (`alpha ~ gamma(1, 1)`)
+  coupling,      ///< f_M(π)
+  schedule,      ///< a temperature a_k over sweeps
+  planner,       ///< solves a sampled model
+  approach,      ///< the `infer` choice; its parameters are the block's settings
+  settings,      ///< a settings block (`experiment`)
+  kernel,        ///< one step of an inference program
+};
+
+/// Every kind, in the order of the reference documentation.
+inline constexpr EntryKind kEntryKinds[] = {EntryKind::environment, EntryKind::expert,   EntryKind::world_prior,
+                                            EntryKind::policy_prior, EntryKind::hyperprior, EntryKind::coupling,
+                                            EntryKind::schedule,    EntryKind::planner,  EntryKind::approach,
+                                            EntryKind::settings,    EntryKind::kernel};
+
+/// "world-model prior", "planner", ... (for messages).
+std::string_view kind_name(EntryKind kind);
+/// "world-model priors", ...
+std::string_view kind_plural(EntryKind kind);
+/// "world_prior", ... (JSON and anchors).
+std::string_view kind_id(EntryKind kind);
+
+// ---- checked values ---------------------------------------------------------------------------
+
+struct ResolvedCall;
+struct Formula;
+class Registry;
+
+/// A value after checking: typed, constant-folded, every default filled in.
+struct Value {
+  enum class Type {
+    integer,    ///< a whole number
+    real,       ///< a finite number
+    text,       ///< a string (`path` holds the resolved file when the parameter names a file)
+    word,       ///< one of a parameter's choices, written as a bare name (`colours = cell`)
+    call,       ///< a registry entry applied to its arguments; `prior` when written `name ~ call`
+    reference,  ///< the name of a declaration (`scale = a` names `schedule a`)
+    formula,    ///< an arithmetic expression in protocol variables (`0.5 * n / N`)
+  };
+  Type type = Type::real;
+  long long integer = 0;
+  double real = 0;
+  std::string text;  ///< text, word, or the referenced declaration's name
+  std::string path;  ///< text naming a file: where it was found (not part of equality)
+  EntryKind ref_kind = EntryKind::schedule;
+  bool prior = false;
+  std::shared_ptr<const ResolvedCall> call;
+  std::shared_ptr<const Formula> formula;
+
+  static Value of_integer(long long v);
+  static Value of_real(double v);
+  static Value of_text(std::string v);
+  static Value of_word(std::string v);
+  static Value of_call(ResolvedCall c, bool prior = false);
+  static Value of_reference(EntryKind kind, std::string name);
+  static Value of_formula(Formula f);
+
+  bool is_number() const { return type == Type::integer || type == Type::real; }
+  /// The number of an integer or real value (std::logic_error otherwise).
+  double number() const;
+  friend bool operator==(const Value& a, const Value& b);
+};
+
+/// An arithmetic expression over named variables, constants folded.
+struct Formula {
+  enum class Op { number, variable, add, sub, mul, div, pow, neg };
+  Op op = Op::number;
+  double value = 0;      ///< Op::number
+  std::string variable;  ///< Op::variable
+  std::vector<Formula> operands;
+
+  static Formula constant(double v);
+  static Formula var(std::string name);
+  static Formula apply(Op op, std::vector<Formula> operands);
+
+  bool is_constant() const { return op == Op::number; }
+  bool depends_on(std::string_view name) const;
+  /// Evaluates with `variables` bound; std::out_of_range for an unbound variable. May return a
+  /// non-finite number (1 / n at n = 0): callers check.
+  double evaluate(const std::map<std::string, double, std::less<>>& variables) const;
+  friend bool operator==(const Formula& a, const Formula& b);
+};
+
+struct Argument {
+  std::string name;
+  Value value;
+  bool defaulted = false;  ///< filled in from the signature, not written in the spec
+  friend bool operator==(const Argument& a, const Argument& b) { return a.name == b.name && a.value == b.value; }
+};
+
+/// A registry entry applied to a complete argument list, in the order of its signature.
+struct ResolvedCall {
+  EntryKind kind = EntryKind::environment;
+  std::string entry;
+  std::vector<Argument> args;
+
+  const Argument* find(std::string_view name) const;
+  /// The argument `name`; std::out_of_range names it when absent (a bug: checked calls are complete).
+  const Value& at(std::string_view name) const;
+  long long integer(std::string_view name) const;
+  double number(std::string_view name) const;
+  const std::string& word(std::string_view name) const;
+  const std::string& text(std::string_view name) const;
+  const ResolvedCall& call(std::string_view name) const;
+  friend bool operator==(const ResolvedCall& a, const ResolvedCall& b) {
+    return a.kind == b.kind && a.entry == b.entry && a.args == b.args;
+  }
+};
+
+/// .ppl text of a value / call, in the layout of lang::format_expr (every argument named):
+/// `pbvi(beliefs = 500, backups = 25, tolerance = 0)`, `alpha ~ gamma(shape = 1, rate = 1)`.
+std::string format_value(const Value& v);
+std::string format_call(const ResolvedCall& c);
+/// A number as .ppl text: integers without a point, reals in their shortest round-trip form.
+std::string format_number(double v);
+
+// ---- signatures -------------------------------------------------------------------------------
+
+enum class ParamType {
+  integer,    ///< a whole number in [min, max]
+  real,       ///< a number in the range
+  text,       ///< a string
+  path,       ///< a string naming a file: resolved relative to the spec, then the problem search path
+  word,       ///< one of `choices`, written as a bare name
+  entry,      ///< a call of an entry of one of `kinds` (or a reference to a declaration of that kind)
+  reference,  ///< the name of a declaration of `kinds.front()`
+  formula,    ///< an arithmetic expression in `variables`
+};
+
+/// One parameter of an entry's signature. Build with the static constructors and the chained
+/// setters: `Param::integer("beliefs", "...").at_least(1).defaults_to(500)`.
+struct Param {
+  std::string name;
+  ParamType type = ParamType::real;
+  std::string doc;
+  std::optional<Value> default_value;  ///< none and !required: filled by default_is_declaration
+  bool required = false;
+  double min = -std::numeric_limits<double>::infinity();
+  double max = std::numeric_limits<double>::infinity();
+  bool min_open = false, max_open = false;
+  std::vector<std::string> choices;    ///< word
+  std::vector<EntryKind> kinds;        ///< entry / reference; for integer and real: calls and
+                                       ///< references of these kinds are accepted too (a scale)
+  std::vector<std::string> priors;     ///< integer / real: hyperprior entries allowed after '~'
+  std::vector<std::string> variables;  ///< formula: the names it may use
+  bool default_is_declaration = false; ///< reference: defaults to the spec's declaration of that kind
+
+  static Param integer(std::string name, std::string doc);
+  static Param real(std::string name, std::string doc);
+  static Param text(std::string name, std::string doc);
+  static Param path(std::string name, std::string doc);
+  static Param word(std::string name, std::vector<std::string> choices, std::string doc);
+  static Param entry(std::string name, std::vector<EntryKind> kinds, std::string doc);
+  static Param reference(std::string name, EntryKind kind, std::string doc);
+  static Param formula(std::string name, std::vector<std::string> variables, std::string doc);
+
+  Param& range(double lo, double hi);    ///< lo ≤ x ≤ hi
+  Param& at_least(double lo);            ///< x ≥ lo
+  Param& above(double lo);               ///< x > lo
+  Param& at_most(double hi);             ///< x ≤ hi
+  Param& defaults_to(Value v);
+  Param& defaults_to(double v);          ///< of_integer for integer parameters, else of_real
+  Param& require();
+  Param& or_prior(std::vector<std::string> hyperpriors);  ///< also accepts `name ~ hyperprior(...)`
+  Param& or_schedule();                  ///< also accepts a schedule (a scale)
+  Param& defaults_to_declaration();
+
+  bool in_range(double v) const;
+  /// "[1, 10000000]", "> 0", "[0, 1]", "" for an unbounded parameter.
+  std::string range_text() const;
+  /// The type as a user reads it: "whole number in [1, 10000000]", "number > 0, or a gamma or
+  /// fixed prior", "one of cell, action, random", "planner", "string (file)".
+  std::string type_text() const;
+};
+
+/// A problem found by an entry's own cross-parameter check: the parameter it is about ("" for
+/// the call as a whole) and a sentence.
+struct Problem {
+  std::string param;
+  std::string message;
+};
+
+// ---- the prior-kernel interface (what a user implements) --------------------------------------
+
+/// A sampler of the posterior of a prior over input–output sequence models: a world-model prior
+/// (inputs = actions; outputs = observation from the next state, reward symbol from the current
+/// one: world_model_data) or a policy prior (inputs = observations; output = action from the
+/// current node: policy_data). Draws are HDP-IOHMM parameters in the K + 1 layout of
+/// HdpParameters (index K = the remainder; a finite prior leaves it empty: β_K = 0).
+/// A kernel never prints and never keeps global state; it polls callbacks.interrupted between
+/// sweeps. Built by the factory of a kernel entry from the checked call of the prior.
+class PriorKernel {
+ public:
+  virtual ~PriorKernel() = default;
+  /// Posterior draws on `data` from a fresh start (no warm start, CHOICE C23): burn-in, then one
+  /// draw every `schedule.thin` sweeps.
+  virtual RunResult sample_posterior(const IohmmData& data, const RunSchedule& schedule, Rng& rng,
+                                     const RunCallbacks& callbacks) const = 0;
+};
+
+// ---- inference-program templates (approach entries) ------------------------------------------
+
+/// Where a program step's kernel comes from: the kernel a factor's entry names for a role
+/// (`kernels` of the world prior, policy prior or coupling entry), or a kernel named directly.
+enum class KernelSource { world_prior, policy_prior, coupling, named };
+
+/// How often a phase of a program runs.
+enum class PhaseRepeat {
+  pool,        ///< before the sweeps: a pool of samples (burn-in, then `pool` draws every `thin`)
+  sweeps,      ///< every sweep k = 1 .. burnin + samples·thin
+  per_sample,  ///< once for every recorded sample
+  fit,         ///< an optimisation: `restarts` × up to `iterations`
+};
+
+struct StepTemplate {
+  KernelSource source = KernelSource::named;
+  std::string role;                ///< the role (sources other than `named`) or the kernel name
+  std::string updates;             ///< the variable the step draws or weighs: "M", "π_e", "w(M)"
+  std::vector<std::string> given;  ///< what it conditions on; graph variables absent from the
+                                   ///< graph are dropped, "f_M" is spelt out with the schedule
+};
+
+struct PhaseTemplate {
+  std::string name;
+  PhaseRepeat repeat = PhaseRepeat::sweeps;
+  std::vector<StepTemplate> steps;
+};
+
+enum class PolicyUse {
+  none,     ///< the approach ignores any policy prior (a warning if one is declared)
+  uniform,  ///< it assumes the uniform policy prior (approach #1)
+  sampled,  ///< it samples policies from a policy prior
+};
+
+/// What an approach entry needs from the spec and the program it runs.
+struct ApproachRules {
+  std::string paper;                ///< "approach #3 (joint model-policy inference)"
+  PolicyUse policy = PolicyUse::none;
+  std::string default_policy;       ///< policy-prior entry used when the spec declares none
+  /// The coupling used when the spec declares none (empty function: none), from the checked
+  /// settings of the approach (e.g. a schedule over its burn-in).
+  std::function<std::optional<ResolvedCall>(const Registry& registry, const ResolvedCall& approach)> default_coupling;
+  std::vector<PhaseTemplate> phases;
+  /// Roles the priors and coupling must provide beyond those the steps name.
+  std::vector<std::pair<KernelSource, std::string>> requires_roles;
+  std::string records;              ///< what a run keeps: "M every thin sweeps after the burn-in"
+};
+
+// ---- entries ----------------------------------------------------------------------------------
+
+/// One registry entry. Only the members of its kind are used.
+struct Entry {
+  EntryKind kind = EntryKind::environment;
+  std::string name;
+  std::string doc;      ///< one line
+  std::string details;  ///< optional: where it comes from, what it computes (one paragraph)
+  std::string example;  ///< a .ppl example using it
+  std::vector<Param> params;
+  std::string origin = "built-in";  ///< "built-in", or the plugin that registered it
+
+  /// Cross-parameter checks on a complete call (ranges of single parameters are checked from the
+  /// signature before this runs).
+  std::function<std::vector<Problem>(const ResolvedCall&)> validate;
+
+  /// Priors and couplings: role → kernel entry name ("posterior" → "beam_world").
+  std::map<std::string, std::string> kernels;
+  /// Policy priors: every policy equally likely (approach #1's assumption).
+  bool uniform = false;
+  /// Experts: gives no demonstrations (D_e is empty: `none`).
+  bool no_demonstrations = false;
+
+  /// Approaches.
+  ApproachRules approach;
+
+  /// Kernels: what the step draws and from what (for the reference), and, for posterior kernels
+  /// of priors, the factory of the sampler from the prior's checked call.
+  std::string updates;
+  std::string given;
+  std::function<std::unique_ptr<PriorKernel>(const ResolvedCall& prior)> make_prior_kernel;
+
+  /// Environments: builds the problem (`path` values hold the resolved file).
+  std::function<Pomdp(const ResolvedCall&)> make_environment;
+  /// Planners: the planner settings of a checked call.
+  std::function<PlannerSettings(const ResolvedCall&)> make_planner;
+  /// Schedules: a_k at sweep k = 1, 2, ...
+  std::function<double(const ResolvedCall&, long long sweep)> schedule_value;
+
+  const Param* param(std::string_view name) const;
+  /// `pbvi(beliefs = 500, backups = 25, tolerance = 0)`: the call with every default.
+  std::string signature() const;
+};
+
+class Registry {
+ public:
+  Registry() = default;
+
+  /// Adds an entry; std::invalid_argument when (kind, name) is taken, a name is not a .ppl name,
+  /// a parameter is repeated, or a default does not fit its parameter's type and range.
+  const Entry& add(Entry entry);
+
+  // The same, with the kind set: what built-ins and user code call.
+  const Entry& register_environment(Entry e);
+  const Entry& register_expert(Entry e);
+  const Entry& register_world_prior(Entry e);
+  const Entry& register_policy_prior(Entry e);
+  const Entry& register_hyperprior(Entry e);
+  const Entry& register_coupling(Entry e);
+  const Entry& register_schedule(Entry e);
+  const Entry& register_planner(Entry e);
+  const Entry& register_approach(Entry e);
+  const Entry& register_settings(Entry e);
+  const Entry& register_kernel(Entry e);
+
+  /// The entry (kind, name), or nullptr.
+  const Entry* find(EntryKind kind, std::string_view name) const;
+  /// Every entry named `name`, whatever its kind (for "X is a planner, not a world-model prior").
+  std::vector<const Entry*> find_any(std::string_view name) const;
+  /// The entries of one kind, in registration order.
+  std::vector<const Entry*> entries(EntryKind kind) const;
+  std::vector<std::string_view> names(EntryKind kind) const;
+  /// Every entry, in registration order.
+  std::vector<const Entry*> all() const;
+  std::size_t size() const { return entries_.size(); }
+
+  /// The origin recorded on entries added from now on ("built-in" by default); load_plugin sets
+  /// it to the plugin's path while the plugin registers.
+  void set_origin(std::string origin) { origin_ = std::move(origin); }
+  const std::string& origin() const { return origin_; }
+
+ private:
+  std::vector<std::unique_ptr<Entry>> entries_;
+  std::map<std::pair<EntryKind, std::string>, const Entry*, std::less<>> index_;
+  std::string origin_ = "built-in";
+};
+
+/// Adds every built-in entry (runtime/registry_builtins.cpp).
+void register_builtins(Registry& registry);
+
+/// The built-ins only: constructed on first use, never modified afterwards.
+const Registry& default_registry();
+
+/// A new registry holding the built-ins (to add user entries or plugins to).
+Registry make_registry();
+
+/// Completes a call whose arguments may be partial (defaults of registered entries): fills every
+/// missing argument from the entry's signature, recursively. std::invalid_argument for an unknown
+/// entry or argument, or a required argument that is missing.
+ResolvedCall complete_call(const Registry& registry, EntryKind kind, std::string entry,
+                           std::vector<std::pair<std::string, Value>> args = {});
+
+/// a_k of a scale value at sweep k: a number, a schedule call, or a reference resolved by `lookup`.
+double scale_at(const Registry& registry, const Value& scale, long long sweep,
+                const std::function<const Value*(std::string_view)>& lookup = {});
+
+// ---- the reference (ppi kernels, docs/language.md) ---------------------------------------------
+
+/// Plain-text listing of every entry, grouped by kind, each with its signature, doc and parameters.
+/// When `only` is non-empty, just the entries with those names.
+std::string registry_text(const Registry& registry, const std::vector<std::string>& only = {});
+/// The markdown reference pasted between the GENERATED markers of docs/language.md.
+std::string registry_markdown(const Registry& registry);
+/// JSON array of entries: kind, name, doc, origin, params (name, type, range, default, required, doc), example.
+nlohmann::json registry_json(const Registry& registry, const std::vector<std::string>& only = {});
+
+}  // namespace ppi

@@ -1,0 +1,598 @@
+// The built-in entries of the registry. Every default below is taken from the option struct of
+// the algorithm it configures (PbviOptions, ipomdp_default_options(), RunSchedule, ...) so a
+// number lives in one place; the CHOICE ids refer to ../shared/design/algorithms.md §10.
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "inference/em.hpp"
+#include "inference/ifsc_posterior.hpp"
+#include "inference/ipomdp_posterior.hpp"
+#include "runtime/registry.hpp"
+#include "stdlib/cassandra.hpp"
+#include "stdlib/domains/builtin.hpp"
+
+namespace ppi {
+namespace {
+
+// ---- small builders ---------------------------------------------------------------------------
+
+Entry entry(std::string name, std::string doc, std::vector<Param> params = {}, std::string example = {}) {
+  Entry e;
+  e.name = std::move(name);
+  e.doc = std::move(doc);
+  e.params = std::move(params);
+  e.example = std::move(example);
+  return e;
+}
+
+ResolvedCall call_of(EntryKind kind, std::string name, std::vector<Argument> args) {
+  ResolvedCall c;
+  c.kind = kind;
+  c.entry = std::move(name);
+  c.args = std::move(args);
+  return c;
+}
+
+Value gamma_prior(double shape, double rate) {
+  return Value::of_call(call_of(EntryKind::hyperprior, "gamma",
+                                {{"shape", Value::of_real(shape), false}, {"rate", Value::of_real(rate), false}}),
+                        true);
+}
+
+Value dirichlet_prior(double h) {
+  return Value::of_call(call_of(EntryKind::hyperprior, "dirichlet", {{"concentration", Value::of_real(h), false}}), true);
+}
+
+Value concentration_default(const Concentration& c) {
+  if (c.sampled) return gamma_prior(c.shape, c.rate);
+  return Value::of_real(c.value);
+}
+
+/// `alpha`/`gamma` of an HDP prior: a number > 0, or ~ gamma(shape, rate), or ~ fixed(value).
+Param concentration_param(std::string name, std::string doc, const Concentration& dflt) {
+  return Param::real(std::move(name), std::move(doc)).above(0).or_prior({"gamma", "fixed"}).defaults_to(concentration_default(dflt));
+}
+
+/// A symmetric Dirichlet concentration H of emission or transition rows: a number > 0 or ~ dirichlet(H).
+Param dirichlet_param(std::string name, std::string doc, double dflt) {
+  return Param::real(std::move(name), std::move(doc)).above(0).or_prior({"dirichlet", "fixed"}).defaults_to(dirichlet_prior(dflt));
+}
+
+Param scale_param(std::string doc) {
+  return Param::real("scale", std::move(doc)).at_least(0).or_schedule().defaults_to(1.0);
+}
+
+Concentration to_concentration(const Value& v) {
+  if (v.is_number()) return Concentration::fixed(v.number());
+  const ResolvedCall& c = *v.call;
+  if (c.entry == "gamma") return Concentration::gamma_prior(c.number("shape"), c.number("rate"));
+  return Concentration::fixed(c.number("value"));
+}
+
+double to_dirichlet(const Value& v) {
+  if (v.is_number()) return v.number();
+  const ResolvedCall& c = *v.call;
+  return c.entry == "dirichlet" ? c.number("concentration") : c.number("value");
+}
+
+// ---- the beam-sampler kernels (world model and iFSC) ------------------------------------------
+
+class BeamPriorKernel : public PriorKernel {
+ public:
+  explicit BeamPriorKernel(BeamSamplerOptions options) : options_(std::move(options)) {}
+  RunResult sample_posterior(const IohmmData& data, const RunSchedule& schedule, Rng& rng,
+                             const RunCallbacks& callbacks) const override {
+    BeamSampler sampler(data, options_);
+    return run_beam_sampler(sampler, schedule, rng, callbacks);
+  }
+
+ private:
+  BeamSamplerOptions options_;
+};
+
+std::unique_ptr<PriorKernel> make_beam_world(const ResolvedCall& prior) {
+  BeamSamplerOptions o = ipomdp_default_options();
+  o.alpha0 = to_concentration(prior.at("alpha"));
+  o.gamma = to_concentration(prior.at("gamma"));
+  o.emission_prior.assign(2, 1.0);
+  o.emission_prior[kObservationChannel] = to_dirichlet(prior.at("observations"));
+  o.emission_prior[kRewardChannel] = to_dirichlet(prior.at("rewards"));
+  o.initial_states = static_cast<int>(prior.integer("initial_states"));
+  o.max_states = static_cast<int>(prior.integer("max_states"));
+  return std::make_unique<BeamPriorKernel>(o);
+}
+
+std::unique_ptr<PriorKernel> make_beam_policy(const ResolvedCall& prior) {
+  BeamSamplerOptions o = ifsc_default_options();
+  o.alpha0 = to_concentration(prior.at("alpha"));
+  o.gamma = to_concentration(prior.at("gamma"));
+  o.emission_prior.assign(1, to_dirichlet(prior.at("actions")));
+  o.initial_states = static_cast<int>(prior.integer("initial_nodes"));
+  o.max_states = static_cast<int>(prior.integer("max_nodes"));
+  return std::make_unique<BeamPriorKernel>(o);
+}
+
+// ---- environments -----------------------------------------------------------------------------
+
+std::string spec_name(std::string name) {
+  for (char& c : name)
+    if (c == '-') c = '_';
+  return name;
+}
+
+void register_environments(Registry& r) {
+  for (const domains::BuiltinInfo& info : domains::builtin_problems()) {
+    Entry e = entry(spec_name(info.name), info.description);
+    e.details = fmt::format("{}. The same problem as `builtin:{}` on the command line.", info.source, info.name);
+    for (const domains::BuiltinParam& bp : info.params) {
+      if (!bp.choices.empty())
+        e.params.push_back(Param::word(bp.name, bp.choices, bp.help).defaults_to(Value::of_word(bp.default_value)));
+      else
+        e.params.push_back(Param::integer(bp.name, bp.help).range(bp.min, bp.max).defaults_to(std::stod(bp.default_value)));
+    }
+    const auto canonical = [name = info.name](const ResolvedCall& c) {
+      std::map<std::string, std::string> values;
+      for (const Argument& a : c.args)
+        values[a.name] = a.value.type == Value::Type::word ? a.value.text : std::to_string(c.integer(a.name));
+      return values;
+    };
+    e.validate = [name = info.name, canonical](const ResolvedCall& c) {
+      std::vector<Problem> out;
+      if (std::string why = domains::builtin_constraint_error(name, canonical(c)); !why.empty()) out.push_back({"", why});
+      return out;
+    };
+    e.make_environment = [name = info.name, canonical](const ResolvedCall& c) {
+      std::string text = name;
+      if (!c.args.empty()) {
+        text += '(';
+        bool first = true;
+        for (const auto& [k, v] : canonical(c)) text += fmt::format("{}{}={}", first ? "" : ",", k, v), first = false;
+        text += ')';
+      }
+      return domains::make_builtin(text);
+    };
+    e.example = info.params.empty() ? fmt::format("environment t = {};", e.name)
+                                    : fmt::format("environment t = {}({} = {});", e.name, info.params[0].name,
+                                                  info.params[0].default_value);
+    r.register_environment(std::move(e));
+  }
+  Entry file = entry("pomdp", "a problem read from a Cassandra .POMDP file",
+                     {Param::path("file", "the file: relative to the spec, then the --problems directories, then "
+                                          "$PPI_PROBLEM_PATH")
+                          .require()},
+                     "environment tiger = pomdp(\"tiger.95.POMDP\");");
+  file.details = "The whole Cassandra format is read (docs/formats.md); errors carry file:line:col.";
+  file.make_environment = [](const ResolvedCall& c) {
+    const Value& f = c.at("file");
+    return read_cassandra_file(f.path.empty() ? f.text : f.path);
+  };
+  r.register_environment(std::move(file));
+}
+
+// ---- experts ----------------------------------------------------------------------------------
+
+void register_experts(Registry& r) {
+  Entry optimal = entry("optimal", "the optimal policy of the true problem, from a planner, acted greedily",
+                        {Param::reference("environment", EntryKind::environment, "the problem the expert knows")
+                             .defaults_to_declaration(),
+                         Param::entry("planner", {EntryKind::planner}, "how the expert plans (CHOICE C19: PBVI)")
+                             .defaults_to(Value::of_call(call_of(EntryKind::planner, "pbvi", {})))},
+                        "expert demo = optimal(tiger, pbvi(beliefs = 500, backups = 25));");
+  r.register_expert(std::move(optimal));
+  r.register_expert(entry("policy_file", "a saved policy (alpha vectors, a controller or QMDP), as `ppi solve --out` writes it",
+                          {Param::path("file", "the policy document (JSON), relative to the spec").require()},
+                          "expert given = policy_file(\"expert_policy.json\");"));
+  r.register_expert(entry("epsilon_greedy",
+                          "another expert that takes a uniformly random action with probability epsilon",
+                          {Param::entry("expert", {EntryKind::expert}, "the expert whose actions are perturbed").require(),
+                           Param::real("epsilon", "probability of a uniformly random action (any action)").range(0, 1).defaults_to(0.1)},
+                          "expert noisy = epsilon_greedy(optimal(tiger), epsilon = 0.1);"));
+  r.register_expert(entry("noisy", "another expert whose action is replaced by a different, random one with a probability",
+                          {Param::entry("expert", {EntryKind::expert}, "the expert whose actions are perturbed").require(),
+                           Param::real("probability", "probability of replacing the action by a uniformly random other action")
+                               .range(0, 1)
+                               .defaults_to(0.1)},
+                          "expert shaky = noisy(optimal(tiger), probability = 0.2);"));
+  Entry none = entry("none", "no demonstrations: the agent learns from its own histories only (D_e is empty)", {},
+                     "expert nobody = none;");
+  none.no_demonstrations = true;
+  r.register_expert(std::move(none));
+}
+
+// ---- priors -----------------------------------------------------------------------------------
+
+void register_priors(Registry& r) {
+  r.register_hyperprior(entry("gamma", "Gamma(shape, rate) on a concentration (mean shape / rate)",
+                              {Param::real("shape", "shape k").above(0).defaults_to(1.0),
+                               Param::real("rate", "rate θ⁻¹").above(0).defaults_to(1.0)},
+                              "world M ~ ipomdp(alpha ~ gamma(1, 1));"));
+  r.register_hyperprior(entry("dirichlet", "a symmetric Dirichlet(H, ..., H) on every row of a distribution",
+                              {Param::real("concentration", "H, the same for every symbol").above(0).require()},
+                              "world M ~ ipomdp(observations ~ dirichlet(0.1));"));
+  r.register_hyperprior(entry("fixed", "a parameter held at one value (`x ~ fixed(v)` is the same as `x = v`)",
+                              {Param::real("value", "the value; checked against the parameter's range").require()},
+                              "policy pi ~ ifsc(alpha ~ fixed(1.5));"));
+
+  const BeamSamplerOptions w = ipomdp_default_options();
+  Entry ipomdp = entry(
+      "ipomdp", "the infinite POMDP: an HDP-IOHMM over world models with unboundedly many states (Doshi-Velez 2009)",
+      {concentration_param("alpha", "α0, concentration of every transition row around β (CHOICE C2)", w.alpha0),
+       concentration_param("gamma", "γ, concentration of the top-level state weights β (CHOICE C2)", w.gamma),
+       dirichlet_param("observations", "H_o, symmetric Dirichlet of the observation rows (CHOICE C2)",
+                       w.channel_prior(kObservationChannel)),
+       dirichlet_param("rewards", "H_r, symmetric Dirichlet of the reward-symbol rows (CHOICE C2)", w.channel_prior(kRewardChannel)),
+       Param::integer("initial_states", "K0 of the random initialisation").range(1, 10000).defaults_to(w.initial_states),
+       Param::integer("max_states", "K_max guard of the beam sampler's extension step").range(1, 1000000).defaults_to(w.max_states)},
+      "world M ~ ipomdp(alpha ~ gamma(1, 1), gamma ~ gamma(1, 1), observations ~ dirichlet(0.1), rewards ~ dirichlet(0.1));");
+  ipomdp.kernels = {{"posterior", "beam_world"}};
+  r.register_world_prior(std::move(ipomdp));
+
+  Entry finite = entry("finite", "a world model with a fixed number of states and Dirichlet rows",
+                       {Param::integer("states", "K, the number of states (the paper's EM baseline: min(25, |S|))").range(1, 10000).require(),
+                        dirichlet_param("transitions", "symmetric Dirichlet of the transition rows", 1.0),
+                        dirichlet_param("observations", "symmetric Dirichlet of the observation rows", 1.0),
+                        dirichlet_param("rewards", "symmetric Dirichlet of the reward-symbol rows", 0.1)},
+                       "world F ~ finite(states = 2);");
+  finite.kernels = {{"posterior", "gibbs_finite"}, {"em", "baum_welch"}};
+  r.register_world_prior(std::move(finite));
+
+  const BeamSamplerOptions p = ifsc_default_options();
+  Entry ifsc = entry(
+      "ifsc", "the infinite finite-state controller: the iPOMDP with observations in and actions out (paper §3.1)",
+      {concentration_param("alpha", "α_π, concentration of every node-transition row (CHOICE C3)", p.alpha0),
+       concentration_param("gamma", "γ_π, concentration of the top-level node weights (CHOICE C3)", p.gamma),
+       dirichlet_param("actions", "H_a, symmetric Dirichlet of each node's action distribution (CHOICE C3)", p.channel_prior(0)),
+       Param::integer("initial_nodes", "K0 of the random initialisation").range(1, 10000).defaults_to(p.initial_states),
+       Param::integer("max_nodes", "K_max guard of the beam sampler's extension step").range(1, 1000000).defaults_to(p.max_states)},
+      "policy pi ~ ifsc(alpha ~ gamma(1, 1), gamma ~ gamma(1, 1), actions ~ dirichlet(0.1));");
+  ifsc.kernels = {{"posterior", "beam_policy"}};
+  r.register_policy_prior(std::move(ifsc));
+
+  Entry finite_fsc = entry("finite_fsc", "a controller with a fixed number of nodes and Dirichlet rows",
+                           {Param::integer("nodes", "the number of controller nodes").range(1, 10000).require(),
+                            dirichlet_param("transitions", "symmetric Dirichlet of the node-transition rows", 1.0),
+                            dirichlet_param("actions", "symmetric Dirichlet of each node's action distribution", p.channel_prior(0))},
+                           "policy pi ~ finite_fsc(nodes = 10);");
+  finite_fsc.kernels = {{"posterior", "gibbs_finite"}};
+  r.register_policy_prior(std::move(finite_fsc));
+
+  Entry uniform = entry("uniform", "every policy equally likely: the graphical model of Fig. 1(a), approach #1", {},
+                        "policy pi ~ uniform;");
+  uniform.uniform = true;
+  r.register_policy_prior(std::move(uniform));
+}
+
+// ---- couplings and schedules ------------------------------------------------------------------
+
+void register_couplings(Registry& r) {
+  Entry delta = entry("delta_plan", "f_M(π) = δ(π = plan(M)): the expert plays the plan of the true model (Eqs. 3, 6)", {},
+                      "couple f(pi | M) = delta_plan();");
+  delta.kernels = {{"weight_plan", "importance_plan"}};
+  r.register_coupling(std::move(delta));
+
+  Entry exp_value = entry("exp_value", "f_M(π) ∝ exp{a·V(π | M)}: experts prefer policies of high value (Eq. 8; a = 1/τ, CHOICE C12)",
+                          {scale_param("a: 1 reproduces the paper's exp{V}; larger values sharpen the preference")},
+                          "couple f(pi | M) = exp_value(scale = 1);");
+  exp_value.kernels = {{"weight_policy", "weight_value"}, {"policy_step", "gibbs_policy"}, {"world_step", "mh_world"}};
+  r.register_coupling(std::move(exp_value));
+
+  Entry smoothed = entry("smoothed", "f_M(π) ∝ exp{−a·(V(π | M) − V(plan(M) | M))²}: a smoothed δ(plan(M)) (§3 #3, sign fixed: CHOICE C15)",
+                         {scale_param("a: the temperature; as a grows f_M approaches δ(plan(M))")},
+                         "couple f(pi | M) = smoothed(scale = a);");
+  smoothed.kernels = {{"policy_step", "gibbs_policy"}, {"world_step", "mh_world"}};
+  r.register_coupling(std::move(smoothed));
+
+  Entry counts = entry("counts", "f_M(π) as Dirichlet counts of plan(M) scaled by a, conjugate to the policy prior (Eq. 9, CHOICE C16)",
+                       {scale_param("a: the weight of the counts of plan(M); as a grows f_M approaches δ(plan(M))")},
+                       "couple f(pi | M) = counts(scale = a);");
+  counts.kernels = {{"policy_step", "gibbs_policy"}, {"world_step", "mh_world"}};
+  r.register_coupling(std::move(counts));
+}
+
+Param sweeps_param() {
+  return Param::integer("sweeps", "the sweep at which the schedule reaches its end and is held").range(1, 1e9).defaults_to(500);
+}
+
+void register_schedules(Registry& r) {
+  Entry constant = entry("constant", "a_k = value at every sweep",
+                         {Param::real("value", "the scale").at_least(0).defaults_to(1.0)}, "schedule a = constant(value = 1);");
+  constant.schedule_value = [](const ResolvedCall& c, long long) { return c.number("value"); };
+  r.register_schedule(std::move(constant));
+
+  Entry linear = entry("linear", "a_k from `from` to `to` in equal steps over `sweeps` sweeps, then held",
+                       {Param::real("from", "a_1").at_least(0).defaults_to(0.1), Param::real("to", "a_k for k ≥ sweeps").at_least(0).defaults_to(10.0),
+                        sweeps_param()},
+                       "schedule a = linear(from = 0.1, to = 10, sweeps = 500);");
+  linear.schedule_value = [](const ResolvedCall& c, long long k) {
+    const double from = c.number("from"), to = c.number("to");
+    const long long n = c.integer("sweeps");
+    if (k >= n) return to;
+    return from + (to - from) * static_cast<double>(k - 1) / static_cast<double>(n - 1);
+  };
+  r.register_schedule(std::move(linear));
+
+  Entry geometric = entry("geometric", "a_k from `from` to `to` in equal ratios over `sweeps` sweeps, then held (CHOICE C17)",
+                          {Param::real("from", "a_1").above(0).defaults_to(0.1), Param::real("to", "a_k for k ≥ sweeps").above(0).defaults_to(10.0),
+                           sweeps_param()},
+                          "schedule a = geometric(from = 0.1, to = 10, sweeps = 500);");
+  geometric.schedule_value = [](const ResolvedCall& c, long long k) {
+    const double from = c.number("from"), to = c.number("to");
+    const long long n = c.integer("sweeps");
+    if (k >= n) return to;
+    return from * std::pow(to / from, static_cast<double>(k - 1) / static_cast<double>(n - 1));
+  };
+  r.register_schedule(std::move(geometric));
+
+  Entry exponential = entry("exponential", "a_k = from·exp(rate·(k − 1)) up to sweep `sweeps`, then held",
+                            {Param::real("from", "a_1").above(0).defaults_to(0.1),
+                             Param::real("rate", "growth per sweep (negative: decay)").range(-100, 100).defaults_to(0.01), sweeps_param()},
+                            "schedule a = exponential(from = 0.1, rate = 0.01, sweeps = 500);");
+  exponential.schedule_value = [](const ResolvedCall& c, long long k) {
+    return c.number("from") * std::exp(c.number("rate") * static_cast<double>(std::min(k, c.integer("sweeps")) - 1));
+  };
+  exponential.validate = [](const ResolvedCall& c) {
+    std::vector<Problem> out;
+    const double end = c.number("from") * std::exp(c.number("rate") * static_cast<double>(c.integer("sweeps") - 1));
+    if (!std::isfinite(end))
+      out.push_back({"rate", fmt::format("exponential: a_k overflows before sweep {}; lower the rate or the sweeps", c.integer("sweeps"))});
+    return out;
+  };
+  r.register_schedule(std::move(exponential));
+}
+
+// ---- planners ---------------------------------------------------------------------------------
+
+void register_planners(Registry& r) {
+  const PlannerSettings d;
+  Entry pbvi = entry("pbvi", "point-based value iteration over a fixed belief set (Pineau, Gordon & Thrun 2003)",
+                     {Param::integer("beliefs", "size of the belief set expanded from b0 (CHOICE C6)").range(1, 10000000).defaults_to(d.pbvi.beliefs),
+                      Param::integer("backups", "backups; Γ_0 = the one-step rewards is the first (CHOICE C5)").range(1, 1000000).defaults_to(d.pbvi.backups),
+                      Param::real("tolerance", "stop once no belief's value changes by more (0: run every backup)").at_least(0).defaults_to(d.pbvi.tolerance)},
+                     "plan pbvi(beliefs = 500, backups = 25);");
+  pbvi.make_planner = [](const ResolvedCall& c) {
+    PlannerSettings s;
+    s.name = "pbvi";
+    s.pbvi.beliefs = static_cast<int>(c.integer("beliefs"));
+    s.pbvi.backups = static_cast<int>(c.integer("backups"));
+    s.pbvi.tolerance = c.number("tolerance");
+    return s;
+  };
+  r.register_planner(std::move(pbvi));
+
+  Entry bpi = entry("bpi", "bounded policy iteration of a finite-state controller (Poupart & Boutilier 2003)",
+                    {Param::integer("iterations", "improvement sweeps (the paper: one per sampled model)").range(0, 1000000).defaults_to(d.bpi.iterations),
+                     Param::integer("nodes", "node cap of the escape step").range(1, 100000).defaults_to(d.bpi.max_nodes)},
+                    "plan bpi(iterations = 1);");
+  bpi.make_planner = [](const ResolvedCall& c) {
+    PlannerSettings s;
+    s.name = "bpi";
+    s.bpi.iterations = static_cast<int>(c.integer("iterations"));
+    s.bpi.max_nodes = static_cast<int>(c.integer("nodes"));
+    return s;
+  };
+  r.register_planner(std::move(bpi));
+
+  Entry qmdp = entry("qmdp", "the QMDP approximation: Q of the underlying MDP, maximised under the belief",
+                     {Param::real("tolerance", "bound on the error of the MDP values").above(0).defaults_to(d.qmdp.tolerance),
+                      Param::integer("iterations", "cap on value-iteration sweeps").range(1, 100000000).defaults_to(d.qmdp.max_iterations)},
+                     "plan qmdp();");
+  qmdp.make_planner = [](const ResolvedCall& c) {
+    PlannerSettings s;
+    s.name = "qmdp";
+    s.qmdp.tolerance = c.number("tolerance");
+    s.qmdp.max_iterations = static_cast<int>(c.integer("iterations"));
+    return s;
+  };
+  r.register_planner(std::move(qmdp));
+}
+
+// ---- kernels ----------------------------------------------------------------------------------
+
+void register_kernels(Registry& r) {
+  Entry beam_world = entry("beam_world", "beam-sample the world model from its posterior p(M | D) (iPOMDP beam sampler, §2)");
+  beam_world.updates = "M";
+  beam_world.given = "D_a, D_e^{o,r} (expert actions as inputs)";
+  beam_world.make_prior_kernel = make_beam_world;
+  r.register_kernel(std::move(beam_world));
+
+  Entry beam_policy = entry("beam_policy", "beam-sample the expert's controller from p(π | D_e^a) (iFSC beam sampler, §3)");
+  beam_policy.updates = "π_e";
+  beam_policy.given = "D_e^a (observations as inputs)";
+  beam_policy.make_prior_kernel = make_beam_policy;
+  r.register_kernel(std::move(beam_policy));
+
+  Entry gibbs_finite = entry("gibbs_finite", "Gibbs-sample a fixed-size Dirichlet IO-HMM: FFBS of the states, then conjugate rows");
+  gibbs_finite.updates = "M or π_e";
+  gibbs_finite.given = "its sequences";
+  r.register_kernel(std::move(gibbs_finite));
+
+  Entry baum_welch = entry("baum_welch", "fit a finite world model by EM (Baum–Welch) with random restarts (§4)");
+  baum_welch.updates = "M";
+  baum_welch.given = "D_a, D_e^{o,r}";
+  r.register_kernel(std::move(baum_welch));
+
+  Entry importance_plan = entry("importance_plan", "weight each model by p(D_e^a | plan(M)), ε-soft greedy on its own belief track (Eq. 6, CHOICE C11)");
+  importance_plan.updates = "w(M)";
+  importance_plan.given = "D_e^a, plan(M)";
+  r.register_kernel(std::move(importance_plan));
+
+  Entry weight_value = entry("weight_value", "weight each model by Σ_j exp{a·V(π_j | M)} over the policy samples (Eq. 8)");
+  weight_value.updates = "w(M)";
+  weight_value.given = "π_1..π_J, V(π_j | M)";
+  r.register_kernel(std::move(weight_value));
+
+  Entry gibbs_policy = entry("gibbs_policy", "Gibbs step for π | M: the policy posterior with a_k-scaled counts of one BPI iteration from π in M (Eq. 9, C16)");
+  gibbs_policy.updates = "π_e";
+  gibbs_policy.given = "D_e^a, f_M(π_e; a_k)";
+  r.register_kernel(std::move(gibbs_policy));
+
+  Entry mh_world = entry("mh_world", "MH step for M | π: propose from the pool of p(M | D) samples, accept by f_M'(π)/f_M(π) at a_k (Eq. 10)");
+  mh_world.updates = "M";
+  mh_world.given = "D, f_M(π_e; a_k)";
+  r.register_kernel(std::move(mh_world));
+}
+
+// ---- approaches and the experiment ------------------------------------------------------------
+
+std::vector<Param> sampling_settings() {
+  const RunSchedule s;
+  return {Param::integer("burnin", "sweeps before the first recorded sample").range(0, 1e9).defaults_to(s.burn_in),
+          Param::integer("samples", "samples recorded per chain").range(1, 1e7).defaults_to(s.samples),
+          Param::integer("thin", "sweeps between recorded samples").range(1, 1e7).defaults_to(s.thin),
+          Param::integer("chains", "independent chains, each from its own random start").range(1, 1024).defaults_to(1)};
+}
+
+const std::vector<std::string> kWorldData = {"D_a", "D_e^{o,r}"};
+
+StepTemplate step(KernelSource source, std::string role, std::string updates, std::vector<std::string> given) {
+  return {source, std::move(role), std::move(updates), std::move(given)};
+}
+
+void register_approaches(Registry& r) {
+  Entry ipomdp = entry("ipomdp", "the iPOMDP baseline: world models from p(M | D); expert actions carry no information",
+                       sampling_settings(), "infer ipomdp { burnin = 500; samples = 50; thin = 10; }");
+  ipomdp.approach.paper = "the iPOMDP baseline (Doshi-Velez 2009)";
+  ipomdp.approach.phases = {{"sweeps", PhaseRepeat::sweeps, {step(KernelSource::world_prior, "posterior", "M", kWorldData)}}};
+  ipomdp.approach.records = "M every `thin` sweeps after the burn-in, equal weights";
+  r.register_approach(std::move(ipomdp));
+
+  std::vector<Param> wp = sampling_settings();
+  wp.push_back(Param::real("epsilon", "ε of the ε-soft greedy action likelihood of plan(M) (CHOICE C11)").range(0, 1).defaults_to(0.05));
+  Entry weighted_plan = entry("weighted_plan",
+                              "approach #1: models from p(M | D), weighted by p(D_e^a | plan(M)) (uniform policy prior, Eq. 6)",
+                              wp, "infer weighted_plan { burnin = 500; samples = 50; thin = 10; }");
+  weighted_plan.approach.paper = "approach #1 (uniform policy prior, Bayesian RL with expert data)";
+  weighted_plan.approach.policy = PolicyUse::uniform;
+  weighted_plan.approach.default_policy = "uniform";
+  weighted_plan.approach.default_coupling = [](const Registry& r, const ResolvedCall&) {
+    return std::optional<ResolvedCall>(complete_call(r, EntryKind::coupling, "delta_plan"));
+  };
+  weighted_plan.approach.phases = {
+      {"sweeps", PhaseRepeat::sweeps, {step(KernelSource::world_prior, "posterior", "M", kWorldData)}},
+      {"weights", PhaseRepeat::per_sample, {step(KernelSource::coupling, "weight_plan", "w(M)", {"D_e^a", "plan(M)"})}}};
+  weighted_plan.approach.records = "M every `thin` sweeps after the burn-in, weighted by p(D_e^a | plan(M))";
+  r.register_approach(std::move(weighted_plan));
+
+  Entry weighted_policy = entry("weighted_policy",
+                                "approach #2: models from p(M | D) and policies from p(π | D_e^a), each model weighted by Σ_j exp{a·V(π_j | M)} (Eq. 8)",
+                                sampling_settings(), "infer weighted_policy { burnin = 500; samples = 50; thin = 10; }");
+  weighted_policy.approach.paper = "approach #2 (policy priors with model-based inference)";
+  weighted_policy.approach.policy = PolicyUse::sampled;
+  weighted_policy.approach.default_policy = "ifsc";
+  weighted_policy.approach.default_coupling = [](const Registry& r, const ResolvedCall&) {
+    return std::optional<ResolvedCall>(complete_call(r, EntryKind::coupling, "exp_value"));
+  };
+  weighted_policy.approach.phases = {
+      {"sweeps",
+       PhaseRepeat::sweeps,
+       {step(KernelSource::world_prior, "posterior", "M", kWorldData), step(KernelSource::policy_prior, "posterior", "π_e", {"D_e^a"})}},
+      {"weights", PhaseRepeat::per_sample, {step(KernelSource::coupling, "weight_policy", "w(M)", {"π_1..π_J", "f_M(π_e)"})}}};
+  weighted_policy.approach.records = "M every `thin` sweeps after the burn-in, weighted by Σ_j f_M(π_j)";
+  r.register_approach(std::move(weighted_policy));
+
+  std::vector<Param> js = sampling_settings();
+  js.push_back(Param::integer("pool", "P, the world-model samples the MH step proposes from (§8.3: at least 50)").range(1, 1e6).defaults_to(50));
+  js.push_back(Param::integer("policy_sweeps", "R_π, iFSC beam iterations per Gibbs step").range(1, 1000).defaults_to(1));
+  js.push_back(Param::word("act_with", {"policies", "models"}, "act with the recorded controllers or models (CHOICE C27)")
+                   .defaults_to(Value::of_word("policies")));
+  Entry joint = entry("joint",
+                      "approach #3: alternate a Gibbs step for π | M and an MH step for M | π, tempered by a schedule (Eqs. 9–10)",
+                      js, "infer joint { burnin = 500; samples = 50; thin = 10; }");
+  joint.approach.paper = "approach #3 (joint model-policy inference)";
+  joint.approach.policy = PolicyUse::sampled;
+  joint.approach.default_policy = "ifsc";
+  joint.approach.default_coupling = [](const Registry& r, const ResolvedCall& settings) {
+    // CHOICE C17: a geometric 0.1 → 10 over the burn-in, then constant.
+    const Value schedule = Value::of_call(complete_call(r, EntryKind::schedule, "geometric",
+                                                        {{"sweeps", Value::of_integer(std::max<long long>(1, settings.integer("burnin")))}}));
+    return std::optional<ResolvedCall>(complete_call(r, EntryKind::coupling, "counts", {{"scale", schedule}}));
+  };
+  joint.approach.phases = {
+      {"pool", PhaseRepeat::pool, {step(KernelSource::world_prior, "posterior", "M", kWorldData)}},
+      {"sweeps",
+       PhaseRepeat::sweeps,
+       {step(KernelSource::coupling, "policy_step", "π_e", {"D_e^a", "f_M(π_e)"}),
+        step(KernelSource::coupling, "world_step", "M", {"D_a", "D_e^{o,r}", "f_M(π_e)"})}}};
+  joint.approach.requires_roles = {{KernelSource::policy_prior, "posterior"}};
+  joint.approach.records = "(M, π_e) every `thin` sweeps after the burn-in";
+  r.register_approach(std::move(joint));
+
+  const EmOptions em_defaults;
+  Entry em = entry("em", "the EM baseline: a finite world model fit by Baum–Welch, retrained from random starts at every update",
+                   {Param::integer("iterations", "M-steps per restart").range(0, 1000000).defaults_to(em_defaults.max_iterations),
+                    Param::integer("restarts", "random starts; the best final log-likelihood is kept").range(1, 10000).defaults_to(em_defaults.restarts),
+                    Param::real("tolerance", "stop when |Δ log-likelihood| ≤ tolerance·|log-likelihood|").at_least(0).defaults_to(em_defaults.tolerance),
+                    Param::real("pseudo_count", "κ added to every expected count (MAP M-step)").above(0).defaults_to(em_defaults.pseudo_count)},
+                   "infer em { iterations = 100; restarts = 5; }");
+  em.approach.paper = "the EM baseline (Baum–Welch, paper §4)";
+  em.approach.phases = {{"fit", PhaseRepeat::fit, {step(KernelSource::world_prior, "em", "M", kWorldData)}}};
+  em.approach.records = "the fitted M";
+  r.register_approach(std::move(em));
+}
+
+/// Checks expert_probability ∈ [0, 1] for every n in 0..N (at most ~10^5 evenly spread n when N
+/// is larger, always including 0 and N) and expert_until ∈ [0, N].
+std::vector<Problem> check_experiment(const ResolvedCall& c) {
+  std::vector<Problem> out;
+  const long long N = c.integer("iterations");
+  if (c.integer("update_every") > N)
+    out.push_back({"update_every", fmt::format("update_every = {} exceeds iterations = {}: there would be no update", c.integer("update_every"), N)});
+  const auto formula_of = [&](std::string_view name) {
+    const Value& v = c.at(name);
+    return v.type == Value::Type::formula ? *v.formula : Formula::constant(v.number());
+  };
+  const Formula p = formula_of("expert_probability");
+  const long long step = std::max<long long>(1, N / 100000);
+  for (long long n = 0;; n = std::min(N, n + step)) {
+    const double v = p.evaluate({{"n", static_cast<double>(n)}, {"N", static_cast<double>(N)}});
+    if (!(v >= 0 && v <= 1)) {
+      out.push_back({"expert_probability",
+                     fmt::format("expert_probability must be a probability for every n in 0..N; at n = {} (N = {}) it is {}", n, N,
+                                 format_number(v))});
+      break;
+    }
+    if (n == N) break;
+  }
+  const double until = formula_of("expert_until").evaluate({{"N", static_cast<double>(N)}});
+  if (!(until >= 0 && until <= static_cast<double>(N)))
+    out.push_back({"expert_until", fmt::format("expert_until must lie in [0, N]; it is {} with N = {}", format_number(until), N)});
+  return out;
+}
+
+void register_experiment(Registry& r) {
+  Entry e = entry(
+      "experiment", "the protocol of the paper's §4: trials, interactions, updates, episodes, when the expert is asked",
+      {Param::integer("trials", "independent trials, each from its own seed stream").range(1, 100000).defaults_to(10),
+       Param::integer("iterations", "N, the agent's interactions per trial").range(1, 1e9).defaults_to(2500),
+       Param::integer("update_every", "interactions between posterior updates").range(1, 1e9).defaults_to(100),
+       Param::integer("episode_cap", "steps after which an episode is cut").range(1, 1e7).defaults_to(50),
+       Param::integer("test_episodes", "test episodes after every update").range(0, 1e7).defaults_to(50),
+       Param::formula("expert_probability", {"n", "N"},
+                      "probability of asking for an expert trajectory at an episode start (n: experience so far; CHOICE C22)")
+           .range(0, 1)
+           .defaults_to(Value::of_formula(Formula::apply(
+               Formula::Op::div, {Formula::apply(Formula::Op::mul, {Formula::constant(0.5), Formula::var("n")}), Formula::var("N")}))),
+       Param::formula("expert_until", {"N"}, "no expert trajectory once n reaches this")
+           .at_least(0)
+           .defaults_to(Value::of_formula(Formula::apply(Formula::Op::mul, {Formula::constant(0.75), Formula::var("N")})))},
+      "experiment { trials = 10; iterations = 2500; expert_probability = 0.5 * n / N; }");
+  e.validate = check_experiment;
+  r.register_settings(std::move(e));
+}
+
+}  // namespace
+
+void register_builtins(Registry& registry) {
+  register_environments(registry);
+  register_experts(registry);
+  register_priors(registry);
+  register_couplings(registry);
+  register_schedules(registry);
+  register_planners(registry);
+  register_kernels(registry);
+  register_approaches(registry);
+  register_experiment(registry);
+}
+
+}  // namespace ppi
