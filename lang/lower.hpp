@@ -1,0 +1,50 @@
+#pragma once
+// Lowering: a checked spec becomes the factor graph of Fig. 1(b) (runtime/factor_graph.hpp).
+// Also the front end's driver, which reads like the pipeline (style habit 3):
+//   parse -> check -> lower -> build the inference program,
+// each stage returning its result or its diagnostics; a stage runs only when the one before it
+// had no error.
+#include <filesystem>
+#include <optional>
+#include <vector>
+
+#include "lang/ast.hpp"
+#include "lang/check.hpp"
+#include "lang/diagnostics.hpp"
+#include "lang/parser.hpp"
+#include "lang/source.hpp"
+#include "runtime/factor_graph.hpp"
+#include "runtime/inference_program.hpp"
+#include "runtime/registry.hpp"
+
+namespace ppi::lang {
+
+/// The factor graph of a checked spec. Variables: M always, π_e with a policy prior, D_a always,
+/// D_e^{o,r} when the expert gives demonstrations, D_e^a when it does and a policy prior models
+/// them. Factors: g_M and p(D | M) always; g_π, p(D_e^a | π_e) and f_M(π_e) when their parts exist.
+FactorGraph lower(const CheckedSpec& spec, const Registry& registry);
+
+struct CompileOptions {
+  CheckOptions check;
+  ParseOptions parse;
+};
+
+/// Everything the stages produced, up to the first stage with an error.
+struct Compilation {
+  SourceManager sources;
+  FileId root = kNoFile;
+  std::optional<ast::Spec> ast;
+  std::optional<CheckedSpec> checked;
+  std::optional<FactorGraph> graph;
+  std::optional<InferenceProgram> program;
+  std::vector<Diagnostic> diagnostics;  ///< of every stage that ran (warnings included)
+  bool ok() const { return program.has_value(); }
+};
+
+/// Runs the pipeline on the file `path` (shown in diagnostics as written). Throws ppi::UsageError
+/// only when the file cannot be read; every problem of the spec is a diagnostic.
+Compilation compile_file(const std::filesystem::path& path, const Registry& registry, const CompileOptions& options = {});
+/// The same on in-memory text registered as `name` (the name is also where includes resolve from).
+Compilation compile_text(std::string name, std::string text, const Registry& registry, const CompileOptions& options = {});
+
+}  // namespace ppi::lang

@@ -1,0 +1,212 @@
+#include "runtime/inference_program.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+
+namespace ppi {
+
+namespace {
+
+std::size_t width(std::string_view s) {
+  std::size_t n = 0;
+  for (char c : s)
+    if ((static_cast<unsigned char>(c) & 0xC0) != 0x80) ++n;
+  return n;
+}
+
+std::string pad(std::string_view s, std::size_t w) {
+  std::string out(s);
+  out.append(w > width(s) ? w - width(s) : 0, ' ');
+  return out;
+}
+
+long long setting(const ResolvedCall& c, std::string_view name, long long fallback) {
+  const Argument* a = c.find(name);
+  return a && a->value.type == Value::Type::integer ? a->value.integer : fallback;
+}
+
+std::string join(const std::vector<std::string>& v) {
+  std::string out;
+  for (std::size_t i = 0; i < v.size(); ++i) out += fmt::format("{}{}", i ? ", " : "", v[i]);
+  return out;
+}
+
+/// Graph variable names by display name, so a template's "D_e^a" is dropped when the graph has no
+/// expert data.
+const std::vector<std::pair<std::string_view, std::string_view>> kDataNames = {
+    {"D_a", kVarAgentData}, {"D_e^{o,r}", kVarExpertObservations}, {"D_e^a", kVarExpertActions}, {"π_e", kVarPolicy}};
+
+}  // namespace
+
+ProgramBuild build_inference_program(const FactorGraph& graph, const Registry& registry) {
+  ProgramBuild out;
+  const Entry* approach = registry.find(EntryKind::approach, graph.inference.entry);
+  if (!approach) {
+    out.errors.push_back({graph.inference.entry, "", EntryKind::approach, graph.inference.entry,
+                          fmt::format("unknown inference approach '{}'", graph.inference.entry)});
+    return out;
+  }
+  const ApproachRules& rules = approach->approach;
+  const ResolvedCall& s = graph.inference;
+  const long long burnin = setting(s, "burnin", 0), samples = setting(s, "samples", 1), thin = setting(s, "thin", 1);
+  const long long total = burnin + samples * thin;
+
+  InferenceProgram p;
+  p.approach = approach->name;
+  p.paper = rules.paper;
+  p.settings = s;
+  p.chains = setting(s, "chains", 1);
+  p.records = rules.records;
+  for (const ResolvedCall& c : graph.planners) p.planners.push_back(format_call(c));
+
+  const GraphFactor* coupling = graph.factor(FactorRole::coupling);
+  const bool tempered = coupling && coupling->scale;
+  if (tempered) {
+    const auto lookup = [&](std::string_view name) { return graph.schedule(name); };
+    const long long last = std::max<long long>(1, total);
+    try {
+      const double a1 = scale_at(registry, *coupling->scale, 1, lookup), an = scale_at(registry, *coupling->scale, last, lookup);
+      p.temperature = fmt::format("{}; a_1 = {}, a_{} = {}", graph.scale_text(), format_number(a1), last, format_number(an));
+    } catch (const std::exception&) {
+      p.temperature = graph.scale_text();
+    }
+  }
+
+  int index = 0;
+  for (const PhaseTemplate& pt : rules.phases) {
+    ProgramPhase phase;
+    phase.name = pt.name;
+    phase.repeat = pt.repeat;
+    switch (pt.repeat) {
+      case PhaseRepeat::pool: {
+        const long long pool = setting(s, "pool", samples);
+        phase.repeats = pool;
+        phase.when = fmt::format("before the sweeps, a pool of {} draws: {} burn-in sweeps, then one every {}", pool, burnin, thin);
+        break;
+      }
+      case PhaseRepeat::sweeps:
+        phase.repeats = total;
+        phase.when = fmt::format("sweeps k = 1..{}: {} burn-in, then {} samples every {}", total, burnin, samples, thin);
+        break;
+      case PhaseRepeat::per_sample:
+        phase.repeats = samples;
+        phase.when = fmt::format("for each of the {} recorded samples", samples);
+        break;
+      case PhaseRepeat::fit: {
+        const long long restarts = setting(s, "restarts", 1), iterations = setting(s, "iterations", 0);
+        phase.repeats = restarts;
+        phase.when = fmt::format("{} random restart{} of up to {} iterations", restarts, restarts == 1 ? "" : "s", iterations);
+        break;
+      }
+    }
+    for (const StepTemplate& st : pt.steps) {
+      KernelApplication k;
+      k.index = ++index;
+      k.updates = st.updates;
+      std::string kernel = st.role;
+      if (st.source != KernelSource::named) {
+        const FactorRole role = st.source == KernelSource::world_prior    ? FactorRole::world_prior
+                                : st.source == KernelSource::policy_prior ? FactorRole::policy_prior
+                                                                          : FactorRole::coupling;
+        const EntryKind kind = st.source == KernelSource::world_prior    ? EntryKind::world_prior
+                               : st.source == KernelSource::policy_prior ? EntryKind::policy_prior
+                                                                         : EntryKind::coupling;
+        const GraphFactor* f = graph.factor(role);
+        const Entry* e = f && f->entry ? registry.find(kind, f->entry->entry) : nullptr;
+        if (!e) {
+          out.errors.push_back({"", st.role, kind, "",
+                                fmt::format("infer {} needs {} on the graph", approach->name, kind_name(kind))});
+          continue;
+        }
+        const auto it = e->kernels.find(st.role);
+        if (it == e->kernels.end()) {
+          out.errors.push_back({"", st.role, kind, e->name,
+                                fmt::format("{} '{}' has no '{}' kernel", kind_name(kind), e->name, st.role)});
+          continue;
+        }
+        kernel = it->second;
+        k.via = fmt::format("{} {}", kind_name(kind), e->name);
+        k.role = st.role;
+        if (!registry.find(EntryKind::kernel, kernel)) {
+          out.errors.push_back({kernel, st.role, kind, e->name, ""});
+          continue;
+        }
+      } else if (!registry.find(EntryKind::kernel, kernel)) {
+        out.errors.push_back({kernel, "", EntryKind::approach, approach->name, ""});
+        continue;
+      }
+      k.kernel = kernel;
+      k.doc = registry.find(EntryKind::kernel, kernel)->doc;
+      for (const std::string& g : st.given) {
+        const auto data = std::find_if(kDataNames.begin(), kDataNames.end(), [&](const auto& d) { return d.first == g; });
+        if (data != kDataNames.end() && !graph.has_variable(data->second)) continue;
+        if (g == "f_M(π_e)") {
+          if (!coupling) continue;
+          k.given.push_back(tempered ? "f_M(π_e; a_k)" : g);
+          continue;
+        }
+        k.given.push_back(g);
+      }
+      phase.steps.push_back(std::move(k));
+    }
+    p.phases.push_back(std::move(phase));
+  }
+  if (out.errors.empty()) out.program = std::move(p);
+  return out;
+}
+
+std::string InferenceProgram::to_text(bool with_docs) const {
+  std::string out = fmt::format("inference program: {}, {}; {} chain{}\n", approach, paper, chains, chains == 1 ? "" : "s");
+  std::size_t kw = 0, gw = 0;
+  for (const ProgramPhase& ph : phases)
+    for (const KernelApplication& k : ph.steps) {
+      kw = std::max(kw, width(k.kernel));
+      gw = std::max(gw, width(fmt::format("{} | {}", k.updates, join(k.given))));
+    }
+  for (const ProgramPhase& ph : phases) {
+    out += fmt::format("  {}\n", ph.when);
+    for (const KernelApplication& k : ph.steps) {
+      const std::string draw = k.given.empty() ? k.updates : fmt::format("{} | {}", k.updates, join(k.given));
+      out += fmt::format("    {}. {}  {}", k.index, pad(k.kernel, kw), k.via.empty() ? draw : pad(draw, gw));
+      if (!k.via.empty()) out += fmt::format("  [{}]", k.via);
+      out += '\n';
+    }
+  }
+  if (!temperature.empty()) out += fmt::format("  a_k: {}\n", temperature);
+  if (!planners.empty()) out += fmt::format("  plan(M): {}\n", join(planners));
+  if (!records.empty()) out += fmt::format("  records: {}\n", records);
+  std::vector<std::string> settings_text;
+  for (const Argument& a : settings.args) settings_text.push_back(fmt::format("{} = {}", a.name, format_value(a.value)));
+  if (!settings_text.empty()) out += fmt::format("  settings: {}\n", join(settings_text));
+  if (with_docs) {
+    std::vector<std::string> seen;
+    out += "kernels:\n";
+    for (const ProgramPhase& ph : phases)
+      for (const KernelApplication& k : ph.steps) {
+        if (std::find(seen.begin(), seen.end(), k.kernel) != seen.end()) continue;
+        seen.push_back(k.kernel);
+        out += fmt::format("  {}: {}\n", k.kernel, k.doc);
+      }
+  }
+  return out;
+}
+
+nlohmann::json InferenceProgram::to_json() const {
+  nlohmann::json ph = nlohmann::json::array();
+  for (const ProgramPhase& p : phases) {
+    nlohmann::json steps = nlohmann::json::array();
+    for (const KernelApplication& k : p.steps) {
+      nlohmann::json j = {{"index", k.index}, {"kernel", k.kernel}, {"updates", k.updates}, {"given", k.given}, {"doc", k.doc}};
+      if (!k.via.empty()) j["via"] = k.via, j["role"] = k.role;
+      steps.push_back(j);
+    }
+    ph.push_back({{"name", p.name}, {"repeats", p.repeats}, {"when", p.when}, {"steps", steps}});
+  }
+  nlohmann::json settings_json = nlohmann::json::object();
+  for (const Argument& a : settings.args) settings_json[a.name] = format_value(a.value);
+  return {{"approach", approach}, {"paper", paper},         {"chains", chains},       {"phases", ph},
+          {"temperature", temperature}, {"planners", planners}, {"records", records}, {"settings", settings_json}};
+}
+
+}  // namespace ppi
