@@ -5,9 +5,18 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "runtime/evaluation.hpp"
+
+namespace ppi {
+class Registry;
+namespace lang {
+struct Compilation;
+}
+}  // namespace ppi
 
 namespace ppi::cli {
 
@@ -36,9 +45,28 @@ void add_simulation_flags(CLI::App& app, int& episodes, int& steps);
 /// The "simulated" object of --json output.
 nlohmann::json simulated_json(const SimulatedReturn& sim);
 
+/// The spec commands' shared flags: the spec file, `--plugin LIB` (repeatable: shared libraries
+/// adding registry entries) and `--problems DIR` (repeatable: where problem files are looked for
+/// after the spec's own directory, before $PPI_PROBLEM_PATH). Defined in check_command.cpp.
+struct SpecFlags {
+  std::string spec;
+  std::vector<std::string> plugins;
+  std::vector<std::string> problems;
+};
+void add_spec_flags(CLI::App& app, SpecFlags& flags, bool with_spec = true);
+/// The built-ins plus every --plugin, loaded in order (ppi::UsageError when one fails to load).
+std::unique_ptr<Registry> load_registry(const SpecFlags& flags);
+/// Runs the front end on flags.spec; prints the diagnostics (warnings too) on stderr unless
+/// `quiet_diagnostics`.
+lang::Compilation compile_spec(const SpecFlags& flags, const Registry& registry, bool quiet_diagnostics = false);
+
 Action add_evaluate_command(CLI::App& app, const GlobalOptions& g);
 Action add_solve_command(CLI::App& app, const GlobalOptions& g);
 Action add_export_command(CLI::App& app, const GlobalOptions& g);
 Action add_problems_command(CLI::App& app, const GlobalOptions& g);
+Action add_check_command(CLI::App& app, const GlobalOptions& g);
+Action add_graph_command(CLI::App& app, const GlobalOptions& g);
+Action add_explain_command(CLI::App& app, const GlobalOptions& g);
+Action add_kernels_command(CLI::App& app, const GlobalOptions& g);
 
 }  // namespace ppi::cli

@@ -57,6 +57,10 @@ int main(int argc, char** argv) {
   add("evaluate", "Evaluate a saved policy in a POMDP (simulation, or exactly for controllers)", cli::add_evaluate_command);
   add("export", "Write a problem as canonical Cassandra .POMDP text to stdout", cli::add_export_command);
   add("problems", "List the built-in problems", cli::add_problems_command);
+  add("check", "Check a .ppl spec: every diagnostic, exit 2 on error", cli::add_check_command);
+  add("graph", "Print the factor graph of a .ppl spec (text, or Graphviz with --dot)", cli::add_graph_command);
+  add("explain", "Print a spec with every default filled in, and its inference program", cli::add_explain_command);
+  add("kernels", "List every registry entry with its signature and doc", cli::add_kernels_command);
 
   try {
     app.parse(argc, argv);
