@@ -241,6 +241,7 @@ void BeamSamplerOptions::validate(const IohmmSpec& spec) const {
     if (!(h > 0 && std::isfinite(h))) throw std::invalid_argument("BeamSamplerOptions: emission priors must be > 0");
   if (initial_states < 1) throw std::invalid_argument("BeamSamplerOptions: initial_states must be >= 1");
   if (max_states < 1) throw std::invalid_argument("BeamSamplerOptions: max_states must be >= 1");
+  if (initial_states > max_states) throw std::invalid_argument("BeamSamplerOptions: initial_states must be <= max_states");
   if (hyper_iterations < 0 || init_hyper_rounds < 0)
     throw std::invalid_argument("BeamSamplerOptions: iteration counts must be >= 0");
 }
