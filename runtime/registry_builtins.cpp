@@ -195,7 +195,7 @@ void register_experts(Registry& r) {
                                .defaults_to(0.1)},
                           "expert shaky = noisy(optimal(tiger), probability = 0.2);"));
   Entry none = entry("none", "no demonstrations: the agent learns from its own histories only (D_e is empty)", {},
-                     "expert nobody = none;");
+                     "expert nobody = none;\ninfer ipomdp;");
   none.no_demonstrations = true;
   r.register_expert(std::move(none));
 }
@@ -233,7 +233,7 @@ void register_priors(Registry& r) {
                         dirichlet_param("transitions", "symmetric Dirichlet of the transition rows", 1.0),
                         dirichlet_param("observations", "symmetric Dirichlet of the observation rows", 1.0),
                         dirichlet_param("rewards", "symmetric Dirichlet of the reward-symbol rows", 0.1)},
-                       "world F ~ finite(states = 2);");
+                       "world F ~ finite(states = 2);\ninfer em;");
   finite.kernels = {{"posterior", "gibbs_finite"}, {"em", "baum_welch"}};
   r.register_world_prior(std::move(finite));
 
@@ -258,7 +258,7 @@ void register_priors(Registry& r) {
   r.register_policy_prior(std::move(finite_fsc));
 
   Entry uniform = entry("uniform", "every policy equally likely: the graphical model of Fig. 1(a), approach #1", {},
-                        "policy pi ~ uniform;");
+                        "policy pi ~ uniform;\ninfer weighted_plan;");
   uniform.uniform = true;
   r.register_policy_prior(std::move(uniform));
 }
@@ -267,25 +267,25 @@ void register_priors(Registry& r) {
 
 void register_couplings(Registry& r) {
   Entry delta = entry("delta_plan", "f_M(π) = δ(π = plan(M)): the expert plays the plan of the true model (Eqs. 3, 6)", {},
-                      "couple f(pi | M) = delta_plan();");
+                      "policy pi ~ uniform;\ncouple f(pi | M) = delta_plan();\ninfer weighted_plan;");
   delta.kernels = {{"weight_plan", "importance_plan"}};
   r.register_coupling(std::move(delta));
 
   Entry exp_value = entry("exp_value", "f_M(π) ∝ exp{a·V(π | M)}: experts prefer policies of high value (Eq. 8; a = 1/τ, CHOICE C12)",
                           {scale_param("a: 1 reproduces the paper's exp{V}; larger values sharpen the preference")},
-                          "couple f(pi | M) = exp_value(scale = 1);");
+                          "policy pi ~ ifsc();\ncouple f(pi | M) = exp_value(scale = 1);\ninfer weighted_policy;");
   exp_value.kernels = {{"weight_policy", "weight_value"}, {"policy_step", "gibbs_policy"}, {"world_step", "mh_world"}};
   r.register_coupling(std::move(exp_value));
 
   Entry smoothed = entry("smoothed", "f_M(π) ∝ exp{−a·(V(π | M) − V(plan(M) | M))²}: a smoothed δ(plan(M)) (§3 #3, sign fixed: CHOICE C15)",
                          {scale_param("a: the temperature; as a grows f_M approaches δ(plan(M))")},
-                         "couple f(pi | M) = smoothed(scale = a);");
+                         "schedule a = linear(from = 0.1, to = 10, sweeps = 500);\npolicy pi ~ ifsc();\ncouple f(pi | M) = smoothed(scale = a);");
   smoothed.kernels = {{"policy_step", "gibbs_policy"}, {"world_step", "mh_world"}};
   r.register_coupling(std::move(smoothed));
 
   Entry counts = entry("counts", "f_M(π) as Dirichlet counts of plan(M) scaled by a, conjugate to the policy prior (Eq. 9, CHOICE C16)",
                        {scale_param("a: the weight of the counts of plan(M); as a grows f_M approaches δ(plan(M))")},
-                       "couple f(pi | M) = counts(scale = a);");
+                       "schedule a = geometric(from = 0.1, to = 10, sweeps = 500);\npolicy pi ~ ifsc();\ncouple f(pi | M) = counts(scale = a);");
   counts.kernels = {{"policy_step", "gibbs_policy"}, {"world_step", "mh_world"}};
   r.register_coupling(std::move(counts));
 }
@@ -524,7 +524,7 @@ void register_approaches(Registry& r) {
                     Param::integer("restarts", "random starts; the best final log-likelihood is kept").range(1, 10000).defaults_to(em_defaults.restarts),
                     Param::real("tolerance", "stop when |Δ log-likelihood| ≤ tolerance·|log-likelihood|").at_least(0).defaults_to(em_defaults.tolerance),
                     Param::real("pseudo_count", "κ added to every expected count (MAP M-step)").above(0).defaults_to(em_defaults.pseudo_count)},
-                   "infer em { iterations = 100; restarts = 5; }");
+                   "world F ~ finite(states = 2);\ninfer em { iterations = 100; restarts = 5; }");
   em.approach.paper = "the EM baseline (Baum–Welch, paper §4)";
   em.approach.phases = {{"fit", PhaseRepeat::fit, {step(KernelSource::world_prior, "em", "M", kWorldData)}}};
   em.approach.records = "the fitted M";
