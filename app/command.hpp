@@ -68,5 +68,7 @@ Action add_check_command(CLI::App& app, const GlobalOptions& g);
 Action add_graph_command(CLI::App& app, const GlobalOptions& g);
 Action add_explain_command(CLI::App& app, const GlobalOptions& g);
 Action add_kernels_command(CLI::App& app, const GlobalOptions& g);
+Action add_simulate_command(CLI::App& app, const GlobalOptions& g);
+Action add_posterior_command(CLI::App& app, const GlobalOptions& g);
 
 }  // namespace ppi::cli

@@ -61,6 +61,8 @@ int main(int argc, char** argv) {
   add("graph", "Print the factor graph of a .ppl spec (text, or Graphviz with --dot)", cli::add_graph_command);
   add("explain", "Print a spec with every default filled in, and its inference program", cli::add_explain_command);
   add("kernels", "List every registry entry with its signature and doc", cli::add_kernels_command);
+  add("simulate", "Simulate a policy in a problem and write the histories (JSON Lines)", cli::add_simulate_command);
+  add("posterior", "Sample the iPOMDP model or iFSC policy posterior of a history file, on parallel chains", cli::add_posterior_command);
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,140 @@
+// ppi simulate and ppi posterior end to end: files, formats, determinism across --threads, errors.
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "app/app_runner.hpp"
+#include "runtime/fsc.hpp"
+#include "runtime/history.hpp"
+#include "stdlib/cassandra.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / (name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+int count_lines(const std::string& text) {
+  int n = 0;
+  for (char c : text) n += c == '\n';
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("ppi simulate writes seeded JSON Lines histories", "[cli]") {
+  const fs::path d = fresh_dir("ppi_sim");
+  const std::string file = (d / "data.jsonl").string();
+  const RunResult r = run_ppi("simulate builtin:tiger --episodes 7 --steps 5 --data " + file + " --seed 3 -q");
+  REQUIRE(r.status == 0);
+  std::ifstream in(file);
+  const ppi::Dataset data = ppi::Dataset::read_jsonl(in, file);
+  REQUIRE(data.histories.size() == 7);
+  for (const auto& h : data.histories) {
+    CHECK(h.size() == 5);
+    CHECK(h.source == ppi::Source::agent);
+    for (const auto& s : h.steps) {
+      CHECK(s.action >= 0);
+      CHECK(s.action < 3);
+    }
+  }
+  // Same seed, same file; --out DIR writes DIR/data.jsonl; a .jsonl --out is refused.
+  const RunResult r2 = run_ppi("simulate builtin:tiger --episodes 7 --steps 5 --seed 3 -q --out " + (d / "o").string());
+  REQUIRE(r2.status == 0);
+  CHECK(slurp(d / "o" / "data.jsonl") == slurp(file));
+  const RunResult r3 = run_ppi("simulate builtin:tiger --out " + (d / "x.jsonl").string());
+  CHECK(r3.status == 2);
+  CHECK(r3.err.find("--data") != std::string::npos);
+  CHECK(run_ppi("simulate builtin:tiger --source nobody --data " + file).status == 2);
+  CHECK(run_ppi("simulate builtin:tiger --policy " + (d / "missing.json").string() + " --data " + file).status == 2);
+}
+
+TEST_CASE("ppi posterior model: samples, trace, summary; identical across --threads", "[cli]") {
+  const fs::path d = fresh_dir("ppi_post_model");
+  const std::string data = (d / "data.jsonl").string();
+  REQUIRE(run_ppi("simulate builtin:tiger --episodes 10 --steps 20 -q --data " + data).status == 0);
+  const std::string common =
+      "posterior model " + data + " --problem builtin:tiger --burnin 20 --samples 3 --thin 2 --chains 2 --seed 5 ";
+  const RunResult a = run_ppi(common + "--threads 1 -q --out " + (d / "a").string());
+  REQUIRE(a.status == 0);
+  const RunResult b = run_ppi(common + "--threads 2 --json --out " + (d / "b").string());
+  REQUIRE(b.status == 0);
+
+  for (int c = 0; c < 2; ++c)
+    for (int i = 0; i < 3; ++i) {
+      const std::string name = "model_" + std::to_string(c) + "_" + std::to_string(i) + ".POMDP";
+      const fs::path p = d / "a" / "samples" / name;
+      REQUIRE(fs::exists(p));
+      const ppi::Pomdp m = ppi::read_cassandra_file(p.string());
+      CHECK_NOTHROW(m.validate(1e-6));
+      CHECK(m.num_actions() == 3);
+      CHECK(m.num_observations() == 2);
+      CHECK(slurp(p) == slurp(d / "b" / "samples" / name));
+    }
+  const std::string trace = slurp(d / "a" / "trace.csv");
+  CHECK(trace.rfind("chain,sweep,log_joint,states,alpha,gamma\n", 0) == 0);
+  CHECK(count_lines(trace) == 1 + 2 * (20 + 3 * 2));
+  CHECK(trace == slurp(d / "b" / "trace.csv"));
+  CHECK(slurp(d / "a" / "summary.json") == slurp(d / "b" / "summary.json"));
+  CHECK(slurp(d / "a" / "trace.json") == slurp(d / "b" / "trace.json"));
+
+  const auto meta = nlohmann::json::parse(slurp(d / "a" / "trace.json"));
+  CHECK(meta["seed"] == 5);
+  CHECK(meta["schedule"]["burnin"] == 20);
+  CHECK(meta.contains("ppi_version"));
+  const auto summary = nlohmann::json::parse(slurp(d / "a" / "summary.json"));
+  REQUIRE(summary["quantities"].size() == 4);
+  CHECK(summary["quantities"][0]["name"] == "log_joint");
+  CHECK(summary["quantities"][1]["name"] == "states");
+  const auto printed = nlohmann::json::parse(b.out);
+  CHECK(printed["quantities"] == summary["quantities"]);
+  CHECK(printed["threads"] == 2);
+}
+
+TEST_CASE("ppi posterior policy on expert data from a saved BPI policy", "[cli]") {
+  const fs::path d = fresh_dir("ppi_post_policy");
+  REQUIRE(run_ppi("solve builtin:tiger --planner bpi --iterations 10 --episodes 10 -q --out " + (d / "sol").string())
+              .status == 0);
+  const std::string data = (d / "expert.jsonl").string();
+  REQUIRE(run_ppi("simulate builtin:tiger --policy " + (d / "sol" / "policy.json").string() +
+                  " --source expert --episodes 10 --steps 10 -q --data " + data)
+              .status == 0);
+  const RunResult r = run_ppi("posterior policy " + data +
+                              " --actions 3 --observations 2 --burnin 20 --samples 3 --thin 2 --chains 2 --threads 2 "
+                              "--out " +
+                              (d / "post").string());
+  REQUIRE(r.status == 0);
+  CHECK(r.out.find("R_hat") != std::string::npos);
+  for (int c = 0; c < 2; ++c)
+    for (int i = 0; i < 3; ++i) {
+      const fs::path p = d / "post" / "samples" / ("policy_" + std::to_string(c) + "_" + std::to_string(i) + ".json");
+      REQUIRE(fs::exists(p));
+      const ppi::Fsc f = ppi::Fsc::read_json_file(p.string());
+      CHECK(f.num_actions() == 3);
+    }
+  CHECK(count_lines(slurp(d / "post" / "trace.csv")) == 1 + 2 * 26);
+}
+
+TEST_CASE("ppi posterior rejects bad input with exit 2", "[cli]") {
+  const fs::path d = fresh_dir("ppi_post_bad");
+  const fs::path bad_json = d / "bad.jsonl", bad_action = d / "action.jsonl";
+  std::ofstream(bad_json) << "{\"source\":\"agent\",\"actions\":[0],\"observations\":[0],\"rewards\":[-1]}\n{\"source\":\n";
+  std::ofstream(bad_action) << "{\"source\":\"agent\",\"actions\":[0,7],\"observations\":[0,1],\"rewards\":[-1,-1]}\n";
+  const RunResult r1 = run_ppi("posterior model " + bad_json.string() + " --problem builtin:tiger");
+  CHECK(r1.status == 2);
+  CHECK(r1.err.find(bad_json.string() + ":2:") != std::string::npos);
+  const RunResult r2 = run_ppi("posterior model " + bad_action.string() + " --problem builtin:tiger");
+  CHECK(r2.status == 2);
+  CHECK(r2.err.find("action 7 is out of range") != std::string::npos);
+  CHECK(run_ppi("posterior model " + bad_action.string()).status == 2);  // no sizes
+  CHECK(run_ppi("posterior world " + bad_action.string() + " --problem builtin:tiger").status == 2);
+  CHECK(run_ppi("posterior model " + (d / "none.jsonl").string() + " --problem builtin:tiger").status == 2);
+}
