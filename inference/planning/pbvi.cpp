@@ -30,6 +30,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <string>
 #include <limits>
 #include <unordered_map>
 
@@ -45,27 +46,42 @@ namespace {
 
 // ---------------------------------------------------------------------------------------------
 // The float screening GEMM. The build targets baseline x86-64 (SSE2), where Eigen's float GEMM
-// is the kernel. On CPUs with AVX2 + FMA (checked at run time; no -march flags) a hand-written
-// 24×4 register-tiled kernel runs instead, ~2.4× faster. Both compute the same products up to
-// float rounding, which the screening bound covers, so results do not depend on the kernel.
+// is the kernel. On CPUs with AVX2 + FMA or AVX-512F (checked once at run time; no -march
+// flags anywhere) a hand-written register-tiled kernel runs instead: AVX2 24×4 tiles (~2.4×
+// Eigen-SSE2), AVX-512 48×8 tiles. All compute the same products up to float rounding, which
+// the screening bound covers, so the selected vectors and every reported value do not depend on
+// the kernel. PPI_PBVI_KERNEL=portable|avx2|avx512 in the environment forces one (for tests and
+// benchmarks; an unsupported request falls back to the best supported one below it).
 
-constexpr int kTileK = 24;  // rows (alpha vectors) per micro-tile: 3 AVX registers
-constexpr int kTileN = 4;   // columns (beliefs) per micro-tile
+constexpr int kPadK = 48;  // Γ rows are padded to a multiple of this (both tile heights divide it)
+constexpr int kPadN = 8;   // block columns (beliefs) are padded to a multiple of this
+
+enum class Kernel { portable, avx2, avx512 };
 
 Eigen::Index round_up(Eigen::Index x, Eigen::Index m) { return (x + m - 1) / m * m; }
 
 #ifdef PPI_PBVI_X86_KERNELS
-bool cpu_has_avx2_fma() {
-  static const bool ok = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") &&
-                         std::getenv("PPI_PBVI_PORTABLE_KERNEL") == nullptr;
-  return ok;
+Kernel detect_kernel() {
+  const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  const bool avx512 = avx2 && __builtin_cpu_supports("avx512f");  // max/above use AVX2
+  Kernel best = avx512 ? Kernel::avx512 : avx2 ? Kernel::avx2 : Kernel::portable;
+  if (const char* want = std::getenv("PPI_PBVI_KERNEL")) {
+    const std::string w(want);
+    if (w == "portable") best = Kernel::portable;
+    else if (w == "avx2" && avx2) best = Kernel::avx2;
+  }
+  return best;
+}
+Kernel kernel() {
+  static const Kernel k = detect_kernel();
+  return k;
 }
 
 /// C (Kp×n, leading dimension Kp) = A (Kp×U, ld Kp) · B (U×n, ld ldb); Kp % 24 == 0, n % 4 == 0.
 __attribute__((target("avx2,fma"))) void sgemm_avx2(const float* A, Eigen::Index Kp, Eigen::Index U, const float* B,
                                                      Eigen::Index ldb, Eigen::Index n, float* C) {
-  for (Eigen::Index k0 = 0; k0 < Kp; k0 += kTileK)
-    for (Eigen::Index j0 = 0; j0 < n; j0 += kTileN) {
+  for (Eigen::Index k0 = 0; k0 < Kp; k0 += 24)
+    for (Eigen::Index j0 = 0; j0 < n; j0 += 4) {
       __m256 c00 = _mm256_setzero_ps(), c01 = c00, c02 = c00, c10 = c00, c11 = c00, c12 = c00;
       __m256 c20 = c00, c21 = c00, c22 = c00, c30 = c00, c31 = c00, c32 = c00;
       const float* a = A + k0;
@@ -111,6 +127,34 @@ __attribute__((target("avx2,fma"))) void sgemm_avx2(const float* A, Eigen::Index
     }
 }
 
+/// The same with AVX-512: 48×8 tiles (24 accumulators); Kp % 48 == 0, n % 8 == 0.
+__attribute__((target("avx512f"))) void sgemm_avx512(const float* A, Eigen::Index Kp, Eigen::Index U, const float* B,
+                                                      Eigen::Index ldb, Eigen::Index n, float* C) {
+  for (Eigen::Index k0 = 0; k0 < Kp; k0 += 48)
+    for (Eigen::Index j0 = 0; j0 < n; j0 += 8) {
+      __m512 c[8][3];
+      for (auto& row : c)
+        for (auto& x : row) x = _mm512_setzero_ps();
+      const float* a = A + k0;
+      const float* b = B + j0 * ldb;
+      for (Eigen::Index u = 0; u < U; ++u, a += Kp) {
+        const __m512 a0 = _mm512_loadu_ps(a), a1 = _mm512_loadu_ps(a + 16), a2 = _mm512_loadu_ps(a + 32);
+        for (int j = 0; j < 8; ++j) {
+          const __m512 x = _mm512_set1_ps(b[j * ldb + u]);
+          c[j][0] = _mm512_fmadd_ps(a0, x, c[j][0]);
+          c[j][1] = _mm512_fmadd_ps(a1, x, c[j][1]);
+          c[j][2] = _mm512_fmadd_ps(a2, x, c[j][2]);
+        }
+      }
+      for (int j = 0; j < 8; ++j) {
+        float* out = C + (j0 + j) * Kp + k0;
+        _mm512_storeu_ps(out, c[j][0]);
+        _mm512_storeu_ps(out + 16, c[j][1]);
+        _mm512_storeu_ps(out + 32, c[j][2]);
+      }
+    }
+}
+
 /// max of x[0..K) (K ≥ 1).
 __attribute__((target("avx2"))) float max_avx2(const float* x, Eigen::Index K) {
   Eigen::Index k = 0;
@@ -143,13 +187,19 @@ __attribute__((target("avx2"))) int above_avx2(const float* x, Eigen::Index K, f
     if (x[k] >= thr) out[n++] = static_cast<int>(k);
   return n;
 }
+#else
+Kernel kernel() { return Kernel::portable; }
 #endif
 
-/// C = A·B as above, with whichever kernel the CPU supports.
+/// C = A·B[:, col0 .. col0+n) (C is Kp×n), with the kernel chosen for this CPU.
 void screen_gemm(const Eigen::MatrixXf& A, const Eigen::MatrixXf& B, Eigen::Index col0, Eigen::Index n, Eigen::MatrixXf& C) {
   C.resize(A.rows(), n);
 #ifdef PPI_PBVI_X86_KERNELS
-  if (cpu_has_avx2_fma()) {
+  if (kernel() == Kernel::avx512) {
+    sgemm_avx512(A.data(), A.rows(), A.cols(), B.data() + col0 * B.rows(), B.rows(), n, C.data());
+    return;
+  }
+  if (kernel() == Kernel::avx2) {
     sgemm_avx2(A.data(), A.rows(), A.cols(), B.data() + col0 * B.rows(), B.rows(), n, C.data());
     return;
   }
@@ -159,14 +209,14 @@ void screen_gemm(const Eigen::MatrixXf& A, const Eigen::MatrixXf& B, Eigen::Inde
 
 float max_of(const float* x, Eigen::Index K) {
 #ifdef PPI_PBVI_X86_KERNELS
-  if (cpu_has_avx2_fma()) return max_avx2(x, K);
+  if (kernel() != Kernel::portable) return max_avx2(x, K);
 #endif
   return Eigen::Map<const Eigen::VectorXf>(x, K).maxCoeff();
 }
 
 int indices_above(const float* x, Eigen::Index K, float thr, int* out) {
 #ifdef PPI_PBVI_X86_KERNELS
-  if (cpu_has_avx2_fma()) return above_avx2(x, K, thr, out);
+  if (kernel() != Kernel::portable) return above_avx2(x, K, thr, out);
 #endif
   int n = 0;
   for (Eigen::Index k = 0; k < K; ++k)
@@ -217,7 +267,7 @@ struct RowBlock {
   bool all_cols = false;     ///< dense block spans every state in order (no gather needed)
   std::vector<int> ucols;    ///< dense form: the union of columns, increasing
   std::vector<int> pos;      ///< dense form, during the build: state → index in ucols
-  Eigen::MatrixXf Xf;        ///< dense form: |ucols| × rows (padded to kTileN columns)
+  Eigen::MatrixXf Xf;        ///< dense form: |ucols| × rows (padded to kPadN columns)
   const Csr* src = nullptr;  ///< dense form: the rows before ∘ O (B·T[a], or B)
   std::vector<double> ocol;  ///< dense form: O[a](s, o) for every s (empty: all ones)
 
@@ -250,7 +300,7 @@ struct RowBlock {
       pos.assign(static_cast<std::size_t>(num_states), -1);
       for (std::size_t j = 0; j < ucols.size(); ++j) pos[static_cast<std::size_t>(ucols[j])] = static_cast<int>(j);
       // zero columns pad the last micro-tile
-      Xf.setZero(static_cast<Eigen::Index>(ucols.size()), round_up(static_cast<Eigen::Index>(mass.size()), kTileN));
+      Xf.setZero(static_cast<Eigen::Index>(ucols.size()), round_up(static_cast<Eigen::Index>(mass.size()), kPadN));
     } else {
       row_ptr.reserve(mass.size() + 1);
       cols.reserve(nnz);
@@ -340,9 +390,14 @@ struct VectorHash {
 }  // namespace
 
 const char* pbvi_screening_kernel() {
-#ifdef PPI_PBVI_X86_KERNELS
-  if (cpu_has_avx2_fma()) return "avx2+fma";
-#endif
+  switch (kernel()) {
+    case Kernel::avx512:
+      return "avx512f";
+    case Kernel::avx2:
+      return "avx2+fma";
+    case Kernel::portable:
+      break;
+  }
   return "eigen (portable)";
 }
 
@@ -528,7 +583,7 @@ struct PbviBackup::Impl {
         for (Eigen::Index k = 0; k < K; ++k) cand_k[static_cast<std::size_t>(k)] = static_cast<int>(k);
       for (Eigen::Index c0 = 0; c0 < R; c0 += kGemmChunk) {
         const Eigen::Index n = std::min(kGemmChunk, R - c0);
-        if (screen) screen_gemm(*Gf, blk.Xf, c0, round_up(n, kTileN), scores);
+        if (screen) screen_gemm(*Gf, blk.Xf, c0, round_up(n, kPadN), scores);
         for (Eigen::Index r = 0; r < n; ++r) {
           const float* sc = screen ? scores.col(r).data() : nullptr;
           const int nc = screen ? indices_above(sc, K, max_of(sc, K) - slack, cand_k.data()) : static_cast<int>(K);
@@ -576,7 +631,7 @@ struct PbviBackup::Impl {
     G = &gamma_in.vectors();
     GT = G->transpose();
     gmax = G->cwiseAbs().maxCoeff();
-    GTf.setZero(round_up(GT.rows(), kTileK), S);  // zero rows pad the last micro-tile
+    GTf.setZero(round_up(GT.rows(), kPadK), S);  // zero rows pad the last micro-tile
     if (gmax < 1e30) GTf.topRows(GT.rows()) = GT.cast<float>();
     tie = pbvi_tie_tolerance(gamma_in);
   }

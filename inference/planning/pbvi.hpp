@@ -36,9 +36,9 @@ inline constexpr double kPbviTieRelative = 1e-12;
 /// τ = kPbviTieRelative · max(1, max |Γ|): the absolute tie tolerance used when backing up Γ.
 double pbvi_tie_tolerance(const AlphaVectors& gamma);
 
-/// The float screening kernel the dense blocks use on this CPU: "avx2+fma" (chosen at run time
-/// when the CPU has AVX2 and FMA, unless the environment variable PPI_PBVI_PORTABLE_KERNEL is
-/// set) or "eigen (portable)". Results do not depend on it; only speed does.
+/// The float screening kernel the dense blocks use on this CPU, chosen once at run time:
+/// "avx512f", "avx2+fma" or "eigen (portable)". The environment variable PPI_PBVI_KERNEL =
+/// portable | avx2 forces a lesser one (tests and benchmarks). Results do not depend on it.
 const char* pbvi_screening_kernel();
 
 struct PbviOptions {
