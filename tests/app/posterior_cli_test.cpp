@@ -57,7 +57,7 @@ TEST_CASE("ppi simulate writes seeded JSON Lines histories", "[cli]") {
   CHECK(run_ppi("simulate builtin:tiger --policy " + (d / "missing.json").string() + " --data " + file).status == 2);
 }
 
-TEST_CASE("ppi posterior model: samples, trace, summary; identical across --threads", "[cli]") {
+TEST_CASE("ppi posterior model: samples, trace, summary, identical across --threads", "[cli]") {
   const fs::path d = fresh_dir("ppi_post_model");
   const std::string data = (d / "data.jsonl").string();
   REQUIRE(run_ppi("simulate builtin:tiger --episodes 10 --steps 20 -q --data " + data).status == 0);

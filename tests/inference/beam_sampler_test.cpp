@@ -149,7 +149,7 @@ TEST_CASE("invariants hold along a run and the trellis is bounded by T·K²", "[
   }
 }
 
-TEST_CASE("the same seed gives identical samples; another seed does not", "[beam]") {
+TEST_CASE("the same seed gives identical samples, another seed does not", "[beam]") {
   const IohmmData d = random_world_data(5, 10, 2, 3, 2, 8);
   const RunSchedule sched{20, 5, 3};
   auto run = [&](std::uint64_t seed) {
@@ -255,7 +255,7 @@ TEST_CASE("pseudo-counts steer the rows and follow relabelling", "[beam]") {
   CHECK(s.pseudo_counts().empty());
 }
 
-TEST_CASE("prior fact: with a fixed start P(s_2 = s_1) = E[beta_1] = 1/(1+gamma)", "[beam]") {
+TEST_CASE("prior fact: with a fixed start P(s_2 = s_1) = E(beta_1) = 1/(1+gamma)", "[beam]") {
   IohmmData d = make_data(world_spec(2, 2, 2), {{1}});
   BeamSamplerOptions o;
   o.fixed_start = true;

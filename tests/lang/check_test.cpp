@@ -206,7 +206,7 @@ TEST_CASE("check: a file is found next to the spec, then on the search path", "[
   CHECK(fs::exists(file.path));
 }
 
-TEST_CASE("check: declarations shadow registry names; the default environment can be named", "[check]") {
+TEST_CASE("check: declarations shadow registry names, and the default environment can be named", "[check]") {
   // `tiger` names the declared environment here, not the built-in.
   const Checked a = check_text("environment tiger = shuttle; expert e = optimal(tiger);");
   REQUIRE(a.result.ok());

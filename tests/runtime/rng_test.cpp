@@ -13,7 +13,7 @@ TEST_CASE("streams are reproducible and distinct per path", "[rng]") {
   CHECK(derive_seed(7, {}) != derive_seed(7, {0}));
 }
 
-TEST_CASE("uniform01 stays in [0,1) with the right mean", "[rng]") {
+TEST_CASE("uniform01 stays in the half-open unit interval with the right mean", "[rng]") {
   Rng rng = make_rng(3);
   double sum = 0;
   const int n = 100000;

@@ -135,7 +135,7 @@ TEST_CASE("error: negative probability", "[cassandra]") {
   check_error(tiger_with(6, "T: listen : tiger-left : tiger-left 2"), 6, 37, "probability 2 is greater than 1");
 }
 
-TEST_CASE("error: discount outside [0, 1]", "[cassandra]") {
+TEST_CASE("error: discount outside the unit interval", "[cassandra]") {
   check_error(tiger_with(1, "discount: 1.5"), 1, 11, "discount 1.5 is outside [0, 1]");
   check_error(tiger_with(1, "discount: -0.5"), 1, 11, "discount -0.5 is outside [0, 1]");
   check_error(tiger_with(1, "discount: nan"), 1, 11, "'nan' is not a finite number");

@@ -130,7 +130,7 @@ TEST_CASE("T: single entries, rows, matrices, identity, uniform and reset", "[ca
   CHECK(p.T[2].coeff(2, 2) == 0.5);
 }
 
-TEST_CASE("wildcards in every position; later entries override earlier ones", "[cassandra]") {
+TEST_CASE("wildcards in every position, and later entries override earlier ones", "[cassandra]") {
   const Pomdp p = read(kHead +
                        "T: * : * : * 0.5\n"  // every row 0.5 0.5
                        "T: go : a : * 0\n"   // clears row a ...

@@ -32,7 +32,7 @@ TEST_CASE("rocksample(4,4) equals RockSample_4_4.pomdp, names included", "[domai
   CHECK(max_difference(domains::rocksample(4, 4), read_cassandra_file(problem_file("RockSample_4_4.pomdp"))) < 1e-9);
 }
 
-TEST_CASE("tag(sarsop) equals TagAvoid.pomdp; tag(rule) differs in exactly its 4 irregular rows", "[domains][cassandra]") {
+TEST_CASE("tag(sarsop) equals TagAvoid.pomdp, and tag(rule) differs in exactly its 4 irregular rows", "[domains][cassandra]") {
   const Pomdp file = read_cassandra_file(problem_file("TagAvoid.pomdp"));
   const Pomdp sarsop = domains::tag(domains::TagVariant::kSarsop);
   CHECK(max_difference(sarsop, file) < 1e-9);
