@@ -38,19 +38,32 @@ endif()
 file(GLOB_RECURSE PPI_LIB_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/runtime/*.cpp ${PROJECT_SOURCE_DIR}/stdlib/*.cpp
      ${PROJECT_SOURCE_DIR}/inference/*.cpp ${PROJECT_SOURCE_DIR}/lang/*.cpp)
+include(GNUInstallDirs)
+
+# ppi::headers: the public headers and what they include, without libppi. Plugins link this
+# only: their calls into ppi resolve to the ppi executable that loads them (runtime/plugin.hpp).
+add_library(ppi_headers INTERFACE)
+add_library(ppi::headers ALIAS ppi_headers)
+set_target_properties(ppi_headers PROPERTIES EXPORT_NAME headers)
+target_include_directories(ppi_headers INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+                                                 $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/ppi>)
+target_link_libraries(ppi_headers INTERFACE Eigen3::Eigen Boost::headers fmt::fmt nlohmann_json::nlohmann_json)
+target_compile_definitions(ppi_headers INTERFACE PPI_VERSION="${PROJECT_VERSION}")
+target_compile_features(ppi_headers INTERFACE cxx_std_20)
+
 add_library(ppi_lib STATIC ${PPI_LIB_SOURCES})
 add_library(ppi::ppi ALIAS ppi_lib)
 include(cmake/clp.cmake)
-set_target_properties(ppi_lib PROPERTIES OUTPUT_NAME ppi POSITION_INDEPENDENT_CODE ON)
-target_include_directories(ppi_lib PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
-target_link_libraries(ppi_lib PUBLIC Eigen3::Eigen Boost::headers fmt::fmt nlohmann_json::nlohmann_json
-                      PRIVATE ppi_warnings)
-target_compile_definitions(ppi_lib PUBLIC PPI_VERSION="${PROJECT_VERSION}")
+set_target_properties(ppi_lib PROPERTIES OUTPUT_NAME ppi EXPORT_NAME ppi POSITION_INDEPENDENT_CODE ON)
+target_link_libraries(ppi_lib PUBLIC ppi_headers ${CMAKE_DL_LIBS} PRIVATE $<BUILD_INTERFACE:ppi_warnings>)
 
-# The command-line tool.
+# The command-line tool. It holds the whole library and exports its symbols, so that plugins
+# loaded with --plugin find every ppi function they call.
 file(GLOB PPI_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/app/*.cpp)
 add_executable(ppi ${PPI_APP_SOURCES})
-target_link_libraries(ppi PRIVATE ppi_lib CLI11::CLI11 ppi_warnings)
+add_executable(ppi::cli ALIAS ppi)
+target_link_libraries(ppi PRIVATE "$<LINK_LIBRARY:WHOLE_ARCHIVE,ppi_lib>" CLI11::CLI11 ppi_warnings)
+set_target_properties(ppi PROPERTIES ENABLE_EXPORTS ON EXPORT_NAME cli)
 
 # Third-party problem files live beside the project, never inside it.
 set(PPI_SHARED_PROBLEMS_DIR "${PROJECT_SOURCE_DIR}/../shared/problems" CACHE PATH
@@ -59,7 +72,30 @@ set(PPI_SHARED_PROBLEMS_DIR "${PROJECT_SOURCE_DIR}/../shared/problems" CACHE PAT
 if(PPI_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  # The user-kernel example, built as a plugin and as its own executable, with its own tests;
+  # ppi_tests also compiles its kernel in and loads the plugin through the CLI.
+  add_subdirectory(examples/custom_kernel)
+  target_sources(ppi_tests PRIVATE ${PROJECT_SOURCE_DIR}/examples/custom_kernel/sticky_dirichlet.cpp)
+  target_compile_definitions(ppi_tests PRIVATE PPI_CUSTOM_KERNEL_PLUGIN="$<TARGET_FILE:sticky_dirichlet>")
+  add_dependencies(ppi_tests sticky_dirichlet)
 endif()
+
+# `cmake --install build --prefix DIR`, then find_package(ppi) with CMAKE_PREFIX_PATH=DIR:
+# ppi::ppi (the library), ppi::headers (for plugins), ppi::cli (the ppi executable).
+include(CMakePackageConfigHelpers)
+set(PPI_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/ppi)
+install(TARGETS ppi_lib ppi_headers ppi EXPORT ppiTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY runtime lang stdlib inference DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ppi
+        FILES_MATCHING PATTERN "*.hpp")
+install(EXPORT ppiTargets NAMESPACE ppi:: DESTINATION ${PPI_CMAKE_DIR})
+configure_package_config_file(cmake/ppiConfig.cmake.in ${PROJECT_BINARY_DIR}/ppiConfig.cmake
+                              INSTALL_DESTINATION ${PPI_CMAKE_DIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/ppiConfigVersion.cmake VERSION ${PROJECT_VERSION}
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/ppiConfig.cmake ${PROJECT_BINARY_DIR}/ppiConfigVersion.cmake
+        DESTINATION ${PPI_CMAKE_DIR})
 if(PPI_BUILD_BENCH)
   add_subdirectory(bench)
 endif()

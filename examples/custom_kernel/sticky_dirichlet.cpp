@@ -1,0 +1,223 @@
+#include "sticky_dirichlet.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <stdexcept>
+
+namespace sticky {
+namespace {
+
+using ppi::RowMatrix;
+
+/// Dirichlet(shape) in log space: a Gamma(s + 1) variate times U^(1/s) keeps small shapes exact.
+void draw_dirichlet(const std::vector<double>& shape, ppi::Rng& rng, double* out, int n) {
+  std::vector<double> logs(static_cast<std::size_t>(n));
+  double top = -INFINITY;
+  for (int i = 0; i < n; ++i) {
+    std::gamma_distribution<double> g(shape[static_cast<std::size_t>(i)] + 1.0, 1.0);
+    const double u = std::max(ppi::uniform01(rng), 1e-300);
+    logs[static_cast<std::size_t>(i)] = std::log(std::max(g(rng), 1e-300)) + std::log(u) / shape[static_cast<std::size_t>(i)];
+    top = std::max(top, logs[static_cast<std::size_t>(i)]);
+  }
+  double total = 0;
+  for (int i = 0; i < n; ++i) total += out[i] = std::exp(logs[static_cast<std::size_t>(i)] - top);
+  for (int i = 0; i < n; ++i) out[i] /= total;
+}
+
+/// Where channel c's symbol of step t comes from, and the hidden-state positions of an episode.
+int positions(const ppi::IohmmSpec& spec, const ppi::IohmmEpisode& e) { return e.num_states(spec); }
+
+}  // namespace
+
+ppi::RunResult StickyGibbs::sample_posterior(const ppi::IohmmData& data, const ppi::RunSchedule& schedule, ppi::Rng& rng,
+                                             const ppi::RunCallbacks& callbacks) const {
+  data.validate();
+  const ppi::IohmmSpec& spec = data.spec;
+  const int K = options_.states, X = spec.num_inputs, C = static_cast<int>(spec.channels.size());
+  if (K < 1) throw std::invalid_argument("sticky_gibbs: states must be >= 1");
+  if (static_cast<int>(options_.emissions.size()) != C)
+    throw std::invalid_argument("sticky_gibbs: one emission concentration per channel expected");
+
+  // Random initial states.
+  std::vector<std::vector<int>> s(data.episodes.size());
+  for (std::size_t e = 0; e < data.episodes.size(); ++e) {
+    s[e].resize(static_cast<std::size_t>(positions(spec, data.episodes[e])));
+    for (int& v : s[e]) v = static_cast<int>(ppi::uniform01(rng) * K) % K;
+  }
+
+  ppi::HdpParameters p;
+  p.K = K;
+  p.alpha0 = options_.transitions * K;
+  p.gamma = 1.0;  // unused by a finite prior; HdpParameters wants a positive value
+  p.beta = Eigen::VectorXd::Constant(K + 1, 1.0 / K);
+  p.beta[K] = 0;
+  p.start = Eigen::VectorXd::Zero(K + 1);
+  p.transitions.assign(static_cast<std::size_t>(X), RowMatrix::Zero(K, K + 1));
+  p.emissions.resize(static_cast<std::size_t>(C));
+  for (int c = 0; c < C; ++c)
+    p.emissions[static_cast<std::size_t>(c)].assign(static_cast<std::size_t>(spec.channels[static_cast<std::size_t>(c)].num_rows(X)),
+                                                    RowMatrix::Zero(K, spec.channels[static_cast<std::size_t>(c)].num_symbols));
+
+  ppi::RunResult result;
+  const int total = schedule.burn_in + schedule.samples * schedule.thin;
+  for (int sweep = 1; sweep <= total; ++sweep) {
+    if (callbacks.interrupted && callbacks.interrupted()) {
+      result.interrupted = true;
+      break;
+    }
+    // 1. Rows given the states: counts plus the prior, conjugate Dirichlet draws.
+    std::vector<double> start_shape(static_cast<std::size_t>(K), 1.0);
+    std::vector<std::vector<std::vector<double>>> trans(
+        static_cast<std::size_t>(X), std::vector<std::vector<double>>(static_cast<std::size_t>(K), std::vector<double>(static_cast<std::size_t>(K), options_.transitions)));
+    for (auto& rows : trans)
+      for (int j = 0; j < K; ++j) rows[static_cast<std::size_t>(j)][static_cast<std::size_t>(j)] += options_.stickiness;
+    std::vector<std::vector<RowMatrix>> emit_counts(static_cast<std::size_t>(C));
+    for (int c = 0; c < C; ++c)
+      for (const RowMatrix& E : p.emissions[static_cast<std::size_t>(c)])
+        emit_counts[static_cast<std::size_t>(c)].push_back(RowMatrix::Constant(K, E.cols(), options_.emissions[static_cast<std::size_t>(c)]));
+    for (std::size_t e = 0; e < data.episodes.size(); ++e) {
+      const ppi::IohmmEpisode& ep = data.episodes[e];
+      if (s[e].empty()) continue;
+      start_shape[static_cast<std::size_t>(s[e][0])] += 1;
+      for (int t = 0; t < ep.size(); ++t) {
+        const int x = ep.inputs[static_cast<std::size_t>(t)];
+        if (t + 1 < static_cast<int>(s[e].size()))
+          trans[static_cast<std::size_t>(x)][static_cast<std::size_t>(s[e][static_cast<std::size_t>(t)])]
+               [static_cast<std::size_t>(s[e][static_cast<std::size_t>(t + 1)])] += 1;
+        for (int c = 0; c < C; ++c) {
+          const auto& ch = spec.channels[static_cast<std::size_t>(c)];
+          const int k = s[e][static_cast<std::size_t>(ch.attach == ppi::Attach::next ? t + 1 : t)];
+          emit_counts[static_cast<std::size_t>(c)][static_cast<std::size_t>(ch.depends_on_input ? x : 0)](
+              k, ep.outputs[static_cast<std::size_t>(c)][static_cast<std::size_t>(t)]) += 1;
+        }
+      }
+    }
+    draw_dirichlet(start_shape, rng, p.start.data(), K);
+    p.start[K] = 0;
+    for (int x = 0; x < X; ++x)
+      for (int j = 0; j < K; ++j) {
+        Eigen::VectorXd row(K);
+        draw_dirichlet(trans[static_cast<std::size_t>(x)][static_cast<std::size_t>(j)], rng, row.data(), K);
+        p.transitions[static_cast<std::size_t>(x)].row(j).head(K) = row.transpose();
+        p.transitions[static_cast<std::size_t>(x)](j, K) = 0;
+      }
+    for (int c = 0; c < C; ++c)
+      for (std::size_t r = 0; r < p.emissions[static_cast<std::size_t>(c)].size(); ++r) {
+        RowMatrix& E = p.emissions[static_cast<std::size_t>(c)][r];
+        for (int k = 0; k < K; ++k) {
+          const auto counts = emit_counts[static_cast<std::size_t>(c)][r].row(k);
+          std::vector<double> shape(counts.data(), counts.data() + counts.size());
+          Eigen::VectorXd row(E.cols());
+          draw_dirichlet(shape, rng, row.data(), static_cast<int>(E.cols()));
+          E.row(k) = row.transpose();
+        }
+      }
+
+    // 2. States given the rows: forward filtering, backward sampling, episode by episode.
+    double log_likelihood = 0;
+    for (std::size_t e = 0; e < data.episodes.size(); ++e) {
+      const ppi::IohmmEpisode& ep = data.episodes[e];
+      const int P = static_cast<int>(s[e].size());
+      if (P == 0) continue;
+      Eigen::MatrixXd f(P, K);
+      for (int q = 0; q < P; ++q) {
+        Eigen::VectorXd like = Eigen::VectorXd::Ones(K);
+        for (int c = 0; c < C; ++c) {
+          const auto& ch = spec.channels[static_cast<std::size_t>(c)];
+          const int t = ch.attach == ppi::Attach::next ? q - 1 : q;  // the step whose symbol position q emits
+          if (t < 0 || t >= ep.size()) continue;
+          const int x = ep.inputs[static_cast<std::size_t>(t)];
+          const RowMatrix& E = p.emissions[static_cast<std::size_t>(c)][static_cast<std::size_t>(ch.depends_on_input ? x : 0)];
+          like = like.cwiseProduct(E.col(ep.outputs[static_cast<std::size_t>(c)][static_cast<std::size_t>(t)]));
+        }
+        Eigen::VectorXd prior = q == 0 ? Eigen::VectorXd(p.start.head(K))
+                                       : Eigen::VectorXd((f.row(q - 1) * p.transitions[static_cast<std::size_t>(ep.inputs[static_cast<std::size_t>(q - 1)])].leftCols(K)).transpose());
+        f.row(q) = prior.cwiseProduct(like).transpose();
+        const double z = f.row(q).sum();
+        if (!(z > 0)) throw std::runtime_error("sticky_gibbs: an episode has probability zero under the sampled rows");
+        f.row(q) /= z;
+        log_likelihood += std::log(z);
+      }
+      std::vector<double> w(static_cast<std::size_t>(K));
+      for (int k = 0; k < K; ++k) w[static_cast<std::size_t>(k)] = f(P - 1, k);
+      s[e][static_cast<std::size_t>(P - 1)] = ppi::sample_index(rng, w, 1.0);
+      for (int q = P - 2; q >= 0; --q) {
+        const int next = s[e][static_cast<std::size_t>(q + 1)];
+        const RowMatrix& T = p.transitions[static_cast<std::size_t>(ep.inputs[static_cast<std::size_t>(q)])];
+        double total_w = 0;
+        for (int k = 0; k < K; ++k) total_w += w[static_cast<std::size_t>(k)] = f(q, k) * T(k, next);
+        s[e][static_cast<std::size_t>(q)] = ppi::sample_index(rng, w, total_w);
+      }
+    }
+
+    ppi::IterationStats stats;
+    stats.iteration = sweep;
+    stats.num_states = K;
+    stats.log_likelihood = log_likelihood;
+    stats.alpha0 = p.alpha0;
+    stats.gamma = p.gamma;
+    if (callbacks.on_iteration) callbacks.on_iteration(stats);
+    result.stats.push_back(stats);
+    if (sweep > schedule.burn_in && (sweep - schedule.burn_in) % schedule.thin == 0) {
+      ppi::HdpSample sample;
+      sample.params = p;
+      sample.iteration = sweep;
+      sample.log_likelihood = log_likelihood;
+      result.samples.push_back(std::move(sample));
+    }
+  }
+  return result;
+}
+
+namespace {
+
+double concentration(const ppi::Value& v) {
+  if (v.is_number()) return v.number();
+  const ppi::ResolvedCall& c = *v.call;  // ~ dirichlet(H) or ~ fixed(H)
+  return c.entry == "dirichlet" ? c.number("concentration") : c.number("value");
+}
+
+}  // namespace
+
+void register_sticky_dirichlet(ppi::Registry& registry) {
+  using ppi::Param;
+  ppi::Entry prior;
+  prior.name = "sticky_dirichlet";
+  prior.doc = "a world model with a fixed number of states and sticky Dirichlet transition rows (weak-limit sticky HDP-HMM)";
+  prior.details = "From examples/custom_kernel: a user kernel registered through the same API as the built-ins.";
+  prior.example = "world M ~ sticky_dirichlet(states = 3, stickiness = 10);\ninfer ipomdp;";
+  prior.params = {
+      Param::integer("states", "K, the number of states").range(1, 1000).require(),
+      Param::real("stickiness", "κ, extra Dirichlet mass on the self-transition").at_least(0).defaults_to(10.0),
+      Param::real("transitions", "α, the Dirichlet mass of every transition").above(0).defaults_to(1.0),
+      Param::real("observations", "H_o, symmetric Dirichlet of the observation rows").above(0).or_prior({"dirichlet", "fixed"}).defaults_to(1.0),
+      Param::real("rewards", "H_r, symmetric Dirichlet of the reward-symbol rows").above(0).or_prior({"dirichlet", "fixed"}).defaults_to(0.1),
+  };
+  prior.validate = [](const ppi::ResolvedCall& c) {
+    std::vector<ppi::Problem> out;
+    if (c.number("stickiness") > 1e6) out.push_back({"stickiness", "sticky_dirichlet: stickiness above 10^6 freezes the chain"});
+    return out;
+  };
+  // The role `posterior` is what infer ipomdp, weighted_plan, weighted_policy and joint ask of a
+  // world-model prior; the kernel is looked up by this name.
+  prior.kernels = {{"posterior", "sticky_gibbs"}};
+  registry.register_world_prior(std::move(prior));
+
+  ppi::Entry kernel;
+  kernel.name = "sticky_gibbs";
+  kernel.doc = "blocked Gibbs for sticky_dirichlet: conjugate rows given the states, then FFBS of the states";
+  kernel.updates = "M";
+  kernel.given = "D_a, D_e^{o,r} (expert actions as inputs)";
+  kernel.make_prior_kernel = [](const ppi::ResolvedCall& prior) -> std::unique_ptr<ppi::PriorKernel> {
+    StickyOptions o;
+    o.states = static_cast<int>(prior.integer("states"));
+    o.stickiness = prior.number("stickiness");
+    o.transitions = prior.number("transitions");
+    o.emissions = {concentration(prior.at("observations")), concentration(prior.at("rewards"))};  // world_model_data's channels
+    return std::make_unique<StickyGibbs>(o);
+  };
+  registry.register_kernel(std::move(kernel));
+}
+
+}  // namespace sticky
