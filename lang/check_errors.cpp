@@ -188,7 +188,7 @@ Diagnostic approach_needs_kernel(Span at, std::string_view approach, EntryKind k
   std::vector<Note> notes;
   add_infer_note(notes, infer_at, approach);
   if (!alternatives.empty()) notes.push_back({Span{}, fmt::format("{} with one: {}", kind_plural(kind), plain_list(alternatives))});
-  return error(at, fmt::format("infer {} needs {} with a '{}' kernel; '{}' has none", approach, with_article(kind_name(kind)), role, entry),
+  return error(at, fmt::format("infer {} needs {} with a kernel for '{}'; '{}' has none", approach, with_article(kind_name(kind)), role, entry),
                std::move(notes));
 }
 

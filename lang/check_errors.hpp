@@ -87,7 +87,7 @@ Diagnostic coupling_without_policy(Span at, std::string_view coupling, std::stri
 /// policy prior '{pi}' has no expert data: expert '{e}' gives no demonstrations.
 Diagnostic policy_without_expert_data(Span at, std::string_view policy, std::string_view expert, Span expert_at,
                                       bool policy_defaulted, std::string_view approach);
-/// infer {approach} needs a {kind} with a '{role}' kernel; '{entry}' has none.
+/// infer {approach} needs a {kind} with a kernel for '{role}'; '{entry}' has none.
 Diagnostic approach_needs_kernel(Span at, std::string_view approach, EntryKind kind, std::string_view entry,
                                  std::string_view role, const std::vector<std::string>& alternatives, Span infer_at);
 /// infer {approach} assumes the uniform policy prior, not '{entry}'.
