@@ -6,10 +6,12 @@
 //            included, best of 3 runs;
 //   * naive: the NAIVE REFERENCE below, a straightforward belief-by-belief scalar-loop PBVI
 //            backup written only for this comparison, on the same belief set from the same Γ_0.
-// Speed is reported as the ratio naive/fast measured in the same run (the machine may be shared;
-// ratios drift less than absolute times).
+// Times are this thread's CPU seconds (the machine may be shared; wall time for the fast run is
+// shown too), and speed is the ratio naive/fast measured in the same run. The fast run uses the
+// screening kernel chosen at run time for this CPU (printed; PPI_PBVI_KERNEL=portable|avx2
+// forces a lesser one, e.g. `PPI_PBVI_KERNEL=portable bench_pbvi` for the baseline-x86-64 path).
 //
-// The naive backup is capped by a time budget (default 20 s per problem): when it runs out (tag),
+// The naive backup is capped by a budget (default 20 CPU s per problem): when it runs out (tag),
 // the naive total for 24 backups is EXTRAPOLATED from the backups it did finish, assuming its
 // cost per backup is proportional to |Γ| going in (it is: every cost term is linear in K), with
 // |Γ| per backup taken from the fast run. The table marks extrapolated times with '*'.
