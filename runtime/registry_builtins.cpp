@@ -391,43 +391,51 @@ void register_planners(Registry& r) {
 
 void register_kernels(Registry& r) {
   Entry beam_world = entry("beam_world", "beam-sample the world model from its posterior p(M | D) (iPOMDP beam sampler, §2)");
+  beam_world.example = "infer ipomdp;";
   beam_world.updates = "M";
   beam_world.given = "D_a, D_e^{o,r} (expert actions as inputs)";
   beam_world.make_prior_kernel = make_beam_world;
   r.register_kernel(std::move(beam_world));
 
   Entry beam_policy = entry("beam_policy", "beam-sample the expert's controller from p(π | D_e^a) (iFSC beam sampler, §3)");
+  beam_policy.example = "infer weighted_policy;";
   beam_policy.updates = "π_e";
   beam_policy.given = "D_e^a (observations as inputs)";
   beam_policy.make_prior_kernel = make_beam_policy;
   r.register_kernel(std::move(beam_policy));
 
   Entry gibbs_finite = entry("gibbs_finite", "Gibbs-sample a fixed-size Dirichlet IO-HMM: FFBS of the states, then conjugate rows");
+  gibbs_finite.example = "world F ~ finite(states = 2);\ninfer ipomdp;";
   gibbs_finite.updates = "M or π_e";
   gibbs_finite.given = "its sequences";
   r.register_kernel(std::move(gibbs_finite));
 
   Entry baum_welch = entry("baum_welch", "fit a finite world model by EM (Baum–Welch) with random restarts (§4)");
+  baum_welch.example = "world F ~ finite(states = 2);\ninfer em;";
   baum_welch.updates = "M";
   baum_welch.given = "D_a, D_e^{o,r}";
   r.register_kernel(std::move(baum_welch));
 
   Entry importance_plan = entry("importance_plan", "weight each model by p(D_e^a | plan(M)), ε-soft greedy on its own belief track (Eq. 6, CHOICE C11)");
+  importance_plan.example = "infer weighted_plan;";
   importance_plan.updates = "w(M)";
   importance_plan.given = "D_e^a, plan(M)";
   r.register_kernel(std::move(importance_plan));
 
   Entry weight_value = entry("weight_value", "weight each model by Σ_j exp{a·V(π_j | M)} over the policy samples (Eq. 8)");
+  weight_value.example = "infer weighted_policy;";
   weight_value.updates = "w(M)";
   weight_value.given = "π_1..π_J, V(π_j | M)";
   r.register_kernel(std::move(weight_value));
 
   Entry gibbs_policy = entry("gibbs_policy", "Gibbs step for π | M: the policy posterior with a_k-scaled counts of one BPI iteration from π in M (Eq. 9, C16)");
+  gibbs_policy.example = "infer joint;";
   gibbs_policy.updates = "π_e";
   gibbs_policy.given = "D_e^a, f_M(π_e; a_k)";
   r.register_kernel(std::move(gibbs_policy));
 
   Entry mh_world = entry("mh_world", "MH step for M | π: propose from the pool of p(M | D) samples, accept by f_M'(π)/f_M(π) at a_k (Eq. 10)");
+  mh_world.example = "infer joint;";
   mh_world.updates = "M";
   mh_world.given = "D, f_M(π_e; a_k)";
   r.register_kernel(std::move(mh_world));

@@ -254,13 +254,22 @@ TEST_CASE("registry: every entry's example is a spec that checks", "[registry][d
   ppi::lang::CompileOptions options;
   options.check.search_path = {PPI_PROBLEMS_DIR};
   for (const Entry* e : default_registry().all()) {
+    CHECK_FALSE(e->example.empty());
     if (e->example.empty()) continue;
     INFO(kind_name(e->kind) << " " << e->name << ": " << e->example);
     std::ofstream(dir / "example.ppl") << e->example << "\n";
     const auto c = ppi::lang::compile_file(dir / "example.ppl", default_registry(), options);
     INFO(ppi::lang::render(c.sources, c.diagnostics));
-    CHECK(c.ok());
-    CHECK_THAT(std::string(c.sources.text(c.root)), Catch::Contains(e->name));
+    REQUIRE(c.ok());
+    if (e->kind == EntryKind::kernel) {
+      // A kernel is not named in specs: its example is a spec whose program runs it.
+      bool used = false;
+      for (const auto& ph : c.program->phases)
+        for (const auto& k : ph.steps) used = used || k.kernel == e->name;
+      CHECK(used);
+    } else {
+      CHECK_THAT(std::string(c.sources.text(c.root)), Catch::Contains(e->name));
+    }
   }
   std::filesystem::remove_all(dir);
 }
