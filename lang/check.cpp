@@ -62,6 +62,15 @@ std::optional<std::string_view> singleton_what(const Statement& s) {
   }
 }
 
+/// The name a statement declares ("" for infer, plan, experiment and include).
+std::string declared_name(const Statement& s) {
+  return std::visit(overloaded{[](const EnvironmentDecl& d) { return d.name.name; }, [](const ExpertDecl& d) { return d.name.name; },
+                               [](const WorldDecl& d) { return d.name.name; }, [](const PolicyDecl& d) { return d.name.name; },
+                               [](const CoupleDecl& d) { return d.name.name; }, [](const ScheduleDecl& d) { return d.name.name; },
+                               [](const auto&) { return std::string(); }},
+                    s.node);
+}
+
 struct Decl {
   EntryKind kind = EntryKind::environment;
   std::string name;
@@ -154,6 +163,7 @@ class Checker {
   std::vector<Diagnostic> diags_;
   std::map<std::string, Decl> decls_;
   std::size_t current_order_ = 0;
+  std::string current_decl_;  ///< the declaration whose value is being checked ("" outside one)
   std::string environment_name_;
 
   // Results of pass 2.
@@ -223,7 +233,10 @@ std::optional<ResolvedCall> Checker::resolve_call(const Call& c, const std::vect
   if (!e) {
     const std::string expected = err::with_article(kind_name(kinds.front()));
     if (const Decl* d = find_decl(name)) {
-      report(err::wrong_kind(c.callee.span, name, fmt::format("the {} declared in this spec", kind_name(d->kind)), expected));
+      if (d->name == current_decl_)
+        report(err::self_reference(c.callee.span, kind_name(d->kind), name));
+      else
+        report(err::wrong_kind(c.callee.span, name, fmt::format("the {} declared in this spec", kind_name(d->kind)), expected));
       return std::nullopt;
     }
     const auto others = registry_.find_any(name);
@@ -335,6 +348,10 @@ std::optional<Value> Checker::check_value(const Param& p, const Arg& arg, const 
 }
 
 std::optional<Value> Checker::reference_value(const Decl& d, const Call& c) {
+  if (d.name == current_decl_) {
+    report(err::self_reference(c.callee.span, kind_name(d.kind), d.name));
+    return std::nullopt;
+  }
   if (c.has_parens || !c.args.empty()) {
     report(err::reference_with_arguments(c.span, d.name, kind_name(d.kind)));
     return std::nullopt;
@@ -483,11 +500,11 @@ std::optional<Value> Checker::number_value(const Param& p, const Expr& e, const 
 
 std::optional<Value> Checker::finish_number(const Param& p, double v, Span at, const std::string& what) {
   if (p.type == ParamType::integer) {
-    if (std::floor(v) != v || std::fabs(v) > 9e15) {
+    if (std::floor(v) != v) {
       report(err::not_whole(at, what, v));
       return std::nullopt;
     }
-    if (!p.in_range(v)) {
+    if (!p.in_range(v) || std::fabs(v) > 9e15) {
       report(err::out_of_range(at, what, p, v));
       return std::nullopt;
     }
@@ -740,9 +757,11 @@ CheckResult Checker::run(const Spec& spec) {
   for (std::size_t i = 0; i < statements.size(); ++i) {
     if (skipped_.count(statements[i])) continue;
     current_order_ = i;
+    current_decl_ = declared_name(*statements[i]);
     statement(*statements[i]);
   }
   current_order_ = statements.size();
+  current_decl_.clear();
 
   // Pass 3: defaults and the model as a whole.
   const std::size_t errors_before_finish = error_count(diags_);

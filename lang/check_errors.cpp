@@ -81,6 +81,10 @@ Diagnostic schedule_before_declaration(Span at, std::string_view name, Span decl
   return error(at, fmt::format("schedule '{}' is used before its declaration", name), {{declaration, "declared here"}});
 }
 
+Diagnostic self_reference(Span at, std::string_view what, std::string_view name) {
+  return error(at, fmt::format("{} '{}' is defined in terms of itself", what, name));
+}
+
 Diagnostic reference_with_arguments(Span at, std::string_view name, std::string_view what) {
   return error(at, fmt::format("'{}' names the {} declared in this spec; refer to it without arguments", name, what));
 }

@@ -34,6 +34,8 @@ Diagnostic duplicate_declaration(Span at, std::string_view name, Span first);
 Diagnostic second_statement(Span at, std::string_view what, Span first);
 /// schedule '{name}' is used before its declaration + "declared here".
 Diagnostic schedule_before_declaration(Span at, std::string_view name, Span declaration);
+/// {what} '{name}' is defined in terms of itself.
+Diagnostic self_reference(Span at, std::string_view what, std::string_view name);
 /// '{name}' names the {what} declared in this spec; refer to it without arguments.
 Diagnostic reference_with_arguments(Span at, std::string_view name, std::string_view what);
 
