@@ -42,7 +42,9 @@ case "$mode" in
     ctest --test-dir "$root/build" --output-on-failure -j"$jobs"
     ;;
   asan)
-    configure_and_build build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPPI_SANITIZE=ON -DPPI_BUILD_BENCH=OFF
+    # -O1 -g1: sanitizer reports keep file:line while the build stays cheap on 2 cores.
+    configure_and_build build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
+      -DPPI_SANITIZE=ON -DPPI_BUILD_BENCH=OFF
     ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
       ctest --test-dir "$root/build-asan" --output-on-failure -j"$jobs" -L quick
     ;;
