@@ -1,4 +1,5 @@
 #include "lang/ast_printer.hpp"
+#include "runtime/text.hpp"
 
 #include <fmt/format.h>
 
@@ -252,20 +253,7 @@ std::string print_tree(const ast::Spec& spec, const SourceManager& sources, cons
   return TreePrinter(sources, options).print(spec);
 }
 
-std::string quote_string(std::string_view value) {
-  std::string out = "\"";
-  for (char c : value) {
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      case '\r': out += "\\r"; break;
-      default: out += c;
-    }
-  }
-  return out + "\"";
-}
+std::string quote_string(std::string_view value) { return text::quoted(value); }
 
 std::string format_expr(const ast::Expr& expr) {
   std::string out;

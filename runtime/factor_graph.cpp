@@ -2,25 +2,16 @@
 
 #include <fmt/format.h>
 
+#include "runtime/text.hpp"
+
 #include <algorithm>
 
 namespace ppi {
 
 namespace {
 
-/// Display width of UTF-8 text: one column per code point.
-std::size_t width(std::string_view s) {
-  std::size_t n = 0;
-  for (char c : s)
-    if ((static_cast<unsigned char>(c) & 0xC0) != 0x80) ++n;
-  return n;
-}
-
-std::string pad(std::string_view s, std::size_t w) {
-  std::string out(s);
-  out.append(w > width(s) ? w - width(s) : 0, ' ');
-  return out;
-}
+std::size_t width(std::string_view s) { return text::display_width(s); }
+std::string pad(std::string_view s, std::size_t w) { return text::pad_right(s, w); }
 
 std::string dot_escape(std::string_view s) {
   std::string out;

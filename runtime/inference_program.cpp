@@ -2,24 +2,16 @@
 
 #include <fmt/format.h>
 
+#include "runtime/text.hpp"
+
 #include <algorithm>
 
 namespace ppi {
 
 namespace {
 
-std::size_t width(std::string_view s) {
-  std::size_t n = 0;
-  for (char c : s)
-    if ((static_cast<unsigned char>(c) & 0xC0) != 0x80) ++n;
-  return n;
-}
-
-std::string pad(std::string_view s, std::size_t w) {
-  std::string out(s);
-  out.append(w > width(s) ? w - width(s) : 0, ' ');
-  return out;
-}
+std::size_t width(std::string_view s) { return text::display_width(s); }
+std::string pad(std::string_view s, std::size_t w) { return text::pad_right(s, w); }
 
 long long setting(const ResolvedCall& c, std::string_view name, long long fallback) {
   const Argument* a = c.find(name);

@@ -1,4 +1,5 @@
 #include "runtime/registry.hpp"
+#include "runtime/text.hpp"
 
 #include <fmt/format.h>
 
@@ -224,20 +225,7 @@ std::string format_number(double v) {
 
 namespace {
 
-std::string quote(std::string_view value) {
-  std::string out = "\"";
-  for (char c : value) {
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      case '\r': out += "\\r"; break;
-      default: out += c;
-    }
-  }
-  return out + "\"";
-}
+std::string quote(std::string_view value) { return text::quoted(value); }
 
 // Binding strength, as lang/ast_printer: + - 1, * / 2, unary minus 3, ^ 4, atoms 5.
 int precedence(const Formula& f) {
