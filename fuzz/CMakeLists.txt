@@ -2,8 +2,13 @@
 # C++ compiler is clang (libFuzzer ships with clang); fuzz/run.sh configures such a build in
 # build-fuzz/. It compiles the front end's sources directly rather than linking ppi_lib, so a
 # fuzzing build needs nothing but Boost headers and fmt.
-file(GLOB PPI_FUZZ_LANG_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/lang/*.cpp)
-add_executable(ppi_parser_fuzzer parser_fuzzer.cpp ${PPI_FUZZ_LANG_SOURCES} ${PROJECT_SOURCE_DIR}/runtime/diagnostic.cpp)
+# The parser and what it needs; the checker and lowering (lang/check*, lang/lower*) need the
+# whole runtime and are not part of the fuzzed surface.
+set(PPI_FUZZ_SOURCES ast ast_printer diagnostics parser source)
+list(TRANSFORM PPI_FUZZ_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/lang/)
+list(TRANSFORM PPI_FUZZ_SOURCES APPEND .cpp)
+add_executable(ppi_parser_fuzzer parser_fuzzer.cpp ${PPI_FUZZ_SOURCES}
+               ${PROJECT_SOURCE_DIR}/runtime/diagnostic.cpp ${PROJECT_SOURCE_DIR}/runtime/text.cpp)
 target_include_directories(ppi_parser_fuzzer PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(ppi_parser_fuzzer PRIVATE Boost::headers fmt::fmt ppi_warnings)
 target_compile_options(ppi_parser_fuzzer PRIVATE -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
