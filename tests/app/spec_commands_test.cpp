@@ -148,7 +148,7 @@ TEST_CASE("ppi kernels: every entry, one entry, JSON, markdown", "[cli][registry
   CHECK_THAT(md.out, Catch::Contains("#### `ipomdp` (world-model prior)"));
 }
 
-TEST_CASE("--plugin: the custom kernel resolves in check, explain, graph and kernels", "[cli][registry]") {
+TEST_CASE("plugin flag: the custom kernel resolves in check, explain, graph and kernels", "[cli][registry]") {
   const std::string spec = kSource + "/examples/custom_kernel/sticky.ppl";
   const auto without = run_ppi("check " + spec);
   CHECK(without.status == 2);
@@ -172,7 +172,7 @@ TEST_CASE("--plugin: the custom kernel resolves in check, explain, graph and ker
   CHECK_THAT(twice.err, Catch::Contains("failed to register: cannot register world-model prior 'sticky_dirichlet': the name is taken"));
 }
 
-TEST_CASE("--plugin: a file that is not a plugin is a usage error naming it", "[cli][registry]") {
+TEST_CASE("plugin flag: a file that is not a plugin is a usage error naming it", "[cli][registry]") {
   const auto missing = run_ppi("check --plugin /no/such/libx.so " + example("tiger.ppl"));
   CHECK(missing.status == 2);
   CHECK_THAT(missing.err, Catch::StartsWith("ppi: error: cannot load plugin '/no/such/libx.so': no such file"));

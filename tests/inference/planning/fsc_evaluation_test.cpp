@@ -1,7 +1,6 @@
 #include "inference/planning/fsc_evaluation.hpp"
 
 #include <catch2/catch.hpp>
-#include <chrono>
 #include <cmath>
 
 #include "runtime/evaluation.hpp"
@@ -164,15 +163,13 @@ TEST_CASE("FSC evaluation: errors for mismatched shapes and an undiscounted mode
   CHECK_THROWS_AS(fsc_start_value(Fsc(2, 3, 2), p, Eigen::MatrixXd::Zero(3, 2)), std::invalid_argument);
 }
 
-TEST_CASE("FSC evaluation: 50 nodes on a hallway-sized problem (3000 unknowns) is fast", "[fsc]") {
+// Speed is measured by bench/bench_fsc, never asserted here: these check the large solver path.
+TEST_CASE("FSC evaluation: 50 nodes on a hallway-sized problem (3000 unknowns)", "[fsc]") {
   // Hallway's shape: 60 states, 5 actions, 21 observations, a few successors and observations each.
   const Pomdp p = random_pomdp(9, 60, 5, 21, 3, 2, 0.95);
   const Fsc f = random_fsc(10, 50, 5, 21, 0.9);  // sparse η, as BPI and the iFSC sampler produce
-  const auto t0 = std::chrono::steady_clock::now();
   const FscEvaluation ev = evaluate_fsc(f, p);
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  INFO("solver " << to_string(ev.solver) << ", nnz(factors of P) " << ev.nonzeros << ", " << ms << " ms");
-  CHECK(ms < 1000);  // typically a few ms; generous for loaded CI machines
+  INFO("solver " << to_string(ev.solver) << ", nnz(factors of P) " << ev.nonzeros);
   FscEvaluationOptions gs;
   gs.solver = FscSolver::gauss_seidel;
   CHECK((evaluate_fsc(f, p, gs).V - ev.V).cwiseAbs().maxCoeff() < 1e-8);
@@ -183,13 +180,10 @@ TEST_CASE("FSC evaluation: a 50-node controller on hallway.POMDP", "[fsc]") {
   REQUIRE(p.num_states() * 50 == 3000);
   for (double zero_probability : {0.95, 0.0}) {  // sparse and dense η
     const Fsc f = random_fsc(12, 50, p.num_actions(), p.num_observations(), zero_probability);
-    const auto t0 = std::chrono::steady_clock::now();
     const FscEvaluation ev = evaluate_fsc(f, p);
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     INFO("η zero probability " << zero_probability << ": " << to_string(ev.solver) << ", " << ev.iterations
-                               << " iterations, " << ms << " ms");
+                               << " iterations");
     CHECK(ev.solver == FscSolver::bicgstab);
-    CHECK(ms < 1000);  // a few ms on an idle core (bench_fsc); generous for shared CI machines
     FscEvaluationOptions gs;
     gs.solver = FscSolver::gauss_seidel;
     CHECK((evaluate_fsc(f, p, gs).V - ev.V).cwiseAbs().maxCoeff() < 1e-9);
