@@ -43,8 +43,11 @@ case "$mode" in
     ;;
   asan)
     # -O1 -g1: sanitizer reports keep file:line while the build stays cheap on 2 cores.
+    # Warnings are already errors in the Release build above; with sanitizers GCC 12 also emits
+    # false -Wmaybe-uninitialized reports from libstdc++ headers (<regex> via Catch2), so this
+    # build does not turn warnings into errors.
     configure_and_build build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
-      -DPPI_SANITIZE=ON -DPPI_BUILD_BENCH=OFF
+      -DPPI_SANITIZE=ON -DPPI_BUILD_BENCH=OFF -DPPI_WERROR=OFF
     ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
       ctest --test-dir "$root/build-asan" --output-on-failure -j"$jobs" -L quick
     ;;
