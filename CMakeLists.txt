@@ -36,12 +36,12 @@ endif()
 
 # The library: every concept of the pipeline, one file pair each.
 file(GLOB_RECURSE PPI_LIB_SOURCES CONFIGURE_DEPENDS
-     ${PROJECT_SOURCE_DIR}/runtime/*.cpp ${PROJECT_SOURCE_DIR}/stdlib/*.cpp
+     ${PROJECT_SOURCE_DIR}/runtime/*.cpp ${PROJECT_SOURCE_DIR}/stdlib/*.cpp ${PROJECT_SOURCE_DIR}/engine/*.cpp
      ${PROJECT_SOURCE_DIR}/inference/*.cpp ${PROJECT_SOURCE_DIR}/lang/*.cpp)
 include(GNUInstallDirs)
 
 # ppi::headers: the public headers and what they include, without libppi. Plugins link this
-# only: their calls into ppi resolve to the ppi executable that loads them (runtime/plugin.hpp).
+# only: their calls into ppi resolve to the ppi executable that loads them (engine/plugin.hpp).
 add_library(ppi_headers INTERFACE)
 add_library(ppi::headers ALIAS ppi_headers)
 set_target_properties(ppi_headers PROPERTIES EXPORT_NAME headers)
@@ -87,7 +87,7 @@ set(PPI_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/ppi)
 install(TARGETS ppi_lib ppi_headers ppi EXPORT ppiTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY runtime lang stdlib inference DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ppi
+install(DIRECTORY runtime lang stdlib inference engine DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ppi
         FILES_MATCHING PATTERN "*.hpp")
 install(EXPORT ppiTargets NAMESPACE ppi:: DESTINATION ${PPI_CMAKE_DIR})
 configure_package_config_file(cmake/ppiConfig.cmake.in ${PROJECT_BINARY_DIR}/ppiConfig.cmake

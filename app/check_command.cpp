@@ -6,8 +6,8 @@
 
 #include "app/command.hpp"
 #include "lang/lower.hpp"
-#include "runtime/plugin.hpp"
-#include "runtime/registry.hpp"
+#include "engine/plugin.hpp"
+#include "engine/registry.hpp"
 
 namespace ppi::cli {
 

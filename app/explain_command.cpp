@@ -8,7 +8,7 @@
 #include "app/command.hpp"
 #include "lang/ast_printer.hpp"
 #include "lang/lower.hpp"
-#include "runtime/registry.hpp"
+#include "engine/registry.hpp"
 
 namespace ppi::cli {
 

@@ -3,7 +3,7 @@
 
 #include "app/command.hpp"
 #include "lang/lower.hpp"
-#include "runtime/registry.hpp"
+#include "engine/registry.hpp"
 
 namespace ppi::cli {
 

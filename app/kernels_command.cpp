@@ -8,7 +8,7 @@
 #include "app/command.hpp"
 #include "lang/diagnostics.hpp"
 #include "runtime/diagnostic.hpp"
-#include "runtime/registry.hpp"
+#include "engine/registry.hpp"
 
 namespace ppi::cli {
 

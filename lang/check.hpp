@@ -6,7 +6,7 @@
 //     environments, experts, world and policy priors, couplings and schedules; a name declared
 //     twice, or a second environment / expert / world / policy / couple / infer / plan /
 //     experiment statement, is an error with a note at the first;
-//  2. resolves every statement's value against the registry (runtime/registry.hpp) and the
+//  2. resolves every statement's value against the registry (engine/registry.hpp) and the
 //     declarations: each call names an entry of the kind expected there, its arguments are bound
 //     to the entry's signature (positional first, then by name), each is checked for its type and
 //     range, arithmetic is constant-folded, n and N are accepted only where the parameter says,
@@ -28,7 +28,7 @@
 #include "lang/ast.hpp"
 #include "lang/diagnostics.hpp"
 #include "lang/source.hpp"
-#include "runtime/registry.hpp"
+#include "engine/registry.hpp"
 
 namespace ppi::lang {
 

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "lang/diagnostics.hpp"
-#include "runtime/registry.hpp"
+#include "engine/registry.hpp"
 
 namespace ppi::lang::errors {
 

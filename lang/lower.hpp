@@ -1,5 +1,5 @@
 #pragma once
-// Lowering: a checked spec becomes the factor graph of Fig. 1(b) (runtime/factor_graph.hpp).
+// Lowering: a checked spec becomes the factor graph of Fig. 1(b) (engine/factor_graph.hpp).
 // Also the front end's driver, which reads like the pipeline (style habit 3):
 //   parse -> check -> lower -> build the inference program,
 // each stage returning its result or its diagnostics; a stage runs only when the one before it
@@ -13,9 +13,9 @@
 #include "lang/diagnostics.hpp"
 #include "lang/parser.hpp"
 #include "lang/source.hpp"
-#include "runtime/factor_graph.hpp"
-#include "runtime/inference_program.hpp"
-#include "runtime/registry.hpp"
+#include "engine/factor_graph.hpp"
+#include "engine/inference_program.hpp"
+#include "engine/registry.hpp"
 
 namespace ppi::lang {
 

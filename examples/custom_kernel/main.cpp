@@ -10,7 +10,7 @@
 
 #include "inference/iohmm_data.hpp"
 #include "lang/lower.hpp"
-#include "runtime/registry.hpp"
+#include "engine/registry.hpp"
 #include "runtime/simulator.hpp"
 #include "sticky_dirichlet.hpp"
 

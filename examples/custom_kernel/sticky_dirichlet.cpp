@@ -28,146 +28,151 @@ void draw_dirichlet(const std::vector<double>& shape, ppi::Rng& rng, double* out
 /// Where channel c's symbol of step t comes from, and the hidden-state positions of an episode.
 int positions(const ppi::IohmmSpec& spec, const ppi::IohmmEpisode& e) { return e.num_states(spec); }
 
-}  // namespace
+/// One chain: the state sequences and the rows, advanced by blocked Gibbs sweeps.
+class StickyChain : public ppi::PriorChain {
+ public:
+  StickyChain(ppi::IohmmData data, StickyOptions options, ppi::Rng& rng);
+  void sweep(ppi::Rng& rng) override;
+  ppi::HdpParameters parameters() const override { return p_; }
+  ppi::IterationStats stats() const override { return stats_; }
 
-ppi::RunResult StickyGibbs::sample_posterior(const ppi::IohmmData& data, const ppi::RunSchedule& schedule, ppi::Rng& rng,
-                                             const ppi::RunCallbacks& callbacks) const {
-  data.validate();
-  const ppi::IohmmSpec& spec = data.spec;
+ private:
+  ppi::IohmmData data_;
+  StickyOptions options_;
+  std::vector<std::vector<int>> s_;  ///< [episode][position]
+  ppi::HdpParameters p_;
+  ppi::IterationStats stats_;
+};
+
+StickyChain::StickyChain(ppi::IohmmData data, StickyOptions options, ppi::Rng& rng)
+    : data_(std::move(data)), options_(std::move(options)) {
+  data_.validate();
+  const ppi::IohmmSpec& spec = data_.spec;
   const int K = options_.states, X = spec.num_inputs, C = static_cast<int>(spec.channels.size());
   if (K < 1) throw std::invalid_argument("sticky_gibbs: states must be >= 1");
   if (static_cast<int>(options_.emissions.size()) != C)
     throw std::invalid_argument("sticky_gibbs: one emission concentration per channel expected");
-
   // Random initial states.
-  std::vector<std::vector<int>> s(data.episodes.size());
-  for (std::size_t e = 0; e < data.episodes.size(); ++e) {
-    s[e].resize(static_cast<std::size_t>(positions(spec, data.episodes[e])));
-    for (int& v : s[e]) v = static_cast<int>(ppi::uniform01(rng) * K) % K;
+  s_.resize(data_.episodes.size());
+  for (std::size_t e = 0; e < data_.episodes.size(); ++e) {
+    s_[e].resize(static_cast<std::size_t>(positions(spec, data_.episodes[e])));
+    for (int& v : s_[e]) v = static_cast<int>(ppi::uniform01(rng) * K) % K;
   }
-
-  ppi::HdpParameters p;
-  p.K = K;
-  p.alpha0 = options_.transitions * K;
-  p.gamma = 1.0;  // unused by a finite prior; HdpParameters wants a positive value
-  p.beta = Eigen::VectorXd::Constant(K + 1, 1.0 / K);
-  p.beta[K] = 0;
-  p.start = Eigen::VectorXd::Zero(K + 1);
-  p.transitions.assign(static_cast<std::size_t>(X), RowMatrix::Zero(K, K + 1));
-  p.emissions.resize(static_cast<std::size_t>(C));
+  p_.K = K;
+  p_.alpha0 = options_.transitions * K;
+  p_.gamma = 1.0;  // unused by a finite prior; HdpParameters wants a positive value
+  p_.beta = Eigen::VectorXd::Constant(K + 1, 1.0 / K);
+  p_.beta[K] = 0;
+  p_.start = Eigen::VectorXd::Zero(K + 1);
+  p_.transitions.assign(static_cast<std::size_t>(X), RowMatrix::Zero(K, K + 1));
+  p_.emissions.resize(static_cast<std::size_t>(C));
   for (int c = 0; c < C; ++c)
-    p.emissions[static_cast<std::size_t>(c)].assign(static_cast<std::size_t>(spec.channels[static_cast<std::size_t>(c)].num_rows(X)),
-                                                    RowMatrix::Zero(K, spec.channels[static_cast<std::size_t>(c)].num_symbols));
+    p_.emissions[static_cast<std::size_t>(c)].assign(static_cast<std::size_t>(spec.channels[static_cast<std::size_t>(c)].num_rows(X)),
+                                                     RowMatrix::Zero(K, spec.channels[static_cast<std::size_t>(c)].num_symbols));
+}
 
-  ppi::RunResult result;
-  const int total = schedule.burn_in + schedule.samples * schedule.thin;
-  for (int sweep = 1; sweep <= total; ++sweep) {
-    if (callbacks.interrupted && callbacks.interrupted()) {
-      result.interrupted = true;
-      break;
-    }
-    // 1. Rows given the states: counts plus the prior, conjugate Dirichlet draws.
-    std::vector<double> start_shape(static_cast<std::size_t>(K), 1.0);
-    std::vector<std::vector<std::vector<double>>> trans(
-        static_cast<std::size_t>(X), std::vector<std::vector<double>>(static_cast<std::size_t>(K), std::vector<double>(static_cast<std::size_t>(K), options_.transitions)));
-    for (auto& rows : trans)
-      for (int j = 0; j < K; ++j) rows[static_cast<std::size_t>(j)][static_cast<std::size_t>(j)] += options_.stickiness;
-    std::vector<std::vector<RowMatrix>> emit_counts(static_cast<std::size_t>(C));
-    for (int c = 0; c < C; ++c)
-      for (const RowMatrix& E : p.emissions[static_cast<std::size_t>(c)])
-        emit_counts[static_cast<std::size_t>(c)].push_back(RowMatrix::Constant(K, E.cols(), options_.emissions[static_cast<std::size_t>(c)]));
-    for (std::size_t e = 0; e < data.episodes.size(); ++e) {
-      const ppi::IohmmEpisode& ep = data.episodes[e];
-      if (s[e].empty()) continue;
-      start_shape[static_cast<std::size_t>(s[e][0])] += 1;
-      for (int t = 0; t < ep.size(); ++t) {
-        const int x = ep.inputs[static_cast<std::size_t>(t)];
-        if (t + 1 < static_cast<int>(s[e].size()))
-          trans[static_cast<std::size_t>(x)][static_cast<std::size_t>(s[e][static_cast<std::size_t>(t)])]
-               [static_cast<std::size_t>(s[e][static_cast<std::size_t>(t + 1)])] += 1;
-        for (int c = 0; c < C; ++c) {
-          const auto& ch = spec.channels[static_cast<std::size_t>(c)];
-          const int k = s[e][static_cast<std::size_t>(ch.attach == ppi::Attach::next ? t + 1 : t)];
-          emit_counts[static_cast<std::size_t>(c)][static_cast<std::size_t>(ch.depends_on_input ? x : 0)](
-              k, ep.outputs[static_cast<std::size_t>(c)][static_cast<std::size_t>(t)]) += 1;
-        }
+void StickyChain::sweep(ppi::Rng& rng) {
+  const ppi::IohmmSpec& spec = data_.spec;
+  const ppi::IohmmData& data = data_;
+  const int K = options_.states, X = spec.num_inputs, C = static_cast<int>(spec.channels.size());
+  std::vector<std::vector<int>>& s = s_;
+  ppi::HdpParameters& p = p_;
+  // 1. Rows given the states: counts plus the prior, conjugate Dirichlet draws.
+  std::vector<double> start_shape(static_cast<std::size_t>(K), 1.0);
+  std::vector<std::vector<std::vector<double>>> trans(
+      static_cast<std::size_t>(X), std::vector<std::vector<double>>(static_cast<std::size_t>(K), std::vector<double>(static_cast<std::size_t>(K), options_.transitions)));
+  for (auto& rows : trans)
+    for (int j = 0; j < K; ++j) rows[static_cast<std::size_t>(j)][static_cast<std::size_t>(j)] += options_.stickiness;
+  std::vector<std::vector<RowMatrix>> emit_counts(static_cast<std::size_t>(C));
+  for (int c = 0; c < C; ++c)
+    for (const RowMatrix& E : p.emissions[static_cast<std::size_t>(c)])
+      emit_counts[static_cast<std::size_t>(c)].push_back(RowMatrix::Constant(K, E.cols(), options_.emissions[static_cast<std::size_t>(c)]));
+  for (std::size_t e = 0; e < data.episodes.size(); ++e) {
+    const ppi::IohmmEpisode& ep = data.episodes[e];
+    if (s[e].empty()) continue;
+    start_shape[static_cast<std::size_t>(s[e][0])] += 1;
+    for (int t = 0; t < ep.size(); ++t) {
+      const int x = ep.inputs[static_cast<std::size_t>(t)];
+      if (t + 1 < static_cast<int>(s[e].size()))
+        trans[static_cast<std::size_t>(x)][static_cast<std::size_t>(s[e][static_cast<std::size_t>(t)])]
+             [static_cast<std::size_t>(s[e][static_cast<std::size_t>(t + 1)])] += 1;
+      for (int c = 0; c < C; ++c) {
+        const auto& ch = spec.channels[static_cast<std::size_t>(c)];
+        const int k = s[e][static_cast<std::size_t>(ch.attach == ppi::Attach::next ? t + 1 : t)];
+        emit_counts[static_cast<std::size_t>(c)][static_cast<std::size_t>(ch.depends_on_input ? x : 0)](
+            k, ep.outputs[static_cast<std::size_t>(c)][static_cast<std::size_t>(t)]) += 1;
       }
-    }
-    draw_dirichlet(start_shape, rng, p.start.data(), K);
-    p.start[K] = 0;
-    for (int x = 0; x < X; ++x)
-      for (int j = 0; j < K; ++j) {
-        Eigen::VectorXd row(K);
-        draw_dirichlet(trans[static_cast<std::size_t>(x)][static_cast<std::size_t>(j)], rng, row.data(), K);
-        p.transitions[static_cast<std::size_t>(x)].row(j).head(K) = row.transpose();
-        p.transitions[static_cast<std::size_t>(x)](j, K) = 0;
-      }
-    for (int c = 0; c < C; ++c)
-      for (std::size_t r = 0; r < p.emissions[static_cast<std::size_t>(c)].size(); ++r) {
-        RowMatrix& E = p.emissions[static_cast<std::size_t>(c)][r];
-        for (int k = 0; k < K; ++k) {
-          const auto counts = emit_counts[static_cast<std::size_t>(c)][r].row(k);
-          std::vector<double> shape(counts.data(), counts.data() + counts.size());
-          Eigen::VectorXd row(E.cols());
-          draw_dirichlet(shape, rng, row.data(), static_cast<int>(E.cols()));
-          E.row(k) = row.transpose();
-        }
-      }
-
-    // 2. States given the rows: forward filtering, backward sampling, episode by episode.
-    double log_likelihood = 0;
-    for (std::size_t e = 0; e < data.episodes.size(); ++e) {
-      const ppi::IohmmEpisode& ep = data.episodes[e];
-      const int P = static_cast<int>(s[e].size());
-      if (P == 0) continue;
-      Eigen::MatrixXd f(P, K);
-      for (int q = 0; q < P; ++q) {
-        Eigen::VectorXd like = Eigen::VectorXd::Ones(K);
-        for (int c = 0; c < C; ++c) {
-          const auto& ch = spec.channels[static_cast<std::size_t>(c)];
-          const int t = ch.attach == ppi::Attach::next ? q - 1 : q;  // the step whose symbol position q emits
-          if (t < 0 || t >= ep.size()) continue;
-          const int x = ep.inputs[static_cast<std::size_t>(t)];
-          const RowMatrix& E = p.emissions[static_cast<std::size_t>(c)][static_cast<std::size_t>(ch.depends_on_input ? x : 0)];
-          like = like.cwiseProduct(E.col(ep.outputs[static_cast<std::size_t>(c)][static_cast<std::size_t>(t)]));
-        }
-        Eigen::VectorXd prior = q == 0 ? Eigen::VectorXd(p.start.head(K))
-                                       : Eigen::VectorXd((f.row(q - 1) * p.transitions[static_cast<std::size_t>(ep.inputs[static_cast<std::size_t>(q - 1)])].leftCols(K)).transpose());
-        f.row(q) = prior.cwiseProduct(like).transpose();
-        const double z = f.row(q).sum();
-        if (!(z > 0)) throw std::runtime_error("sticky_gibbs: an episode has probability zero under the sampled rows");
-        f.row(q) /= z;
-        log_likelihood += std::log(z);
-      }
-      std::vector<double> w(static_cast<std::size_t>(K));
-      for (int k = 0; k < K; ++k) w[static_cast<std::size_t>(k)] = f(P - 1, k);
-      s[e][static_cast<std::size_t>(P - 1)] = ppi::sample_index(rng, w, 1.0);
-      for (int q = P - 2; q >= 0; --q) {
-        const int next = s[e][static_cast<std::size_t>(q + 1)];
-        const RowMatrix& T = p.transitions[static_cast<std::size_t>(ep.inputs[static_cast<std::size_t>(q)])];
-        double total_w = 0;
-        for (int k = 0; k < K; ++k) total_w += w[static_cast<std::size_t>(k)] = f(q, k) * T(k, next);
-        s[e][static_cast<std::size_t>(q)] = ppi::sample_index(rng, w, total_w);
-      }
-    }
-
-    ppi::IterationStats stats;
-    stats.iteration = sweep;
-    stats.num_states = K;
-    stats.log_likelihood = log_likelihood;
-    stats.alpha0 = p.alpha0;
-    stats.gamma = p.gamma;
-    if (callbacks.on_iteration) callbacks.on_iteration(stats);
-    result.stats.push_back(stats);
-    if (sweep > schedule.burn_in && (sweep - schedule.burn_in) % schedule.thin == 0) {
-      ppi::HdpSample sample;
-      sample.params = p;
-      sample.iteration = sweep;
-      sample.log_likelihood = log_likelihood;
-      result.samples.push_back(std::move(sample));
     }
   }
-  return result;
+  draw_dirichlet(start_shape, rng, p.start.data(), K);
+  p.start[K] = 0;
+  for (int x = 0; x < X; ++x)
+    for (int j = 0; j < K; ++j) {
+      Eigen::VectorXd row(K);
+      draw_dirichlet(trans[static_cast<std::size_t>(x)][static_cast<std::size_t>(j)], rng, row.data(), K);
+      p.transitions[static_cast<std::size_t>(x)].row(j).head(K) = row.transpose();
+      p.transitions[static_cast<std::size_t>(x)](j, K) = 0;
+    }
+  for (int c = 0; c < C; ++c)
+    for (std::size_t r = 0; r < p.emissions[static_cast<std::size_t>(c)].size(); ++r) {
+      RowMatrix& E = p.emissions[static_cast<std::size_t>(c)][r];
+      for (int k = 0; k < K; ++k) {
+        const auto counts = emit_counts[static_cast<std::size_t>(c)][r].row(k);
+        std::vector<double> shape(counts.data(), counts.data() + counts.size());
+        Eigen::VectorXd row(E.cols());
+        draw_dirichlet(shape, rng, row.data(), static_cast<int>(E.cols()));
+        E.row(k) = row.transpose();
+      }
+    }
+
+  // 2. States given the rows: forward filtering, backward sampling, episode by episode.
+  double log_likelihood = 0;
+  for (std::size_t e = 0; e < data.episodes.size(); ++e) {
+    const ppi::IohmmEpisode& ep = data.episodes[e];
+    const int P = static_cast<int>(s[e].size());
+    if (P == 0) continue;
+    Eigen::MatrixXd f(P, K);
+    for (int q = 0; q < P; ++q) {
+      Eigen::VectorXd like = Eigen::VectorXd::Ones(K);
+      for (int c = 0; c < C; ++c) {
+        const auto& ch = spec.channels[static_cast<std::size_t>(c)];
+        const int t = ch.attach == ppi::Attach::next ? q - 1 : q;  // the step whose symbol position q emits
+        if (t < 0 || t >= ep.size()) continue;
+        const int x = ep.inputs[static_cast<std::size_t>(t)];
+        const RowMatrix& E = p.emissions[static_cast<std::size_t>(c)][static_cast<std::size_t>(ch.depends_on_input ? x : 0)];
+        like = like.cwiseProduct(E.col(ep.outputs[static_cast<std::size_t>(c)][static_cast<std::size_t>(t)]));
+      }
+      Eigen::VectorXd prior = q == 0 ? Eigen::VectorXd(p.start.head(K))
+                                     : Eigen::VectorXd((f.row(q - 1) * p.transitions[static_cast<std::size_t>(ep.inputs[static_cast<std::size_t>(q - 1)])].leftCols(K)).transpose());
+      f.row(q) = prior.cwiseProduct(like).transpose();
+      const double z = f.row(q).sum();
+      if (!(z > 0)) throw std::runtime_error("sticky_gibbs: an episode has probability zero under the sampled rows");
+      f.row(q) /= z;
+      log_likelihood += std::log(z);
+    }
+    std::vector<double> w(static_cast<std::size_t>(K));
+    for (int k = 0; k < K; ++k) w[static_cast<std::size_t>(k)] = f(P - 1, k);
+    s[e][static_cast<std::size_t>(P - 1)] = ppi::sample_index(rng, w, 1.0);
+    for (int q = P - 2; q >= 0; --q) {
+      const int next = s[e][static_cast<std::size_t>(q + 1)];
+      const RowMatrix& T = p.transitions[static_cast<std::size_t>(ep.inputs[static_cast<std::size_t>(q)])];
+      double total_w = 0;
+      for (int k = 0; k < K; ++k) total_w += w[static_cast<std::size_t>(k)] = f(q, k) * T(k, next);
+      s[e][static_cast<std::size_t>(q)] = ppi::sample_index(rng, w, total_w);
+    }
+  }
+
+  stats_.iteration += 1;
+  stats_.num_states = K;
+  stats_.log_likelihood = log_likelihood;
+  stats_.alpha0 = p.alpha0;
+  stats_.gamma = p.gamma;
+}
+
+}  // namespace
+
+std::unique_ptr<ppi::PriorChain> StickyGibbs::start(const ppi::IohmmData& data, ppi::Rng& rng) const {
+  return std::make_unique<StickyChain>(data, options_, rng);
 }
 
 namespace {

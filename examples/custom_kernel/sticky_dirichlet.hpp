@@ -11,7 +11,8 @@
 // Its posterior kernel `sticky_gibbs` is a blocked Gibbs sampler: rows given the state sequences
 // (conjugate Dirichlet draws), then every episode's states given the rows by forward filtering,
 // backward sampling. Draws come in the HdpParameters layout with an empty remainder (β_K = 0).
-#include "runtime/registry.hpp"
+#include "engine/registry.hpp"
+#include "inference/prior_chain.hpp"
 
 namespace sticky {
 
@@ -22,12 +23,12 @@ struct StickyOptions {
   std::vector<double> emissions;  ///< H per output channel (the data's channels)
 };
 
-/// The kernel: a ppi::PriorKernel, the interface every prior's posterior sampler implements.
+/// The kernel: a ppi::PriorKernel, the interface every prior's posterior sampler implements. It
+/// starts chains (ppi::PriorChain) that ppi advances one sweep at a time.
 class StickyGibbs : public ppi::PriorKernel {
  public:
   explicit StickyGibbs(StickyOptions options) : options_(std::move(options)) {}
-  ppi::RunResult sample_posterior(const ppi::IohmmData& data, const ppi::RunSchedule& schedule, ppi::Rng& rng,
-                                  const ppi::RunCallbacks& callbacks) const override;
+  std::unique_ptr<ppi::PriorChain> start(const ppi::IohmmData& data, ppi::Rng& rng) const override;
 
  private:
   StickyOptions options_;

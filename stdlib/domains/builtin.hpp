@@ -29,7 +29,7 @@ struct BuiltinInfo {
   std::vector<BuiltinParam> params;
 };
 
-/// Every built-in problem, in a stable order. The spec language's registry (runtime/registry.hpp)
+/// Every built-in problem, in a stable order. The spec language's registry (engine/registry.hpp)
 /// builds its environment entries from this table: it is the one schema of the built-ins.
 const std::vector<BuiltinInfo>& builtin_problems();
 

@@ -1,4 +1,4 @@
-#include "runtime/plugin.hpp"
+#include "engine/plugin.hpp"
 
 #include <dlfcn.h>
 #include <fmt/format.h>
@@ -49,7 +49,7 @@ void load_plugin(Registry& registry, const std::filesystem::path& path) {
   const auto register_fn = symbol<RegisterFn>(handle, kPluginEntryPoint);
   if (!register_fn)
     throw UsageError(fmt::format("cannot load plugin '{}': it defines no entry point {} "
-                                 "(extern \"C\" void {}(ppi::Registry&); see runtime/plugin.hpp)",
+                                 "(extern \"C\" void {}(ppi::Registry&); see engine/plugin.hpp)",
                                  shown, kPluginEntryPoint, kPluginEntryPoint));
   const std::string previous = registry.origin();
   registry.set_origin(shown);

@@ -1,4 +1,4 @@
-#include "runtime/inference_program.hpp"
+#include "engine/inference_program.hpp"
 
 #include <fmt/format.h>
 

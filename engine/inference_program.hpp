@@ -22,8 +22,8 @@
 #include <string>
 #include <vector>
 
-#include "runtime/factor_graph.hpp"
-#include "runtime/registry.hpp"
+#include "engine/factor_graph.hpp"
+#include "engine/registry.hpp"
 
 namespace ppi {
 

@@ -9,7 +9,7 @@
 //
 // Built-ins are added by register_builtins(); a user kernel is added through exactly the same
 // register_... calls, either from their own executable linking ppi::ppi or from a plugin loaded
-// with `--plugin` (runtime/plugin.hpp). There are no special cases for built-ins.
+// with `--plugin` (engine/plugin.hpp). There are no special cases for built-ins.
 //
 // A Registry is an ordinary object. The only shared instance is default_registry(): the
 // built-ins, constructed on first use and immutable afterwards (safe to read from any thread).
@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "inference/beam_sampler.hpp"
+#include "inference/prior_chain.hpp"
 #include "inference/planning/planner.hpp"
 #include "runtime/pomdp.hpp"
 
@@ -220,23 +221,13 @@ struct Problem {
   std::string message;
 };
 
-// ---- the prior-kernel interface (what a user implements) --------------------------------------
+// ---- kernels ----------------------------------------------------------------------------------
+// A prior's posterior sampler implements ppi::PriorKernel (inference/prior_chain.hpp): it starts
+// chains that the runtime advances one sweep at a time. Every other program step is a ppi::Kernel
+// (engine/kernel.hpp). A kernel entry provides one of the two factories.
 
-/// A sampler of the posterior of a prior over input–output sequence models: a world-model prior
-/// (inputs = actions; outputs = observation from the next state, reward symbol from the current
-/// one: world_model_data) or a policy prior (inputs = observations; output = action from the
-/// current node: policy_data). Draws are HDP-IOHMM parameters in the K + 1 layout of
-/// HdpParameters (index K = the remainder; a finite prior leaves it empty: β_K = 0).
-/// A kernel never prints and never keeps global state; it polls callbacks.interrupted between
-/// sweeps. Built by the factory of a kernel entry from the checked call of the prior.
-class PriorKernel {
- public:
-  virtual ~PriorKernel() = default;
-  /// Posterior draws on `data` from a fresh start (no warm start, CHOICE C23): burn-in, then one
-  /// draw every `schedule.thin` sweeps.
-  virtual RunResult sample_posterior(const IohmmData& data, const RunSchedule& schedule, Rng& rng,
-                                     const RunCallbacks& callbacks) const = 0;
-};
+class Kernel;
+struct KernelContext;
 
 // ---- inference-program templates (approach entries) ------------------------------------------
 
@@ -317,6 +308,8 @@ struct Entry {
   std::string updates;
   std::string given;
   std::function<std::unique_ptr<PriorKernel>(const ResolvedCall& prior)> make_prior_kernel;
+  /// Kernels of every other step (weights, Gibbs and MH steps, fits): built for one program step.
+  std::function<std::unique_ptr<Kernel>(const KernelContext& context)> make_kernel;
 
   /// Environments: builds the problem (`path` values hold the resolved file).
   std::function<Pomdp(const ResolvedCall&)> make_environment;
@@ -373,7 +366,7 @@ class Registry {
   std::string origin_ = "built-in";
 };
 
-/// Adds every built-in entry (runtime/registry_builtins.cpp).
+/// Adds every built-in entry (engine/registry_builtins.cpp).
 void register_builtins(Registry& registry);
 
 /// The built-ins only: constructed on first use, never modified afterwards.

@@ -8,7 +8,7 @@
 #include "inference/em.hpp"
 #include "inference/ifsc_posterior.hpp"
 #include "inference/ipomdp_posterior.hpp"
-#include "runtime/registry.hpp"
+#include "engine/registry.hpp"
 #include "stdlib/cassandra.hpp"
 #include "stdlib/domains/builtin.hpp"
 
@@ -78,19 +78,6 @@ double to_dirichlet(const Value& v) {
 
 // ---- the beam-sampler kernels (world model and iFSC) ------------------------------------------
 
-class BeamPriorKernel : public PriorKernel {
- public:
-  explicit BeamPriorKernel(BeamSamplerOptions options) : options_(std::move(options)) {}
-  RunResult sample_posterior(const IohmmData& data, const RunSchedule& schedule, Rng& rng,
-                             const RunCallbacks& callbacks) const override {
-    BeamSampler sampler(data, options_);
-    return run_beam_sampler(sampler, schedule, rng, callbacks);
-  }
-
- private:
-  BeamSamplerOptions options_;
-};
-
 std::unique_ptr<PriorKernel> make_beam_world(const ResolvedCall& prior) {
   BeamSamplerOptions o = ipomdp_default_options();
   o.alpha0 = to_concentration(prior.at("alpha"));
@@ -100,7 +87,7 @@ std::unique_ptr<PriorKernel> make_beam_world(const ResolvedCall& prior) {
   o.emission_prior[kRewardChannel] = to_dirichlet(prior.at("rewards"));
   o.initial_states = static_cast<int>(prior.integer("initial_states"));
   o.max_states = static_cast<int>(prior.integer("max_states"));
-  return std::make_unique<BeamPriorKernel>(o);
+  return std::make_unique<BeamKernel>(o);
 }
 
 std::unique_ptr<PriorKernel> make_beam_policy(const ResolvedCall& prior) {
@@ -110,7 +97,7 @@ std::unique_ptr<PriorKernel> make_beam_policy(const ResolvedCall& prior) {
   o.emission_prior.assign(1, to_dirichlet(prior.at("actions")));
   o.initial_states = static_cast<int>(prior.integer("initial_nodes"));
   o.max_states = static_cast<int>(prior.integer("max_nodes"));
-  return std::make_unique<BeamPriorKernel>(o);
+  return std::make_unique<BeamKernel>(o);
 }
 
 // ---- environments -----------------------------------------------------------------------------

@@ -4,7 +4,7 @@
 
 #include "lang/lower.hpp"
 #include "lang/lang_helpers.hpp"
-#include "runtime/inference_program.hpp"
+#include "engine/inference_program.hpp"
 
 using namespace lang_test;
 

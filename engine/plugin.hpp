@@ -8,7 +8,7 @@
 // the PPI_PLUGIN macro below, which also exports the API version the plugin was compiled
 // against (checked at load time):
 //
-//   #include "runtime/plugin.hpp"
+//   #include "engine/plugin.hpp"
 //   PPI_PLUGIN(registry) { registry.register_world_prior(my_prior_entry()); }
 //
 // Build the plugin against the ppi headers only (the CMake target ppi::headers) and do not link
@@ -17,10 +17,10 @@
 // registry keeps pointers into it). Entries it adds record the plugin's path as their origin.
 #include <filesystem>
 
-#include "runtime/registry.hpp"
+#include "engine/registry.hpp"
 
 /// Bumped whenever Registry, Entry, Param, Value or PriorKernel change layout.
-#define PPI_PLUGIN_API_VERSION 1
+#define PPI_PLUGIN_API_VERSION 2
 
 #define PPI_PLUGIN(registry)                                                           \
   extern "C" __attribute__((visibility("default"))) int ppi_plugin_api_version() {   \

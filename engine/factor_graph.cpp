@@ -1,4 +1,4 @@
-#include "runtime/factor_graph.hpp"
+#include "engine/factor_graph.hpp"
 
 #include <fmt/format.h>
 

@@ -1,4 +1,4 @@
-#include "runtime/registry.hpp"
+#include "engine/registry.hpp"
 #include "runtime/text.hpp"
 
 #include <fmt/format.h>

@@ -12,7 +12,7 @@
 //
 // A spec without a policy prior has the graph of Fig. 1(a) (M, D_a, D_e^{o,r}, g_M and the
 // likelihood); an expert `none` removes the expert's data. lang/lower builds the graph from a
-// checked spec; runtime/inference_program reads its shape to choose the kernels. The graph
+// checked spec; engine/inference_program reads its shape to choose the kernels. The graph
 // prints as text (golden-tested) and as Graphviz dot.
 #include <nlohmann/json.hpp>
 
@@ -21,7 +21,7 @@
 #include <string_view>
 #include <vector>
 
-#include "runtime/registry.hpp"
+#include "engine/registry.hpp"
 
 namespace ppi {
 

@@ -14,7 +14,7 @@
 #include "inference/planning/planner.hpp"
 #include "lang/lang_helpers.hpp"
 #include "lang/lower.hpp"
-#include "runtime/registry.hpp"
+#include "engine/registry.hpp"
 #include "stdlib/domains/builtin.hpp"
 
 using namespace ppi;

@@ -1,0 +1,75 @@
+#pragma once
+// The interface every prior's posterior sampler implements (what a user kernel provides): a
+// PriorKernel starts Markov chains on a data set; a PriorChain is one running chain, advanced one
+// sweep at a time. The inference runtime interleaves sweeps of several chains (approach #2 runs the
+// world-model and policy chains side by side; approach #3 re-weights the policy chain's prior with
+// pseudo-counts before each of its sweeps), so chains are driven from outside, sweep by sweep,
+// rather than running a whole schedule themselves.
+//
+// Draws are HDP-IOHMM parameters in the K + 1 layout of HdpParameters (index K = the remainder); a
+// finite prior leaves the remainder empty (β_K = 0 and every remainder column 0). A chain never
+// prints and never keeps global state; every random draw comes from the Rng passed in.
+#include <memory>
+
+#include "inference/beam_sampler.hpp"
+#include "inference/iohmm_data.hpp"
+#include "runtime/rng.hpp"
+
+namespace ppi {
+
+/// One running chain over a prior's posterior p(θ, S | data).
+class PriorChain {
+ public:
+  virtual ~PriorChain() = default;
+  /// One sweep: a transition that leaves the posterior invariant.
+  virtual void sweep(Rng& rng) = 0;
+  /// The current draw, compact (K × (K + 1) transition blocks).
+  virtual HdpParameters parameters() const = 0;
+  /// Diagnostics of the last sweep (iteration 0 before the first).
+  virtual IterationStats stats() const = 0;
+  /// Whether set_pseudo_counts is supported (approach #3's policy step needs it).
+  virtual bool accepts_pseudo_counts() const { return false; }
+  /// Additive Dirichlet pseudo-counts aligned with the current labels, used from the next sweep on
+  /// (algorithms.md §3.1; PseudoCounts documents the layout). The default throws std::logic_error.
+  virtual void set_pseudo_counts(PseudoCounts counts);
+};
+
+/// Starts chains of one prior's posterior (built by a registry kernel entry from the prior's call).
+class PriorKernel {
+ public:
+  virtual ~PriorKernel() = default;
+  /// A chain on `data` from a fresh random start (no warm start, CHOICE C23). Throws
+  /// std::invalid_argument when the data do not fit the prior.
+  virtual std::unique_ptr<PriorChain> start(const IohmmData& data, Rng& rng) const = 0;
+  /// Convenience on top of start(): burn-in, then one draw every `schedule.thin` sweeps.
+  RunResult sample_posterior(const IohmmData& data, const RunSchedule& schedule, Rng& rng,
+                             const RunCallbacks& callbacks = {}) const;
+};
+
+/// The beam sampler (HDP-IOHMM, §2.5) as a chain.
+class BeamChain : public PriorChain {
+ public:
+  BeamChain(IohmmData data, BeamSamplerOptions options, Rng& rng);
+  void sweep(Rng& rng) override;
+  HdpParameters parameters() const override { return sampler_.params(); }
+  IterationStats stats() const override { return sampler_.last_stats(); }
+  bool accepts_pseudo_counts() const override { return true; }
+  void set_pseudo_counts(PseudoCounts counts) override { sampler_.set_pseudo_counts(std::move(counts)); }
+  const BeamSampler& sampler() const { return sampler_; }
+
+ private:
+  BeamSampler sampler_;
+};
+
+/// The beam sampler's kernel: iPOMDP world models and iFSC policies alike, by its options.
+class BeamKernel : public PriorKernel {
+ public:
+  explicit BeamKernel(BeamSamplerOptions options) : options_(std::move(options)) {}
+  std::unique_ptr<PriorChain> start(const IohmmData& data, Rng& rng) const override;
+  const BeamSamplerOptions& options() const { return options_; }
+
+ private:
+  BeamSamplerOptions options_;
+};
+
+}  // namespace ppi
