@@ -1,0 +1,425 @@
+#include "inference/finite_gibbs.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <span>
+#include <stdexcept>
+#include <string>
+
+#include "inference/distributions.hpp"
+
+namespace ppi {
+namespace {
+
+using std::size_t;
+
+bool positive_finite(double v) { return std::isfinite(v) && v > 0; }
+
+void check_concentrations(const FiniteGibbsOptions& o) {
+  if (o.states < 1)
+    throw std::invalid_argument("gibbs_finite: the number of states must be at least 1 (got " + std::to_string(o.states) + ")");
+  if (!positive_finite(o.transitions))
+    throw std::invalid_argument("gibbs_finite: the transition Dirichlet parameter must be finite and positive (got " +
+                                std::to_string(o.transitions) + ")");
+  if (!positive_finite(o.start))
+    throw std::invalid_argument("gibbs_finite: the start Dirichlet parameter must be finite and positive (got " +
+                                std::to_string(o.start) + ")");
+  for (size_t c = 0; c < o.emission_prior.size(); ++c)
+    if (!positive_finite(o.emission_prior[c]))
+      throw std::invalid_argument("gibbs_finite: the emission Dirichlet parameter of channel " + std::to_string(c) +
+                                  " must be finite and positive (got " + std::to_string(o.emission_prior[c]) + ")");
+}
+
+/// log of the Dirichlet–multinomial probability of one ordered sequence with `counts` under
+/// Dir(alpha): log Γ(Σα) − log Γ(Σα + N) + Σ_k [log Γ(α_k + n_k) − log Γ(α_k)].
+double log_dirichlet_multinomial(const double* alpha, const int* counts, int n) {
+  double a = 0, lp = 0;
+  int total = 0;
+  for (int k = 0; k < n; ++k) {
+    a += alpha[k];
+    if (counts[k] == 0) continue;
+    total += counts[k];
+    lp += std::lgamma(alpha[k] + counts[k]) - std::lgamma(alpha[k]);
+  }
+  if (total == 0) return 0.0;
+  return lp + std::lgamma(a) - std::lgamma(a + total);
+}
+
+/// Counts of a state configuration: start [k], transitions [(x·K + j)·K + k], emissions
+/// [c][(r·K + k)·Y_c + y].
+struct Counts {
+  std::vector<int> start, trans;
+  std::vector<std::vector<int>> emis;
+};
+
+}  // namespace
+
+void FiniteGibbsOptions::validate(const IohmmSpec& spec) const {
+  spec.validate();
+  check_concentrations(*this);
+  if (!emission_prior.empty() && emission_prior.size() != spec.channels.size())
+    throw std::invalid_argument("gibbs_finite: " + std::to_string(emission_prior.size()) +
+                                " emission priors were given but the data have " + std::to_string(spec.channels.size()) +
+                                " output channels (give one per channel, or none for 1.0 each)");
+}
+
+// ------------------------------------------------------------------------------------------------
+
+FiniteGibbsChain::FiniteGibbsChain(IohmmData data, FiniteGibbsOptions options, Rng& rng)
+    : data_(std::move(data)), options_(std::move(options)) {
+  data_.validate();
+  options_.validate(data_.spec);
+  const IohmmSpec& spec = data_.spec;
+  K_ = options_.states;
+  const int X = spec.num_inputs;
+  start_ = Eigen::VectorXd::Constant(K_, 1.0 / K_);
+  trans_.assign(static_cast<size_t>(X), RowMatrix::Constant(K_, K_, 1.0 / K_));
+  emis_.resize(spec.channels.size());
+  for (size_t c = 0; c < spec.channels.size(); ++c) {
+    const auto& ch = spec.channels[c];
+    emis_[c].assign(static_cast<size_t>(ch.num_rows(X)), RowMatrix::Constant(K_, ch.num_symbols, 1.0 / ch.num_symbols));
+  }
+  compile_layout();
+  s_.resize(data_.episodes.size());
+  for (size_t e = 0; e < data_.episodes.size(); ++e) {
+    s_[e].resize(static_cast<size_t>(data_.episodes[e].num_states(spec)));
+    for (int& v : s_[e]) v = std::min(static_cast<int>(dist::uniform01_fast(rng) * K_), K_ - 1);
+  }
+  sample_rows(rng);
+  // Stats of the initial point: the forward pass only (no new states).
+  double ll = 0;
+  for (size_t e = 0; e < data_.episodes.size(); ++e) ll += forward(e);
+  stats_ = {};
+  stats_.iteration = 0;
+  stats_.num_states = K_;
+  stats_.alpha0 = options_.transitions * K_;
+  stats_.gamma = 1.0;
+  stats_.log_likelihood = ll;
+  stats_.log_joint = log_joint(s_);
+}
+
+void FiniteGibbsChain::compile_layout() {
+  const IohmmSpec& spec = data_.spec;
+  emit_off_.assign(data_.episodes.size(), {});
+  emit_.clear();
+  for (size_t e = 0; e < data_.episodes.size(); ++e) {
+    const auto& ep = data_.episodes[e];
+    const int P = ep.num_states(spec);
+    auto& off = emit_off_[e];
+    off.push_back(static_cast<int>(emit_.size()));
+    for (int q = 0; q < P; ++q) {
+      for (size_t c = 0; c < spec.channels.size(); ++c) {
+        const auto& ch = spec.channels[c];
+        const int t = ch.attach == Attach::next ? q - 1 : q;  // the step whose symbol position q emits
+        if (t < 0 || t >= ep.size()) continue;
+        const int row = ch.depends_on_input ? ep.inputs[static_cast<size_t>(t)] : 0;
+        emit_.push_back({static_cast<int>(c), row, ep.outputs[c][static_cast<size_t>(t)]});
+      }
+      off.push_back(static_cast<int>(emit_.size()));
+    }
+  }
+}
+
+namespace {
+
+Counts count_states(const IohmmData& data, const std::vector<std::vector<int>>& S, int K) {
+  const IohmmSpec& spec = data.spec;
+  const int X = spec.num_inputs;
+  Counts n;
+  n.start.assign(static_cast<size_t>(K), 0);
+  n.trans.assign(static_cast<size_t>(X * K * K), 0);
+  n.emis.resize(spec.channels.size());
+  for (size_t c = 0; c < spec.channels.size(); ++c)
+    n.emis[c].assign(static_cast<size_t>(spec.channels[c].num_rows(X) * K * spec.channels[c].num_symbols), 0);
+  for (size_t e = 0; e < data.episodes.size(); ++e) {
+    const auto& ep = data.episodes[e];
+    const auto& s = S[e];
+    const int P = static_cast<int>(s.size());
+    if (P == 0) continue;
+    ++n.start[static_cast<size_t>(s[0])];
+    for (int q = 0; q + 1 < P; ++q)
+      ++n.trans[static_cast<size_t>((ep.inputs[static_cast<size_t>(q)] * K + s[static_cast<size_t>(q)]) * K +
+                                    s[static_cast<size_t>(q + 1)])];
+    for (size_t c = 0; c < spec.channels.size(); ++c) {
+      const auto& ch = spec.channels[c];
+      for (int t = 0; t < ep.size(); ++t) {
+        const int q = ch.attach == Attach::next ? t + 1 : t;
+        const int row = ch.depends_on_input ? ep.inputs[static_cast<size_t>(t)] : 0;
+        ++n.emis[c][static_cast<size_t>((row * K + s[static_cast<size_t>(q)]) * ch.num_symbols +
+                                        ep.outputs[c][static_cast<size_t>(t)])];
+      }
+    }
+  }
+  return n;
+}
+
+}  // namespace
+
+void FiniteGibbsChain::sample_rows(Rng& rng) {
+  const IohmmSpec& spec = data_.spec;
+  const int K = K_, X = spec.num_inputs;
+  const Counts n = count_states(data_, s_, K);
+  std::vector<double> alpha(static_cast<size_t>(K));
+  for (int k = 0; k < K; ++k) alpha[static_cast<size_t>(k)] = options_.start + n.start[static_cast<size_t>(k)];
+  dist::dirichlet(rng, std::span<const double>(alpha), std::span<double>(start_.data(), static_cast<size_t>(K)));
+  for (int x = 0; x < X; ++x) {
+    RowMatrix& T = trans_[static_cast<size_t>(x)];
+    for (int j = 0; j < K; ++j) {
+      for (int k = 0; k < K; ++k) {
+        double a = options_.transitions + n.trans[static_cast<size_t>((x * K + j) * K + k)];
+        if (!pseudo_.transitions.empty()) a += pseudo_.transitions[static_cast<size_t>(x)](j, k);
+        alpha[static_cast<size_t>(k)] = a;
+      }
+      dist::dirichlet(rng, std::span<const double>(alpha), std::span<double>(T.data() + static_cast<std::ptrdiff_t>(j) * K, static_cast<size_t>(K)));
+    }
+  }
+  for (size_t c = 0; c < spec.channels.size(); ++c) {
+    const int Y = spec.channels[c].num_symbols;
+    const double H = options_.channel_prior(c);
+    std::vector<double> ay(static_cast<size_t>(Y));
+    for (size_t r = 0; r < emis_[c].size(); ++r) {
+      RowMatrix& E = emis_[c][r];
+      const RowMatrix* pc = pseudo_.emissions.empty() ? nullptr : &pseudo_.emissions[c][r];
+      for (int k = 0; k < K; ++k) {
+        for (int y = 0; y < Y; ++y) {
+          double a = H + n.emis[c][(static_cast<size_t>(r) * static_cast<size_t>(K) + static_cast<size_t>(k)) * static_cast<size_t>(Y) + static_cast<size_t>(y)];
+          if (pc) a += (*pc)(k, y);
+          ay[static_cast<size_t>(y)] = a;
+        }
+        dist::dirichlet(rng, std::span<const double>(ay), std::span<double>(E.data() + static_cast<std::ptrdiff_t>(k) * Y, static_cast<size_t>(Y)));
+      }
+    }
+  }
+}
+
+double FiniteGibbsChain::forward(size_t e) {
+  const int K = K_;
+  const auto& ep = data_.episodes[e];
+  const int P = static_cast<int>(s_[e].size());
+  f_.resize(static_cast<size_t>(P * K));
+  double ll = 0;
+  for (int q = 0; q < P; ++q) {
+    double* f = f_.data() + static_cast<size_t>(q * K);
+    if (q == 0) {
+      for (int k = 0; k < K; ++k) f[k] = start_[k];
+    } else {
+      const double* fp = f - K;
+      const RowMatrix& T = trans_[static_cast<size_t>(ep.inputs[static_cast<size_t>(q - 1)])];
+      for (int k = 0; k < K; ++k) f[k] = 0;
+      for (int j = 0; j < K; ++j) {
+        const double fj = fp[j];
+        if (fj == 0) continue;
+        const double* Tj = T.data() + static_cast<std::ptrdiff_t>(j) * K;
+        for (int k = 0; k < K; ++k) f[k] += fj * Tj[k];
+      }
+    }
+    for (int i = emit_off_[e][static_cast<size_t>(q)]; i < emit_off_[e][static_cast<size_t>(q + 1)]; ++i) {
+      const Emission& em = emit_[static_cast<size_t>(i)];
+      const RowMatrix& E = emis_[static_cast<size_t>(em.channel)][static_cast<size_t>(em.row)];
+      for (int k = 0; k < K; ++k) f[k] *= E(k, em.symbol);
+    }
+    double z = 0;
+    for (int k = 0; k < K; ++k) z += f[k];
+    if (!(z > 0) || !std::isfinite(z))
+      throw std::runtime_error("gibbs_finite: episode " + std::to_string(e) +
+                               " has probability zero under the current rows (forward pass, position " +
+                               std::to_string(q) + "), so its states cannot be sampled");
+    const double inv = 1.0 / z;
+    for (int k = 0; k < K; ++k) f[k] *= inv;
+    ll += std::log(z);
+  }
+  return ll;
+}
+
+void FiniteGibbsChain::sample_states(Rng& rng) {
+  const int K = K_;
+  double ll = 0;
+  w_.resize(static_cast<size_t>(K));
+  for (size_t e = 0; e < data_.episodes.size(); ++e) {
+    const auto& ep = data_.episodes[e];
+    auto& s = s_[e];
+    const int P = static_cast<int>(s.size());
+    if (P == 0) continue;
+    ll += forward(e);
+    // Backward sampling.
+    {
+      const double* f = f_.data() + static_cast<size_t>((P - 1) * K);
+      s[static_cast<size_t>(P - 1)] = dist::categorical(rng, f, K, 1.0);
+    }
+    for (int q = P - 2; q >= 0; --q) {
+      const double* f = f_.data() + static_cast<size_t>(q * K);
+      const int next = s[static_cast<size_t>(q + 1)];
+      const RowMatrix& T = trans_[static_cast<size_t>(ep.inputs[static_cast<size_t>(q)])];
+      double total = 0;
+      for (int k = 0; k < K; ++k) total += w_[static_cast<size_t>(k)] = f[k] * T(k, next);
+      s[static_cast<size_t>(q)] = dist::categorical(rng, w_, K, total);
+    }
+  }
+  stats_.log_likelihood = ll;
+  stats_.log_joint = log_joint(s_);
+}
+
+void FiniteGibbsChain::sweep(Rng& rng) {
+  sample_rows(rng);
+  sample_states(rng);
+  stats_.iteration += 1;
+  stats_.num_states = K_;
+  stats_.alpha0 = options_.transitions * K_;
+  stats_.gamma = 1.0;
+}
+
+double FiniteGibbsChain::log_joint(const std::vector<std::vector<int>>& S) const {
+  const IohmmSpec& spec = data_.spec;
+  const int K = K_, X = spec.num_inputs;
+  if (S.size() != data_.episodes.size())
+    throw std::invalid_argument("gibbs_finite: log_joint needs one state sequence per episode");
+  for (size_t e = 0; e < S.size(); ++e) {
+    if (static_cast<int>(S[e].size()) != data_.episodes[e].num_states(spec))
+      throw std::invalid_argument("gibbs_finite: log_joint: episode " + std::to_string(e) + " has the wrong number of states");
+    for (int k : S[e])
+      if (k < 0 || k >= K) throw std::invalid_argument("gibbs_finite: log_joint: a state is out of range");
+  }
+  const Counts n = count_states(data_, S, K);
+  std::vector<double> alpha(static_cast<size_t>(K), options_.start);
+  double lp = log_dirichlet_multinomial(alpha.data(), n.start.data(), K);
+  for (int x = 0; x < X; ++x)
+    for (int j = 0; j < K; ++j) {
+      for (int k = 0; k < K; ++k)
+        alpha[static_cast<size_t>(k)] =
+            options_.transitions + (pseudo_.transitions.empty() ? 0.0 : pseudo_.transitions[static_cast<size_t>(x)](j, k));
+      lp += log_dirichlet_multinomial(alpha.data(), n.trans.data() + static_cast<std::ptrdiff_t>((x * K + j) * K), K);
+    }
+  for (size_t c = 0; c < spec.channels.size(); ++c) {
+    const int Y = spec.channels[c].num_symbols;
+    std::vector<double> ay(static_cast<size_t>(Y));
+    for (size_t r = 0; r < emis_[c].size(); ++r)
+      for (int k = 0; k < K; ++k) {
+        for (int y = 0; y < Y; ++y)
+          ay[static_cast<size_t>(y)] = options_.channel_prior(c) + (pseudo_.emissions.empty() ? 0.0 : pseudo_.emissions[c][r](k, y));
+        lp += log_dirichlet_multinomial(ay.data(), n.emis[c].data() + static_cast<std::ptrdiff_t>((static_cast<int>(r) * K + k) * Y), Y);
+      }
+  }
+  return lp;
+}
+
+HdpParameters FiniteGibbsChain::parameters() const {
+  const int K = K_;
+  HdpParameters p;
+  p.K = K;
+  p.alpha0 = options_.transitions * K;
+  p.gamma = 1.0;
+  p.beta = Eigen::VectorXd::Constant(K + 1, 1.0 / K);
+  p.beta[K] = 0;
+  p.start = Eigen::VectorXd::Zero(K + 1);
+  p.start.head(K) = start_;
+  p.transitions.resize(trans_.size());
+  for (size_t x = 0; x < trans_.size(); ++x) {
+    p.transitions[x] = RowMatrix::Zero(K, K + 1);
+    p.transitions[x].leftCols(K) = trans_[x];
+  }
+  p.emissions = emis_;
+  return p;
+}
+
+void FiniteGibbsChain::set_pseudo_counts(PseudoCounts counts) {
+  const IohmmSpec& spec = data_.spec;
+  const int K = K_;
+  const std::string who = "gibbs_finite: set_pseudo_counts: ";
+  if (!counts.transitions.empty()) {
+    if (static_cast<int>(counts.transitions.size()) != spec.num_inputs)
+      throw std::invalid_argument(who + "expected one transition block per input (" + std::to_string(spec.num_inputs) +
+                                  "), got " + std::to_string(counts.transitions.size()));
+    for (size_t x = 0; x < counts.transitions.size(); ++x) {
+      const RowMatrix& C = counts.transitions[x];
+      if (C.rows() != K || C.cols() != K + 1)
+        throw std::invalid_argument(who + "the transition block of input " + std::to_string(x) + " is " +
+                                    std::to_string(C.rows()) + " x " + std::to_string(C.cols()) + ", expected " +
+                                    std::to_string(K) + " x " + std::to_string(K + 1));
+      if (!C.allFinite() || (C.array() < 0).any())
+        throw std::invalid_argument(who + "the transition block of input " + std::to_string(x) +
+                                    " has a negative or non-finite entry");
+    }
+  }
+  if (!counts.emissions.empty()) {
+    if (counts.emissions.size() != spec.channels.size())
+      throw std::invalid_argument(who + "expected one emission set per channel (" + std::to_string(spec.channels.size()) +
+                                  "), got " + std::to_string(counts.emissions.size()));
+    for (size_t c = 0; c < counts.emissions.size(); ++c) {
+      const auto& ch = spec.channels[c];
+      if (counts.emissions[c].empty()) {  // none for this channel: zeros keep the sampler uniform
+        counts.emissions[c].assign(static_cast<size_t>(ch.num_rows(spec.num_inputs)), RowMatrix::Zero(K, ch.num_symbols));
+        continue;
+      }
+      if (static_cast<int>(counts.emissions[c].size()) != ch.num_rows(spec.num_inputs))
+        throw std::invalid_argument(who + "channel " + ch.name + " has " + std::to_string(ch.num_rows(spec.num_inputs)) +
+                                    " emission rows per state, got " + std::to_string(counts.emissions[c].size()) + " blocks");
+      for (size_t r = 0; r < counts.emissions[c].size(); ++r) {
+        const RowMatrix& E = counts.emissions[c][r];
+        if (E.rows() != K || E.cols() != ch.num_symbols)
+          throw std::invalid_argument(who + "the emission block of channel " + ch.name + ", row " + std::to_string(r) +
+                                      " is " + std::to_string(E.rows()) + " x " + std::to_string(E.cols()) + ", expected " +
+                                      std::to_string(K) + " x " + std::to_string(ch.num_symbols));
+        if (!E.allFinite() || (E.array() < 0).any())
+          throw std::invalid_argument(who + "the emission block of channel " + ch.name + ", row " + std::to_string(r) +
+                                      " has a negative or non-finite entry");
+      }
+    }
+  }
+  pseudo_ = std::move(counts);
+}
+
+void FiniteGibbsChain::set_state(const BeamState& state) {
+  const IohmmSpec& spec = data_.spec;
+  const HdpParameters& p = state.params;
+  if (p.K != K_)
+    throw std::invalid_argument("gibbs_finite: set_state: the parameters have " + std::to_string(p.K) +
+                                " states, the chain " + std::to_string(K_));
+  try {
+    p.check(spec);
+  } catch (const std::logic_error& err) {
+    throw std::invalid_argument(std::string("gibbs_finite: set_state: ") + err.what());
+  }
+  bool remainder = p.start[K_] != 0;
+  for (const auto& T : p.transitions) remainder = remainder || (T.col(K_).array() != 0).any();
+  if (remainder) throw std::invalid_argument("gibbs_finite: set_state: a finite model has no remainder (column K must be 0)");
+  if (state.states.size() != data_.episodes.size())
+    throw std::invalid_argument("gibbs_finite: set_state: one state sequence per episode expected");
+  for (size_t e = 0; e < state.states.size(); ++e) {
+    if (static_cast<int>(state.states[e].size()) != data_.episodes[e].num_states(spec))
+      throw std::invalid_argument("gibbs_finite: set_state: episode " + std::to_string(e) + " has the wrong number of states");
+    for (int k : state.states[e])
+      if (k < 0 || k >= K_) throw std::invalid_argument("gibbs_finite: set_state: a state label is out of range");
+  }
+  s_ = state.states;
+  start_ = p.start.head(K_);
+  for (size_t x = 0; x < trans_.size(); ++x) trans_[x] = p.transitions[x].leftCols(K_);
+  emis_ = p.emissions;
+  stats_.log_joint = log_joint(s_);
+}
+
+void FiniteGibbsChain::set_outputs(const IohmmData& data) {
+  const IohmmSpec& a = data_.spec;
+  const IohmmSpec& b = data.spec;
+  bool same = a.num_inputs == b.num_inputs && a.final_state == b.final_state && a.channels.size() == b.channels.size() &&
+              data.episodes.size() == data_.episodes.size();
+  for (size_t c = 0; same && c < a.channels.size(); ++c)
+    same = a.channels[c].num_symbols == b.channels[c].num_symbols && a.channels[c].attach == b.channels[c].attach &&
+           a.channels[c].depends_on_input == b.channels[c].depends_on_input;
+  for (size_t e = 0; same && e < data.episodes.size(); ++e) same = data.episodes[e].inputs == data_.episodes[e].inputs;
+  if (!same) throw std::invalid_argument("gibbs_finite: set_outputs: the new data must have the same spec, inputs and lengths");
+  data.validate();
+  for (size_t e = 0; e < data.episodes.size(); ++e) data_.episodes[e].outputs = data.episodes[e].outputs;
+  compile_layout();
+}
+
+// ------------------------------------------------------------------------------------------------
+
+FiniteGibbsKernel::FiniteGibbsKernel(FiniteGibbsOptions options) : options_(std::move(options)) {
+  check_concentrations(options_);
+}
+
+std::unique_ptr<PriorChain> FiniteGibbsKernel::start(const IohmmData& data, Rng& rng) const {
+  return std::make_unique<FiniteGibbsChain>(data, options_, rng);
+}
+
+}  // namespace ppi

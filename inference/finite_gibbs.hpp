@@ -1,0 +1,130 @@
+#pragma once
+// `gibbs_finite`: a blocked Gibbs sampler for a FIXED-size Dirichlet input–output HMM, on the
+// data layout of inference/iohmm_data.hpp, so it serves both uses: the world model (inputs =
+// actions, observation from the next state, reward symbol from the current state) and the policy
+// (inputs = observations, one action channel from the current node, final node dropped).
+//
+// Model (K states, indices 0..K-1):
+//   start row        π0 ~ Dir(start · 1_K)                       s_1 ~ π0
+//   transition rows  T[x](j, ·) ~ Dir(transitions · 1_K)         for every input x and state j
+//   emission rows    E_c[r](k, ·) ~ Dir(H_c · 1_{Y_c})           channel c, row r (= x_t when the
+//                                                                channel depends on the input, else 0)
+// The symbol y^c_t of step t is emitted by s_t (attach = current) or s_{t+1} (attach = next) from
+// row x_t (or 0); s_t → s_{t+1} is driven by x_t (IohmmData's conventions).
+//
+// One sweep (blocked Gibbs, both blocks exact):
+//   1. rows | states: conjugate Dirichlet draws from the prior plus the counts of the current
+//      state sequences, plus the pseudo-counts when set (they are part of the rows' prior);
+//   2. states | rows: per episode, scaled forward filtering (each step normalised, the log
+//      normalisers summed) and backward sampling.
+// Every Dirichlet draw is in log space (inference/distributions.hpp), so tiny parameters such as
+// H = 1e-6 never give NaN or an all-zero row. An episode of probability zero under the rows
+// (possible only through parameters set by hand or underflow) throws std::runtime_error.
+//
+// Draws come in the HdpParameters K + 1 layout with an EMPTY remainder: beta[k < K] = 1/K,
+// beta[K] = 0, start[K] = 0, column K of every transition row 0; alpha0 = transitions · K and
+// gamma = 1 (unused by a finite prior).
+//
+// Stats: iteration (sweeps done), num_states = K, log_likelihood = log p(Y | rows) of the
+// forward pass of the last sweep (the sum of its log normalisers, the states summed out; note
+// that this differs from the beam sampler's "along the sampled path"), log_joint = log p(S, Y)
+// of the new states with every row integrated out (Dirichlet–multinomial marginals under the
+// prior including the pseudo-counts), alpha0, gamma. The beam-specific fields stay 0.
+#include <memory>
+#include <vector>
+
+#include "inference/beam_sampler.hpp"
+#include "inference/iohmm_data.hpp"
+#include "inference/prior_chain.hpp"
+#include "runtime/rng.hpp"
+
+namespace ppi {
+
+struct FiniteGibbsOptions {
+  int states = 0;                     ///< K ≥ 1
+  double transitions = 1.0;           ///< symmetric Dirichlet parameter of every transition row, > 0
+  double start = 1.0;                 ///< symmetric Dirichlet parameter of the start row, > 0
+  std::vector<double> emission_prior; ///< H per output channel, each > 0; empty = 1.0 for every channel
+
+  /// H of channel c.
+  double channel_prior(std::size_t c) const { return emission_prior.empty() ? 1.0 : emission_prior.at(c); }
+  /// Throws std::invalid_argument with a sentence naming the bad setting for `spec`.
+  void validate(const IohmmSpec& spec) const;
+};
+
+/// One chain of the finite sampler. Owns its data.
+class FiniteGibbsChain : public PriorChain {
+ public:
+  /// Validates data and options, draws every state uniformly at random, then the rows from their
+  /// conditionals given those states (stats().iteration = 0).
+  FiniteGibbsChain(IohmmData data, FiniteGibbsOptions options, Rng& rng);
+
+  /// sample_rows, then sample_states.
+  void sweep(Rng& rng) override;
+  HdpParameters parameters() const override;
+  IterationStats stats() const override { return stats_; }
+  bool accepts_pseudo_counts() const override { return true; }
+  /// Transition blocks [input] K × (K + 1) (column K ignored: the finite model has no remainder),
+  /// emission blocks [channel][row] K × Y_c; either part, or one channel's emission set, may be
+  /// empty (= zeros). Entries must be finite and ≥ 0. Throws std::invalid_argument otherwise.
+  void set_pseudo_counts(PseudoCounts counts) override;
+  const PseudoCounts& pseudo_counts() const { return pseudo_; }
+
+  // Building blocks (tests, Geweke's successive-conditional simulator).
+
+  /// Block 1: every row | the current states (and the pseudo-counts).
+  void sample_rows(Rng& rng);
+  /// Block 2: every episode's states | the current rows, by FFBS. Sets log_likelihood and
+  /// log_joint in stats(). Throws std::runtime_error if an episode has probability zero (the
+  /// episodes before it already hold their new states).
+  void sample_states(Rng& rng);
+  /// The state sequences, [episode][position].
+  const std::vector<std::vector<int>>& states() const { return s_; }
+  /// Replaces the states and rows (params in the layout parameters() returns; checked).
+  void set_state(const BeamState& state);
+  /// Replaces the outputs (same spec, inputs and lengths), e.g. for a Geweke test.
+  void set_outputs(const IohmmData& data);
+  const IohmmData& data() const { return data_; }
+  const FiniteGibbsOptions& options() const { return options_; }
+  /// log p(S, Y) with every row integrated out, for the given state sequences.
+  double log_joint(const std::vector<std::vector<int>>& states) const;
+
+ private:
+  void compile_layout();
+  /// Scaled forward pass of episode e into f_ (P × K, each position normalised); returns the sum
+  /// of the log normalisers. Throws std::runtime_error when a normaliser is 0.
+  double forward(std::size_t e);
+
+  IohmmData data_;
+  FiniteGibbsOptions options_;
+  int K_ = 0;
+  std::vector<std::vector<int>> s_;  ///< [episode][position]
+  Eigen::VectorXd start_;            ///< K
+  std::vector<RowMatrix> trans_;     ///< [input] K × K
+  std::vector<std::vector<RowMatrix>> emis_;  ///< [channel][row] K × Y_c
+  PseudoCounts pseudo_;
+  IterationStats stats_;
+
+  // Flat layout: for every episode and position q, the (channel, row, symbol) emissions.
+  struct Emission {
+    int channel, row, symbol;
+  };
+  std::vector<std::vector<int>> emit_off_;  ///< [episode] P + 1 offsets into emit_
+  std::vector<Emission> emit_;
+  std::vector<double> f_, w_;  ///< work buffers
+};
+
+/// The kernel (registry name `gibbs_finite`).
+class FiniteGibbsKernel : public PriorKernel {
+ public:
+  /// Throws std::invalid_argument if states < 1 or a concentration is not finite and > 0 (the
+  /// per-channel emission priors are checked against the data's spec in start()).
+  explicit FiniteGibbsKernel(FiniteGibbsOptions options);
+  std::unique_ptr<PriorChain> start(const IohmmData& data, Rng& rng) const override;
+  const FiniteGibbsOptions& options() const { return options_; }
+
+ private:
+  FiniteGibbsOptions options_;
+};
+
+}  // namespace ppi

@@ -1,0 +1,713 @@
+// Tests of the fixed-size Dirichlet IO-HMM blocked Gibbs sampler (inference/finite_gibbs.hpp).
+//
+//  * Exact enumeration: on tiny data sets every labelled state sequence S is enumerated and the
+//    exact posterior p(S | Y) ∝ p(S, Y) is computed with every row integrated out
+//    (Dirichlet–multinomial marginals of the start row, of every (input, state) transition row and
+//    of every emission row, pseudo-counts included as part of the prior). The chain's frequencies
+//    over S must match: total variation below a bound, a Pearson χ² p-value above 1e-4 on thinned
+//    draws, and batch-means |z| < 4.5 per sequence of probability ≥ 0.005.
+//  * Geweke (algorithms.md §11.1): forward (marginal-conditional) simulator written here vs the
+//    successive-conditional chain (one sweep, then the outputs redrawn), label-invariant
+//    statistics, |z| > 4 fails; a wrong emission prior in the kernel must be caught.
+//  * Pseudo-counts, invariants, validation, reproducibility and the stats.
+#include <catch2/catch.hpp>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "beam_test_support.hpp"
+#include "inference/distributions.hpp"
+#include "inference/finite_gibbs.hpp"
+
+using namespace ppi;
+using namespace ppi::testing;
+
+namespace {
+
+using Sequences = std::vector<std::vector<int>>;
+
+// ---- an independent log p(S, Y) -----------------------------------------------------------------
+
+double log_dm(const std::vector<double>& alpha, const std::vector<int>& n) {
+  double sa = 0, lp = 0;
+  int N = 0;
+  for (std::size_t k = 0; k < alpha.size(); ++k) {
+    sa += alpha[k];
+    N += n[k];
+    lp += std::lgamma(alpha[k] + n[k]) - std::lgamma(alpha[k]);
+  }
+  return lp + std::lgamma(sa) - std::lgamma(sa + N);
+}
+
+/// log p(S, Y) of the finite model with all rows integrated out, written directly from the model.
+double exact_log_joint(const IohmmData& d, const Sequences& S, const FiniteGibbsOptions& o, const PseudoCounts& pc = {}) {
+  const int K = o.states, X = d.spec.num_inputs;
+  double lp = 0;
+  std::vector<int> n0(static_cast<std::size_t>(K), 0);
+  for (const auto& s : S)
+    if (!s.empty()) ++n0[static_cast<std::size_t>(s[0])];
+  lp += log_dm(std::vector<double>(static_cast<std::size_t>(K), o.start), n0);
+  for (int x = 0; x < X; ++x)
+    for (int j = 0; j < K; ++j) {
+      std::vector<int> n(static_cast<std::size_t>(K), 0);
+      for (std::size_t e = 0; e < S.size(); ++e)
+        for (std::size_t q = 0; q + 1 < S[e].size(); ++q)
+          if (d.episodes[e].inputs[q] == x && S[e][q] == j) ++n[static_cast<std::size_t>(S[e][q + 1])];
+      std::vector<double> a(static_cast<std::size_t>(K), o.transitions);
+      if (!pc.transitions.empty())
+        for (int k = 0; k < K; ++k) a[static_cast<std::size_t>(k)] += pc.transitions[static_cast<std::size_t>(x)](j, k);
+      lp += log_dm(a, n);
+    }
+  for (std::size_t c = 0; c < d.spec.channels.size(); ++c) {
+    const auto& ch = d.spec.channels[c];
+    for (int r = 0; r < ch.num_rows(X); ++r)
+      for (int k = 0; k < K; ++k) {
+        std::vector<int> n(static_cast<std::size_t>(ch.num_symbols), 0);
+        for (std::size_t e = 0; e < S.size(); ++e)
+          for (int t = 0; t < d.episodes[e].size(); ++t) {
+            const int row = ch.depends_on_input ? d.episodes[e].inputs[static_cast<std::size_t>(t)] : 0;
+            const int q = t + (ch.attach == Attach::next ? 1 : 0);
+            if (row == r && S[e][static_cast<std::size_t>(q)] == k) ++n[static_cast<std::size_t>(d.episodes[e].outputs[c][static_cast<std::size_t>(t)])];
+          }
+        std::vector<double> a(static_cast<std::size_t>(ch.num_symbols), o.channel_prior(c));
+        if (!pc.emissions.empty() && !pc.emissions[c].empty())
+          for (int y = 0; y < ch.num_symbols; ++y) a[static_cast<std::size_t>(y)] += pc.emissions[c][static_cast<std::size_t>(r)](k, y);
+        lp += log_dm(a, n);
+      }
+  }
+  return lp;
+}
+
+/// log p(S, Y | θ) for fixed rows (for the brute-force likelihood).
+double log_joint_given_rows(const IohmmData& d, const Sequences& S, const HdpParameters& p) {
+  double lp = 0;
+  for (std::size_t e = 0; e < S.size(); ++e) {
+    const auto& ep = d.episodes[e];
+    const auto& s = S[e];
+    if (s.empty()) continue;
+    lp += std::log(p.start[s[0]]);
+    for (std::size_t q = 0; q + 1 < s.size(); ++q) lp += std::log(p.transitions[static_cast<std::size_t>(ep.inputs[q])](s[q], s[q + 1]));
+    for (std::size_t c = 0; c < d.spec.channels.size(); ++c) {
+      const auto& ch = d.spec.channels[c];
+      for (int t = 0; t < ep.size(); ++t) {
+        const int row = ch.depends_on_input ? ep.inputs[static_cast<std::size_t>(t)] : 0;
+        const int q = t + (ch.attach == Attach::next ? 1 : 0);
+        lp += std::log(p.emissions[c][static_cast<std::size_t>(row)](s[static_cast<std::size_t>(q)], ep.outputs[c][static_cast<std::size_t>(t)]));
+      }
+    }
+  }
+  return lp;
+}
+
+// ---- enumeration --------------------------------------------------------------------------------
+
+std::vector<int> lengths_of(const IohmmData& d) {
+  std::vector<int> L;
+  for (const auto& ep : d.episodes) L.push_back(ep.num_states(d.spec));
+  return L;
+}
+
+/// Every labelled configuration (base-K digits over all positions), in index order.
+std::vector<Sequences> all_configurations(const IohmmData& d, int K) {
+  const auto L = lengths_of(d);
+  const int P = std::accumulate(L.begin(), L.end(), 0);
+  std::size_t n = 1;
+  for (int i = 0; i < P; ++i) n *= static_cast<std::size_t>(K);
+  std::vector<Sequences> out;
+  for (std::size_t code = 0; code < n; ++code) {
+    std::vector<int> flat(static_cast<std::size_t>(P));
+    std::size_t c = code;
+    for (int i = P - 1; i >= 0; --i) {
+      flat[static_cast<std::size_t>(i)] = static_cast<int>(c % static_cast<std::size_t>(K));
+      c /= static_cast<std::size_t>(K);
+    }
+    out.push_back(split_by(flat, L));
+  }
+  return out;
+}
+
+std::size_t code_of(const Sequences& S, int K) {
+  std::size_t code = 0;
+  for (const auto& s : S)
+    for (int k : s) code = code * static_cast<std::size_t>(K) + static_cast<std::size_t>(k);
+  return code;
+}
+
+std::vector<double> exact_posterior(const IohmmData& d, const FiniteGibbsOptions& o, const PseudoCounts& pc) {
+  const auto configs = all_configurations(d, o.states);
+  std::vector<double> lp;
+  for (const auto& S : configs) lp.push_back(exact_log_joint(d, S, o, pc));
+  const double top = *std::max_element(lp.begin(), lp.end());
+  std::vector<double> p;
+  double z = 0;
+  for (double v : lp) z += std::exp(v - top);
+  for (double v : lp) p.push_back(std::exp(v - top) / z);
+  return p;
+}
+
+struct Config {
+  const char* name;
+  IohmmData data;
+  FiniteGibbsOptions options;
+  PseudoCounts pseudo;
+};
+
+Config world_config() {
+  // Two episodes of 2 and 3 steps: 3 + 4 = 7 positions, 2^7 = 128 labelled sequences.
+  IohmmData d = make_data(world_spec(2, 2, 2), {{0, 1}, {1, 1, 0}});
+  d.episodes[0].outputs = {{0, 1}, {1, 0}};
+  d.episodes[1].outputs = {{1, 1, 0}, {0, 0, 1}};
+  FiniteGibbsOptions o;
+  o.states = 2;
+  o.transitions = 0.8;
+  o.start = 1.3;
+  o.emission_prior = {0.7, 0.5};
+  return {"world model layout, K = 2", d, o, {}};
+}
+
+Config policy_config() {
+  // iFSC layout (final node dropped): 3 + 3 = 6 positions, 64 labelled sequences.
+  IohmmData d = make_data(policy_spec(2, 2), {{0, 1, 1}, {1, 0, 1}});
+  d.episodes[0].outputs = {{0, 0, 1}};
+  d.episodes[1].outputs = {{1, 1, 0}};
+  FiniteGibbsOptions o;
+  o.states = 2;
+  o.transitions = 1.5;
+  o.start = 0.6;
+  o.emission_prior = {0.4};
+  return {"policy layout, K = 2", d, o, {}};
+}
+
+Config pseudo_config() {
+  // K = 3 with pseudo-counts on both parts (remainder column set but ignored): 3 + 2 = 5
+  // positions, 3^5 = 243 labelled sequences.
+  IohmmData d = make_data(world_spec(2, 2, 2), {{0, 1}, {1}});
+  d.episodes[0].outputs = {{0, 1}, {1, 1}};
+  d.episodes[1].outputs = {{1}, {0}};
+  FiniteGibbsOptions o;
+  o.states = 3;
+  o.transitions = 0.5;
+  o.start = 1.0;
+  o.emission_prior = {1.0, 0.3};
+  PseudoCounts pc;
+  pc.transitions.assign(2, RowMatrix::Zero(3, 4));
+  pc.transitions[0] << 2.0, 0.0, 0.5, 7.0,  //
+      0.0, 1.0, 0.0, 0.0,                    //
+      0.3, 0.0, 0.0, 1.0;
+  pc.transitions[1](1, 2) = 3.0;
+  pc.emissions.resize(2);
+  pc.emissions[0].assign(2, RowMatrix::Zero(3, 2));
+  pc.emissions[0][1] << 4.0, 0.0,  //
+      0.0, 0.0,                     //
+      0.0, 2.5;
+  // channel 1 (reward) left empty: no pseudo-counts there.
+  return {"world model layout, K = 3, with pseudo-counts", d, o, pc};
+}
+
+struct ExactResult {
+  double tv = 0, z = 0, p_value = 0, seconds = 0;
+  bool outside = false;
+};
+
+ExactResult compare_with_exact(const Config& cfg, int n, std::uint64_t seed) {
+  const auto exact = exact_posterior(cfg.data, cfg.options, cfg.pseudo);
+  const auto t0 = std::chrono::steady_clock::now();
+  Rng rng = make_rng(seed);
+  FiniteGibbsChain chain(cfg.data, cfg.options, rng);
+  if (!cfg.pseudo.empty()) chain.set_pseudo_counts(cfg.pseudo);
+  for (int i = 0; i < 100; ++i) chain.sweep(rng);
+  std::vector<std::size_t> cells;
+  cells.reserve(static_cast<std::size_t>(n));
+  ExactResult r;
+  for (int i = 0; i < n; ++i) {
+    chain.sweep(rng);
+    const std::size_t c = code_of(chain.states(), cfg.options.states);
+    if (c >= exact.size()) r.outside = true;
+    cells.push_back(c);
+  }
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::vector<double> freq(exact.size(), 0.0), thinned(exact.size(), 0.0);
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    freq[cells[i]] += 1.0 / n;
+    if (i % 5 == 0) thinned[cells[i]] += 1.0;  // thinned by 5: close to independent draws
+  }
+  r.tv = total_variation(freq, exact);
+  r.z = max_batch_z(cells, exact);
+  r.p_value = chi_squared_p_value(thinned, exact);
+  return r;
+}
+
+// ---- Geweke -------------------------------------------------------------------------------------
+
+/// Forward draw of the whole finite model (rows, states, outputs) given the inputs in `d`.
+BeamState forward_sample(IohmmData& d, const FiniteGibbsOptions& o, Rng& rng) {
+  const int K = o.states, X = d.spec.num_inputs;
+  HdpParameters p;
+  p.K = K;
+  p.alpha0 = o.transitions * K;
+  p.gamma = 1.0;
+  p.beta = Eigen::VectorXd::Constant(K + 1, 1.0 / K);
+  p.beta[K] = 0;
+  p.start = Eigen::VectorXd::Zero(K + 1);
+  p.start.head(K) = dist::dirichlet(rng, Eigen::VectorXd::Constant(K, o.start));
+  for (int x = 0; x < X; ++x) {
+    RowMatrix T = RowMatrix::Zero(K, K + 1);
+    for (int j = 0; j < K; ++j) T.row(j).head(K) = dist::dirichlet(rng, Eigen::VectorXd::Constant(K, o.transitions)).transpose();
+    p.transitions.push_back(T);
+  }
+  p.emissions.resize(d.spec.channels.size());
+  for (std::size_t c = 0; c < d.spec.channels.size(); ++c) {
+    const auto& ch = d.spec.channels[c];
+    for (int r = 0; r < ch.num_rows(X); ++r) {
+      RowMatrix E(K, ch.num_symbols);
+      for (int k = 0; k < K; ++k) E.row(k) = dist::dirichlet(rng, Eigen::VectorXd::Constant(ch.num_symbols, o.channel_prior(c))).transpose();
+      p.emissions[c].push_back(E);
+    }
+  }
+  BeamState st;
+  st.params = p;
+  for (const auto& ep : d.episodes) {
+    std::vector<int> s(static_cast<std::size_t>(ep.num_states(d.spec)));
+    for (std::size_t q = 0; q < s.size(); ++q) {
+      if (q == 0)
+        s[q] = dist::categorical(rng, p.start, K, 1.0);
+      else
+        s[q] = dist::categorical(rng, p.transitions[static_cast<std::size_t>(ep.inputs[q - 1])].row(s[q - 1]), K, 1.0);
+    }
+    st.states.push_back(s);
+  }
+  sample_outputs(st, d, rng);
+  return st;
+}
+
+/// Label-invariant statistics of (θ, S, Y).
+std::vector<double> statistics(const BeamState& st, const IohmmData& d, const FiniteGibbsOptions& o) {
+  const auto& p = st.params;
+  const auto& S = st.states;
+  std::vector<double> g;
+  {
+    std::vector<char> used(static_cast<std::size_t>(p.K), 0);
+    for (const auto& s : S)
+      for (int k : s) used[static_cast<std::size_t>(k)] = 1;
+    g.push_back(std::accumulate(used.begin(), used.end(), 0.0));
+  }
+  auto eq = [&](int e1, int t1, int e2, int t2) {
+    return S[static_cast<std::size_t>(e1)][static_cast<std::size_t>(t1)] == S[static_cast<std::size_t>(e2)][static_cast<std::size_t>(t2)] ? 1.0 : 0.0;
+  };
+  const int last0 = static_cast<int>(S[0].size()) - 1;
+  g.push_back(eq(0, 0, 0, 1));
+  g.push_back(eq(0, 0, 0, last0));
+  g.push_back(eq(0, 1, 0, 2));
+  g.push_back(eq(0, 0, 1, 0));
+  int self = 0, trans = 0;
+  for (const auto& s : S)
+    for (std::size_t t = 1; t < s.size(); ++t) {
+      self += s[t] == s[t - 1];
+      ++trans;
+    }
+  g.push_back(trans ? static_cast<double>(self) / trans : 0.0);
+  for (std::size_t c = 0; c < d.spec.channels.size(); ++c) {
+    const auto& ch = d.spec.channels[c];
+    double ll = 0.0;
+    int zeros = 0;
+    for (std::size_t e = 0; e < d.episodes.size(); ++e) {
+      const auto& ep = d.episodes[e];
+      for (int t = 0; t < ep.size(); ++t) {
+        const int pos = t + (ch.attach == Attach::next ? 1 : 0);
+        const int row = ch.depends_on_input ? ep.inputs[static_cast<std::size_t>(t)] : 0;
+        const int y = ep.outputs[c][static_cast<std::size_t>(t)];
+        ll += std::log(p.emissions[c][static_cast<std::size_t>(row)](S[e][static_cast<std::size_t>(pos)], y));
+        zeros += y == 0;
+      }
+    }
+    g.push_back(ll);
+    g.push_back(zeros);
+  }
+  // Probe: P(symbol 0 of channel 0 at one more step from the last state of episode 0, input 0).
+  {
+    const int j = S[0][static_cast<std::size_t>(last0)];
+    const auto& ch = d.spec.channels[0];
+    const auto& E = p.emissions[0][0];
+    double pr = 0.0;
+    if (ch.attach == Attach::current)
+      pr = E(j, 0);
+    else
+      for (int k = 0; k < p.K; ++k) pr += p.transitions[0](j, k) * E(k, 0);
+    g.push_back(pr);
+  }
+  const int s1 = S[0][0];
+  g.push_back(p.start[s1]);
+  g.push_back(p.start.maxCoeff());
+  g.push_back(p.transitions[static_cast<std::size_t>(d.episodes[0].inputs[0])](s1, S[0][1]));
+  g.push_back(exact_log_joint(d, S, o));
+  return g;
+}
+
+struct Geweke {
+  std::vector<double> z;
+  double max_abs_z = 0.0;
+  double seconds = 0.0;
+};
+
+Geweke run_geweke(const IohmmData& inputs, const FiniteGibbsOptions& model, const FiniteGibbsOptions& kernel, int n_forward,
+                  int n_successive, std::uint64_t seed) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Rng rng = make_rng(seed, {1});
+  std::vector<double> sum, sum2;
+  for (int i = 0; i < n_forward; ++i) {
+    IohmmData d = inputs;
+    const BeamState st = forward_sample(d, model, rng);
+    const auto g = statistics(st, d, model);
+    if (sum.empty()) sum.assign(g.size(), 0.0), sum2.assign(g.size(), 0.0);
+    for (std::size_t k = 0; k < g.size(); ++k) {
+      sum[k] += g[k];
+      sum2[k] += g[k] * g[k];
+    }
+  }
+  Rng rng2 = make_rng(seed, {2});
+  IohmmData d = inputs;
+  const BeamState st0 = forward_sample(d, model, rng2);
+  FiniteGibbsChain chain(d, kernel, rng2);
+  chain.set_state(st0);
+  const int batches = 50, bsize = n_successive / batches;
+  std::vector<std::vector<double>> bm(sum.size(), std::vector<double>(batches, 0.0));
+  for (int b = 0; b < batches; ++b)
+    for (int i = 0; i < bsize; ++i) {
+      chain.sweep(rng2);
+      const BeamState st{chain.parameters(), chain.states()};
+      sample_outputs(st, d, rng2);
+      chain.set_outputs(d);
+      const auto g = statistics(st, d, model);
+      for (std::size_t k = 0; k < g.size(); ++k) bm[k][static_cast<std::size_t>(b)] += g[k] / bsize;
+    }
+  Geweke out;
+  for (std::size_t k = 0; k < sum.size(); ++k) {
+    const double m1 = sum[k] / n_forward;
+    const double v1 = (sum2[k] - n_forward * m1 * m1) / (n_forward - 1);
+    double m2 = 0, v2 = 0;
+    for (double v : bm[k]) m2 += v / batches;
+    for (double v : bm[k]) v2 += (v - m2) * (v - m2) / (batches - 1);
+    const double se2 = std::max(v1, 0.0) / n_forward + v2 / batches;
+    const double z = se2 > 0 ? (m1 - m2) / std::sqrt(se2) : 0.0;
+    out.z.push_back(z);
+    out.max_abs_z = std::max(out.max_abs_z, std::abs(z));
+  }
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+// 2 episodes × 4 steps, 2 inputs drawn once uniformly and kept.
+IohmmData geweke_inputs(const IohmmSpec& spec) {
+  Rng rng = make_rng(4242);
+  std::vector<std::vector<int>> in(2, std::vector<int>(4));
+  for (auto& ep : in)
+    for (int& x : ep) x = uniform01(rng) < 0.5 ? 0 : 1;
+  return make_data(spec, in);
+}
+
+FiniteGibbsOptions geweke_options(std::vector<double> H, int K) {
+  FiniteGibbsOptions o;
+  o.states = K;
+  o.transitions = 0.7;
+  o.start = 1.2;
+  o.emission_prior = std::move(H);
+  return o;
+}
+
+std::string describe(const Geweke& g) {
+  std::string s;
+  for (double z : g.z) s += std::to_string(z) + " ";
+  return s + "(" + std::to_string(g.seconds) + " s)";
+}
+
+}  // namespace
+
+// ---- exact enumeration --------------------------------------------------------------------------
+
+// Thresholds: batch-means |z| < 4.5 per sequence of probability ≥ 0.005 (≤ 243 sequences, t(49)
+// tails: a chance failure < 1e-2 per configuration at the worst, far less in practice); χ² on
+// the draws thinned by 5, p > 1e-4; TV < 0.02 at 4·10^5 sweeps.
+TEST_CASE("finite Gibbs posterior over labelled state sequences matches exact enumeration", "[finite_gibbs][slow]") {
+  for (const Config& cfg : {world_config(), policy_config(), pseudo_config()}) {
+    CAPTURE(cfg.name);
+    const ExactResult r = compare_with_exact(cfg, 400000, 11);
+    CAPTURE(r.tv, r.z, r.p_value, r.seconds);
+    CHECK_FALSE(r.outside);
+    CHECK(r.tv < 0.02);
+    CHECK(r.z < 4.5);
+    CHECK(r.p_value > 1e-4);
+  }
+}
+
+TEST_CASE("finite Gibbs matches exact enumeration (fast variant)", "[finite_gibbs]") {
+  const ExactResult r = compare_with_exact(world_config(), 40000, 3);
+  CAPTURE(r.tv, r.z, r.p_value, r.seconds);
+  CHECK_FALSE(r.outside);
+  CHECK(r.tv < 0.05);
+  CHECK(r.z < 4.5);
+}
+
+// ---- Geweke -------------------------------------------------------------------------------------
+
+TEST_CASE("Geweke joint-distribution test of the finite Gibbs kernel, world-model layout", "[finite_gibbs][slow]") {
+  const IohmmData inputs = geweke_inputs(world_spec(2, 2, 2));
+  const auto opts = geweke_options({1.0, 0.5}, 3);
+  const Geweke g = run_geweke(inputs, opts, opts, 100000, 200000, 2010);
+  INFO("z: " << describe(g));
+  CHECK(g.max_abs_z < 4.0);
+}
+
+TEST_CASE("Geweke joint-distribution test of the finite Gibbs kernel, policy layout", "[finite_gibbs][slow]") {
+  const IohmmData inputs = geweke_inputs(policy_spec(2, 2));
+  const auto opts = geweke_options({0.5}, 2);
+  const Geweke g = run_geweke(inputs, opts, opts, 100000, 200000, 2012);
+  INFO("z: " << describe(g));
+  CHECK(g.max_abs_z < 4.0);
+}
+
+// Fast variant (2·10^4 forward draws and successive steps, ≈ 1 s). Measured at this size: the
+// correct kernel's max |z| over 30 seeds was 1.2–3.1 except one seed at 4.5 (the statistic
+// P0(s_1); at full size it stayed below 1.7 over 8 seeds). The wrong emission prior gives
+// max |z| ≈ 80 at 2·10^4 steps (the Σ log E(y | s) statistics), so its control runs at 5·10^3.
+TEST_CASE("finite Gibbs Geweke test passes the right kernel and catches a wrong emission prior", "[finite_gibbs]") {
+  const IohmmData inputs = geweke_inputs(world_spec(2, 2, 2));
+  const auto opts = geweke_options({1.0, 0.5}, 3);
+  {
+    const Geweke g = run_geweke(inputs, opts, opts, 20000, 20000, 2990);
+    INFO("correct kernel z: " << describe(g));
+    CHECK(g.max_abs_z < 4.0);
+  }
+  {
+    auto wrong = opts;
+    wrong.emission_prior = {2.0, 1.5};  // the "H + 1" bug: rows redrawn from Dir(H + 1 + counts)
+    const Geweke g = run_geweke(inputs, opts, wrong, 5000, 5000, 3001);
+    INFO("wrong emission prior z: " << describe(g));
+    CHECK(g.max_abs_z > 4.0);
+  }
+}
+
+// ---- pseudo-counts ------------------------------------------------------------------------------
+
+TEST_CASE("finite Gibbs huge pseudo-counts pin their rows to the pseudo-counts' proportions", "[finite_gibbs]") {
+  const Config cfg = world_config();
+  Rng rng = make_rng(8);
+  FiniteGibbsChain chain(cfg.data, cfg.options, rng);
+  REQUIRE(chain.accepts_pseudo_counts());
+  PseudoCounts pc;
+  pc.emissions.resize(2);
+  pc.emissions[0].assign(2, RowMatrix::Zero(2, 2));
+  pc.emissions[0][1](1, 0) = 0.2e6;  // observation row of input 1, state 1
+  pc.emissions[0][1](1, 1) = 0.8e6;
+  pc.transitions.assign(2, RowMatrix::Zero(2, 3));
+  pc.transitions[0](0, 0) = 0.9e6;  // transition row of input 0, state 0
+  pc.transitions[0](0, 1) = 0.1e6;
+  pc.transitions[0](0, 2) = 5e6;  // remainder column: ignored by a finite model
+  chain.set_pseudo_counts(pc);
+  for (int i = 0; i < 20; ++i) {
+    chain.sweep(rng);
+    const HdpParameters p = chain.parameters();
+    REQUIRE_NOTHROW(p.check(cfg.data.spec));
+    CHECK(p.emissions[0][1](1, 0) == Approx(0.2).margin(0.003));
+    CHECK(p.emissions[0][1](1, 1) == Approx(0.8).margin(0.003));
+    CHECK(p.transitions[0](0, 0) == Approx(0.9).margin(0.003));
+    CHECK(p.transitions[0](0, 1) == Approx(0.1).margin(0.003));
+    CHECK(p.transitions[0](0, 2) == 0.0);
+  }
+  // Cleared: the row is free again (with Dir(0.7 + few counts) it leaves the pinned value).
+  chain.set_pseudo_counts({});
+  double far = 0;
+  for (int i = 0; i < 50; ++i) {
+    chain.sweep(rng);
+    far = std::max(far, std::abs(chain.parameters().emissions[0][1](1, 0) - 0.2));
+  }
+  CHECK(far > 0.05);
+}
+
+TEST_CASE("finite Gibbs pseudo-counts of the wrong shape are rejected", "[finite_gibbs]") {
+  const Config cfg = world_config();  // K = 2, 2 inputs, channels of 2 symbols
+  Rng rng = make_rng(9);
+  FiniteGibbsChain chain(cfg.data, cfg.options, rng);
+  auto transitions = [](int blocks, int rows, int cols) {
+    PseudoCounts pc;
+    pc.transitions.assign(static_cast<std::size_t>(blocks), RowMatrix::Zero(rows, cols));
+    return pc;
+  };
+  CHECK_NOTHROW(chain.set_pseudo_counts(transitions(2, 2, 3)));
+  CHECK_NOTHROW(chain.set_pseudo_counts({}));
+  CHECK_THROWS_AS(chain.set_pseudo_counts(transitions(1, 2, 3)), std::invalid_argument);  // one block per input
+  CHECK_THROWS_AS(chain.set_pseudo_counts(transitions(2, 2, 2)), std::invalid_argument);  // K × K, not K × (K + 1)
+  CHECK_THROWS_AS(chain.set_pseudo_counts(transitions(2, 3, 4)), std::invalid_argument);
+  {
+    PseudoCounts pc = transitions(2, 2, 3);
+    pc.transitions[1](0, 1) = -1;
+    CHECK_THROWS_AS(chain.set_pseudo_counts(pc), std::invalid_argument);
+    pc.transitions[1](0, 1) = NAN;
+    CHECK_THROWS_AS(chain.set_pseudo_counts(pc), std::invalid_argument);
+  }
+  {
+    PseudoCounts pc;
+    pc.emissions.resize(1);  // two channels
+    CHECK_THROWS_AS(chain.set_pseudo_counts(pc), std::invalid_argument);
+    pc.emissions.resize(2);  // both channels empty: accepted (zeros)
+    CHECK_NOTHROW(chain.set_pseudo_counts(pc));
+    pc.emissions[1].assign(1, RowMatrix::Zero(2, 2));  // the reward channel has one row per input
+    CHECK_THROWS_AS(chain.set_pseudo_counts(pc), std::invalid_argument);
+    pc.emissions[1].assign(2, RowMatrix::Zero(2, 3));  // 2 symbols, not 3
+    CHECK_THROWS_AS(chain.set_pseudo_counts(pc), std::invalid_argument);
+    pc.emissions[1].assign(2, RowMatrix::Zero(2, 2));
+    CHECK_NOTHROW(chain.set_pseudo_counts(pc));
+  }
+}
+
+// ---- invariants, stats, reproducibility, validation ---------------------------------------------
+
+TEST_CASE("finite Gibbs draws are valid K plus 1 layouts with an empty remainder", "[finite_gibbs]") {
+  Config one = world_config();
+  one.options.states = 1;
+  for (const Config& cfg : {world_config(), policy_config(), one}) {
+    CAPTURE(cfg.name);
+    const FiniteGibbsKernel kernel(cfg.options);
+    Rng rng = make_rng(1);
+    const auto chain = kernel.start(cfg.data, rng);
+    CHECK(chain->stats().iteration == 0);
+    for (int i = 0; i < 30; ++i) {
+      chain->sweep(rng);
+      const HdpParameters p = chain->parameters();
+      REQUIRE_NOTHROW(p.check(cfg.data.spec));
+      const int K = cfg.options.states;
+      CHECK(p.K == K);
+      CHECK(p.beta[K] == 0.0);
+      CHECK(p.beta[0] == Approx(1.0 / K));
+      CHECK(p.start[K] == 0.0);
+      for (const auto& T : p.transitions) CHECK((T.col(K).array() == 0).all());
+      CHECK(p.alpha0 == Approx(cfg.options.transitions * K));
+      CHECK(p.gamma == 1.0);
+      const IterationStats st = chain->stats();
+      CHECK(st.iteration == i + 1);
+      CHECK(st.num_states == K);
+      CHECK(st.alpha0 == p.alpha0);
+      CHECK(std::isfinite(st.log_likelihood));
+      CHECK(std::isfinite(st.log_joint));
+    }
+  }
+}
+
+TEST_CASE("finite Gibbs stats hold the forward log-likelihood and the collapsed log joint", "[finite_gibbs]") {
+  for (const Config& cfg : {world_config(), policy_config(), pseudo_config()}) {
+    CAPTURE(cfg.name);
+    Rng rng = make_rng(21);
+    FiniteGibbsChain chain(cfg.data, cfg.options, rng);
+    if (!cfg.pseudo.empty()) chain.set_pseudo_counts(cfg.pseudo);
+    const auto configs = all_configurations(cfg.data, cfg.options.states);
+    for (int i = 0; i < 5; ++i) {
+      chain.sweep(rng);
+      // log p(Y | rows) by brute force over every state sequence.
+      const HdpParameters p = chain.parameters();
+      std::vector<double> terms;
+      for (const auto& S : configs) terms.push_back(log_joint_given_rows(cfg.data, S, p));
+      CHECK(chain.stats().log_likelihood == Approx(dist::log_sum_exp(terms)).epsilon(1e-10));
+      CHECK(chain.stats().log_joint == Approx(exact_log_joint(cfg.data, chain.states(), cfg.options, cfg.pseudo)).epsilon(1e-10));
+    }
+  }
+}
+
+TEST_CASE("finite Gibbs with tiny Dirichlet parameters never gives NaN or an empty row", "[finite_gibbs]") {
+  IohmmData d = make_data(world_spec(2, 3, 2), {{0, 1, 1, 0, 1}, {1, 0, 0}});
+  d.episodes[0].outputs = {{0, 2, 1, 1, 0}, {1, 0, 0, 1, 1}};
+  d.episodes[1].outputs = {{2, 2, 0}, {0, 1, 0}};
+  FiniteGibbsOptions o;
+  o.states = 4;
+  o.transitions = 1e-6;
+  o.start = 1e-6;
+  o.emission_prior = {1e-6, 1e-6};
+  Rng rng = make_rng(6);
+  FiniteGibbsChain chain(d, o, rng);
+  for (int i = 0; i < 300; ++i) {
+    chain.sweep(rng);
+    const HdpParameters p = chain.parameters();
+    REQUIRE_NOTHROW(p.check(d.spec));
+    REQUIRE(std::isfinite(chain.stats().log_likelihood));
+    REQUIRE(std::isfinite(chain.stats().log_joint));
+  }
+}
+
+TEST_CASE("finite Gibbs is reproducible for a fixed seed", "[finite_gibbs]") {
+  const Config cfg = pseudo_config();
+  auto run = [&](std::uint64_t seed) {
+    Rng rng = make_rng(seed, {3, 1});
+    FiniteGibbsChain chain(cfg.data, cfg.options, rng);
+    chain.set_pseudo_counts(cfg.pseudo);
+    for (int i = 0; i < 50; ++i) chain.sweep(rng);
+    return std::make_pair(chain.states(), chain.parameters());
+  };
+  const auto a = run(5), b = run(5), c = run(6);
+  CHECK(a.first == b.first);
+  CHECK(a.second.start == b.second.start);
+  for (std::size_t x = 0; x < a.second.transitions.size(); ++x) CHECK(a.second.transitions[x] == b.second.transitions[x]);
+  for (std::size_t ch = 0; ch < a.second.emissions.size(); ++ch)
+    for (std::size_t r = 0; r < a.second.emissions[ch].size(); ++r) CHECK(a.second.emissions[ch][r] == b.second.emissions[ch][r]);
+  CHECK(a.second.start != c.second.start);
+}
+
+TEST_CASE("finite Gibbs options and data are validated", "[finite_gibbs]") {
+  const Config cfg = world_config();
+  auto with = [&](auto change) {
+    FiniteGibbsOptions o = cfg.options;
+    change(o);
+    return o;
+  };
+  CHECK_THROWS_AS(FiniteGibbsKernel(with([](auto& o) { o.states = 0; })), std::invalid_argument);
+  CHECK_THROWS_AS(FiniteGibbsKernel(with([](auto& o) { o.transitions = 0; })), std::invalid_argument);
+  CHECK_THROWS_AS(FiniteGibbsKernel(with([](auto& o) { o.start = NAN; })), std::invalid_argument);
+  CHECK_THROWS_AS(FiniteGibbsKernel(with([](auto& o) { o.emission_prior = {1.0, -0.5}; })), std::invalid_argument);
+  CHECK_THROWS_AS(with([](auto& o) { o.emission_prior = {1.0}; }).validate(cfg.data.spec), std::invalid_argument);
+  CHECK_NOTHROW(with([](auto& o) { o.emission_prior = {}; }).validate(cfg.data.spec));
+  try {
+    with([](auto& o) { o.states = -2; }).validate(cfg.data.spec);
+    FAIL("no exception");
+  } catch (const std::invalid_argument& e) {
+    CHECK_THAT(e.what(), Catch::Contains("number of states"));
+  }
+  Rng rng = make_rng(1);
+  const FiniteGibbsKernel kernel(with([](auto& o) { o.emission_prior = {1.0, 1.0, 1.0}; }));
+  CHECK_THROWS_AS(kernel.start(cfg.data, rng), std::invalid_argument);
+  IohmmData bad = cfg.data;
+  bad.episodes[0].outputs[0][1] = 2;  // 2 observation symbols
+  CHECK_THROWS_AS(FiniteGibbsKernel(cfg.options).start(bad, rng), std::invalid_argument);
+}
+
+TEST_CASE("finite Gibbs throws on an episode of probability zero", "[finite_gibbs]") {
+  const Config cfg = world_config();  // observation 1 occurs
+  Rng rng = make_rng(2);
+  FiniteGibbsChain chain(cfg.data, cfg.options, rng);
+  HdpParameters p = chain.parameters();
+  for (auto& E : p.emissions[kObservationChannel]) {
+    E.col(0).setOnes();
+    E.col(1).setZero();
+  }
+  chain.set_state({p, chain.states()});
+  try {
+    chain.sample_states(rng);
+    FAIL("no exception");
+  } catch (const std::runtime_error& e) {
+    CHECK_THAT(e.what(), Catch::Contains("probability zero"));
+  }
+  // set_state refuses what a finite model cannot hold.
+  HdpParameters q = chain.parameters();
+  q.transitions[0].row(0) << 0.5, 0.25, 0.25;  // sums to 1, but mass on the remainder column
+  CHECK_THROWS_AS(chain.set_state({q, chain.states()}), std::invalid_argument);
+}
+
+TEST_CASE("finite Gibbs kernel runs a posterior schedule", "[finite_gibbs]") {
+  const Config cfg = policy_config();
+  const FiniteGibbsKernel kernel(cfg.options);
+  Rng rng = make_rng(17);
+  const RunResult r = kernel.sample_posterior(cfg.data, {20, 5, 4}, rng);
+  CHECK(r.samples.size() == 5);
+  CHECK(r.stats.size() == 40);
+  for (const auto& s : r.samples) CHECK_NOTHROW(s.params.check(cfg.data.spec));
+}
