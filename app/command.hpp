@@ -27,6 +27,7 @@ struct GlobalOptions {
   std::string out_dir;  ///< empty: write no files
   bool quiet = false;
   bool json = false;    ///< one JSON object on stdout instead of text
+  std::string command_line;  ///< argv joined with spaces (recorded in run metadata)
 };
 
 /// A subcommand registers its flags on `app` and returns the action to run after parsing.
@@ -70,5 +71,6 @@ Action add_explain_command(CLI::App& app, const GlobalOptions& g);
 Action add_kernels_command(CLI::App& app, const GlobalOptions& g);
 Action add_simulate_command(CLI::App& app, const GlobalOptions& g);
 Action add_posterior_command(CLI::App& app, const GlobalOptions& g);
+Action add_infer_command(CLI::App& app, const GlobalOptions& g);
 
 }  // namespace ppi::cli

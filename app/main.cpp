@@ -37,6 +37,7 @@ CLI::Validator finite_non_negative() {
 int main(int argc, char** argv) {
   using namespace ppi;
   cli::GlobalOptions g;
+  for (int i = 0; i < argc; ++i) g.command_line += (i ? " " : "") + std::string(argv[i]);
   CLI::App app{"ppi: nonparametric Bayesian policy priors for reinforcement learning in POMDPs"};
   app.set_version_flag("--version", std::string("ppi ") + PPI_VERSION);
   app.require_subcommand(1);
@@ -53,6 +54,7 @@ int main(int argc, char** argv) {
     CLI::App* sub = app.add_subcommand(name, help);
     actions[sub] = adder(*sub, g);
   };
+  add("infer", "Run the spec's learning experiment (the paper's protocol) and write a run directory", cli::add_infer_command);
   add("solve", "Plan in a POMDP and evaluate the policy", cli::add_solve_command);
   add("evaluate", "Evaluate a saved policy in a POMDP (simulation, or exactly for controllers)", cli::add_evaluate_command);
   add("export", "Write a problem as canonical Cassandra .POMDP text to stdout", cli::add_export_command);

@@ -22,6 +22,7 @@ std::string_view kind_name(EntryKind kind) {
     case EntryKind::coupling: return "coupling";
     case EntryKind::schedule: return "schedule";
     case EntryKind::planner: return "planner";
+    case EntryKind::action_rule: return "action rule";
     case EntryKind::approach: return "inference approach";
     case EntryKind::settings: return "settings block";
     case EntryKind::kernel: return "kernel";
@@ -39,6 +40,7 @@ std::string_view kind_plural(EntryKind kind) {
     case EntryKind::coupling: return "couplings";
     case EntryKind::schedule: return "schedules";
     case EntryKind::planner: return "planners";
+    case EntryKind::action_rule: return "action rules";
     case EntryKind::approach: return "inference approaches";
     case EntryKind::settings: return "settings blocks";
     case EntryKind::kernel: return "kernels";
@@ -56,6 +58,7 @@ std::string_view kind_id(EntryKind kind) {
     case EntryKind::coupling: return "coupling";
     case EntryKind::schedule: return "schedule";
     case EntryKind::planner: return "planner";
+    case EntryKind::action_rule: return "action_rule";
     case EntryKind::approach: return "approach";
     case EntryKind::settings: return "settings";
     case EntryKind::kernel: return "kernel";
@@ -412,6 +415,11 @@ Param& Param::or_schedule() {
   kinds = {EntryKind::schedule};
   return *this;
 }
+Param& Param::sized_by_environment(int cap) {
+  environment_cap = cap;
+  return *this;
+}
+
 Param& Param::defaults_to_declaration() {
   default_is_declaration = true;
   return *this;
@@ -574,6 +582,7 @@ const Entry& Registry::register_hyperprior(Entry e) { return add(with_kind(std::
 const Entry& Registry::register_coupling(Entry e) { return add(with_kind(std::move(e), EntryKind::coupling)); }
 const Entry& Registry::register_schedule(Entry e) { return add(with_kind(std::move(e), EntryKind::schedule)); }
 const Entry& Registry::register_planner(Entry e) { return add(with_kind(std::move(e), EntryKind::planner)); }
+const Entry& Registry::register_action_rule(Entry e) { return add(with_kind(std::move(e), EntryKind::action_rule)); }
 const Entry& Registry::register_approach(Entry e) { return add(with_kind(std::move(e), EntryKind::approach)); }
 const Entry& Registry::register_settings(Entry e) { return add(with_kind(std::move(e), EntryKind::settings)); }
 const Entry& Registry::register_kernel(Entry e) { return add(with_kind(std::move(e), EntryKind::kernel)); }

@@ -28,6 +28,7 @@
 #include "inference/beam_sampler.hpp"
 #include "inference/prior_chain.hpp"
 #include "inference/planning/planner.hpp"
+#include "runtime/episode_end.hpp"
 #include "runtime/pomdp.hpp"
 
 namespace ppi {
@@ -43,6 +44,7 @@ enum class EntryKind {
   coupling,      ///< f_M(π)
   schedule,      ///< a temperature a_k over sweeps
   planner,       ///< solves a sampled model
+  action_rule,   ///< how the agent picks its action from its weighted samples
   approach,      ///< the `infer` choice; its parameters are the block's settings
   settings,      ///< a settings block (`experiment`)
   kernel,        ///< one step of an inference program
@@ -51,7 +53,7 @@ enum class EntryKind {
 /// Every kind, in the order of the reference documentation.
 inline constexpr EntryKind kEntryKinds[] = {EntryKind::environment, EntryKind::expert,   EntryKind::world_prior,
                                             EntryKind::policy_prior, EntryKind::hyperprior, EntryKind::coupling,
-                                            EntryKind::schedule,    EntryKind::planner,  EntryKind::approach,
+                                            EntryKind::schedule,    EntryKind::planner,  EntryKind::action_rule, EntryKind::approach,
                                             EntryKind::settings,    EntryKind::kernel};
 
 /// "world-model prior", "planner", ... (for messages).
@@ -185,6 +187,7 @@ struct Param {
   std::vector<std::string> priors;     ///< integer / real: hyperprior entries allowed after '~'
   std::vector<std::string> variables;  ///< formula: the names it may use
   bool default_is_declaration = false; ///< reference: defaults to the spec's declaration of that kind
+  int environment_cap = 0;             ///< integer: 0 means min(environment_cap, |S| of the environment)
 
   static Param integer(std::string name, std::string doc);
   static Param real(std::string name, std::string doc);
@@ -205,6 +208,9 @@ struct Param {
   Param& or_prior(std::vector<std::string> hyperpriors);  ///< also accepts `name ~ hyperprior(...)`
   Param& or_schedule();                  ///< also accepts a schedule (a scale)
   Param& defaults_to_declaration();
+  /// An integer whose value 0 stands for min(cap, |S|) of the environment, resolved when the run
+  /// knows the environment (the paper's EM baseline: min(25, |S|) states).
+  Param& sized_by_environment(int cap);
 
   bool in_range(double v) const;
   /// "[1, 10000000]", "> 0", "[0, 1]", "" for an unbounded parameter.
@@ -313,6 +319,9 @@ struct Entry {
 
   /// Environments: builds the problem (`path` values hold the resolved file).
   std::function<Pomdp(const ResolvedCall&)> make_environment;
+  /// Environments: when an episode ends before the step cap, for the problem make_environment built
+  /// (empty: never).
+  std::function<EpisodeEnd(const ResolvedCall&, const Pomdp&)> episode_end;
   /// Planners: the planner settings of a checked call.
   std::function<PlannerSettings(const ResolvedCall&)> make_planner;
   /// Schedules: a_k at sweep k = 1, 2, ...
@@ -340,6 +349,7 @@ class Registry {
   const Entry& register_coupling(Entry e);
   const Entry& register_schedule(Entry e);
   const Entry& register_planner(Entry e);
+  const Entry& register_action_rule(Entry e);
   const Entry& register_approach(Entry e);
   const Entry& register_settings(Entry e);
   const Entry& register_kernel(Entry e);

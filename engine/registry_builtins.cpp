@@ -5,7 +5,9 @@
 
 #include <cmath>
 
+#include "engine/builtin_kernels.hpp"
 #include "inference/em.hpp"
+#include "inference/finite_gibbs.hpp"
 #include "inference/ifsc_posterior.hpp"
 #include "inference/ipomdp_posterior.hpp"
 #include "engine/registry.hpp"
@@ -100,6 +102,24 @@ std::unique_ptr<PriorKernel> make_beam_policy(const ResolvedCall& prior) {
   return std::make_unique<BeamKernel>(o);
 }
 
+/// The finite priors' kernel: world-model layout (finite: transitions, observations, rewards) or
+/// policy layout (finite_fsc: transitions, actions), by which parameters the call has.
+std::unique_ptr<PriorKernel> make_gibbs_finite(const ResolvedCall& prior) {
+  FiniteGibbsOptions o;
+  const bool world = prior.find("states") != nullptr;
+  o.states = static_cast<int>(prior.integer(world ? "states" : "nodes"));
+  o.transitions = to_dirichlet(prior.at("transitions"));
+  o.start = o.transitions;
+  if (world)
+    o.emission_prior = {to_dirichlet(prior.at("observations")), to_dirichlet(prior.at("rewards"))};
+  else
+    o.emission_prior = {to_dirichlet(prior.at("actions"))};
+  if (o.states < 1)
+    throw std::invalid_argument(fmt::format("{}: the number of {} is not resolved (0 stands for min(25, |S|))", prior.entry,
+                                            world ? "states" : "nodes"));
+  return std::make_unique<FiniteGibbsKernel>(o);
+}
+
 // ---- environments -----------------------------------------------------------------------------
 
 std::string spec_name(std::string name) {
@@ -139,6 +159,7 @@ void register_environments(Registry& r) {
       }
       return domains::make_builtin(text);
     };
+    e.episode_end = [name = info.name](const ResolvedCall&, const Pomdp& pomdp) { return domains::builtin_episode_end(name, pomdp); };
     e.example = info.params.empty() ? fmt::format("environment t = {};", e.name)
                                     : fmt::format("environment t = {}({} = {});", e.name, info.params[0].name,
                                                   info.params[0].default_value);
@@ -216,7 +237,10 @@ void register_priors(Registry& r) {
   r.register_world_prior(std::move(ipomdp));
 
   Entry finite = entry("finite", "a world model with a fixed number of states and Dirichlet rows",
-                       {Param::integer("states", "K, the number of states (the paper's EM baseline: min(25, |S|))").range(1, 10000).require(),
+                       {Param::integer("states", "K, the number of states; 0: min(25, |S|) of the environment (the paper's EM baseline)")
+                            .range(0, 10000)
+                            .defaults_to(0)
+                            .sized_by_environment(25),
                         dirichlet_param("transitions", "symmetric Dirichlet of the transition rows", 1.0),
                         dirichlet_param("observations", "symmetric Dirichlet of the observation rows", 1.0),
                         dirichlet_param("rewards", "symmetric Dirichlet of the reward-symbol rows", 0.1)},
@@ -374,6 +398,24 @@ void register_planners(Registry& r) {
   r.register_planner(std::move(qmdp));
 }
 
+// ---- action rules -----------------------------------------------------------------------------
+
+void register_action_rules(Registry& r) {
+  r.register_action_rule(entry("weighted_sample", "draw a sample by its weight and take its preferred action (the paper's rule, §3.3)", {},
+                               "experiment { act = weighted_sample; }"));
+  r.register_action_rule(entry("greedy_mean", "the action with the best weighted mean score Σ_i w_i Q_i(b_i, a) (test episodes, CHOICE C10)", {},
+                               "experiment { test_act = greedy_mean; }"));
+  r.register_action_rule(entry("epsilon_greedy", "greedy_mean, or a uniformly random action with probability epsilon",
+                               {Param::real("epsilon", "probability of a uniformly random action").range(0, 1).defaults_to(0.1)},
+                               "experiment { act = epsilon_greedy(epsilon = 0.1); }"));
+  Entry search = entry("forward_search", "stochastic forward search over the weighted models (Doshi-Velez 2009; algorithms.md §7.4)",
+                       {Param::integer("depth", "D, the search depth (0: greedy on the weighted Q)").range(0, 20).defaults_to(4),
+                        Param::integer("branching", "K, observations drawn per node (and root repetitions)").range(1, 1000).defaults_to(3)},
+                       "experiment { act = forward_search(depth = 2, branching = 3); }");
+  search.details = "Costs about (|A|·K)^D belief updates per model and step: use it on small problems.";
+  r.register_action_rule(std::move(search));
+}
+
 // ---- kernels ----------------------------------------------------------------------------------
 
 void register_kernels(Registry& r) {
@@ -395,36 +437,42 @@ void register_kernels(Registry& r) {
   gibbs_finite.example = "world F ~ finite(states = 2);\ninfer ipomdp;";
   gibbs_finite.updates = "M or π_e";
   gibbs_finite.given = "its sequences";
+  gibbs_finite.make_prior_kernel = make_gibbs_finite;
   r.register_kernel(std::move(gibbs_finite));
 
   Entry baum_welch = entry("baum_welch", "fit a finite world model by EM (Baum–Welch) with random restarts (§4)");
   baum_welch.example = "world F ~ finite(states = 2);\ninfer em;";
   baum_welch.updates = "M";
   baum_welch.given = "D_a, D_e^{o,r}";
+  baum_welch.make_kernel = make_baum_welch;
   r.register_kernel(std::move(baum_welch));
 
   Entry importance_plan = entry("importance_plan", "weight each model by p(D_e^a | plan(M)), ε-soft greedy on its own belief track (Eq. 6, CHOICE C11)");
   importance_plan.example = "infer weighted_plan;";
   importance_plan.updates = "w(M)";
   importance_plan.given = "D_e^a, plan(M)";
+  importance_plan.make_kernel = make_importance_plan;
   r.register_kernel(std::move(importance_plan));
 
   Entry weight_value = entry("weight_value", "weight each model by Σ_j exp{a·V(π_j | M)} over the policy samples (Eq. 8)");
   weight_value.example = "infer weighted_policy;";
   weight_value.updates = "w(M)";
   weight_value.given = "π_1..π_J, V(π_j | M)";
+  weight_value.make_kernel = make_weight_value;
   r.register_kernel(std::move(weight_value));
 
   Entry gibbs_policy = entry("gibbs_policy", "Gibbs step for π | M: the policy posterior with a_k-scaled counts of one BPI iteration from π in M (Eq. 9, C16)");
   gibbs_policy.example = "infer joint;";
   gibbs_policy.updates = "π_e";
   gibbs_policy.given = "D_e^a, f_M(π_e; a_k)";
+  gibbs_policy.make_kernel = make_gibbs_policy;
   r.register_kernel(std::move(gibbs_policy));
 
   Entry mh_world = entry("mh_world", "MH step for M | π: propose from the pool of p(M | D) samples, accept by f_M'(π)/f_M(π) at a_k (Eq. 10)");
   mh_world.example = "infer joint;";
   mh_world.updates = "M";
   mh_world.given = "D, f_M(π_e; a_k)";
+  mh_world.make_kernel = make_mh_world;
   r.register_kernel(std::move(mh_world));
 }
 
@@ -570,7 +618,14 @@ void register_experiment(Registry& r) {
                Formula::Op::div, {Formula::apply(Formula::Op::mul, {Formula::constant(0.5), Formula::var("n")}), Formula::var("N")}))),
        Param::formula("expert_until", {"N"}, "no expert trajectory once n reaches this")
            .at_least(0)
-           .defaults_to(Value::of_formula(Formula::apply(Formula::Op::mul, {Formula::constant(0.75), Formula::var("N")})))},
+           .defaults_to(Value::of_formula(Formula::apply(Formula::Op::mul, {Formula::constant(0.75), Formula::var("N")}))),
+       Param::entry("act", {EntryKind::action_rule}, "how the agent acts in its training episodes (§3.3)")
+           .defaults_to(Value::of_call(call_of(EntryKind::action_rule, "weighted_sample", {}))),
+       Param::entry("test_act", {EntryKind::action_rule}, "how it acts in the test episodes (CHOICE C10)")
+           .defaults_to(Value::of_call(call_of(EntryKind::action_rule, "greedy_mean", {}))),
+       Param::word("episode_end", {"domain", "cap"},
+                   "domain: an episode also ends when the environment's task is achieved (its declared rule); cap: only at episode_cap")
+           .defaults_to(Value::of_word("domain"))},
       "experiment { trials = 10; iterations = 2500; expert_probability = 0.5 * n / N; }");
   e.validate = check_experiment;
   r.register_settings(std::move(e));
@@ -585,6 +640,7 @@ void register_builtins(Registry& registry) {
   register_couplings(registry);
   register_schedules(registry);
   register_planners(registry);
+  register_action_rules(registry);
   register_kernels(registry);
   register_approaches(registry);
   register_experiment(registry);

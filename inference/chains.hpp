@@ -11,34 +11,15 @@
 #include "inference/beam_sampler.hpp"
 #include "inference/ifsc_posterior.hpp"
 #include "inference/ipomdp_posterior.hpp"
+#include "inference/posterior_run.hpp"
 #include "runtime/history.hpp"
 #include "runtime/rng.hpp"
 
 namespace ppi {
 
-/// The per-sweep trace of one chain: the quantities the run summary diagnoses.
-struct ChainTrace {
-  std::vector<int> sweep;           ///< 1-based sweep numbers
-  std::vector<double> log_joint;
-  std::vector<double> states;       ///< K occupied states after pruning (as double for diagnostics)
-  std::vector<double> alpha0;
-  std::vector<double> gamma;
-
-  static ChainTrace from_stats(const std::vector<IterationStats>& stats);
-  int size() const { return static_cast<int>(sweep.size()); }
-  bool operator==(const ChainTrace&) const = default;
-};
-
 /// What one chain returns: its samples (any type) and its per-sweep stats.
 template <class Sample>
-struct ChainResult {
-  std::vector<Sample> samples;
-  std::vector<IterationStats> stats;
-  bool interrupted = false;
-  int max_state_hits = 0;
-  int skipped_episodes = 0;
-  ChainTrace trace() const { return ChainTrace::from_stats(stats); }
-};
+using ChainResult = PosteriorRun<Sample>;
 
 /// Runs body(c) for c = 0..chains-1 on min(threads, chains) std::threads (threads ≤ 1: in the
 /// calling thread, in order). Chains are handed out in index order. If any body throws, the

@@ -378,4 +378,20 @@ Pomdp to_pomdp(const EmResult& result, double discount) {
   return m;
 }
 
+IpomdpSample to_world_sample(const EmResult& result, const IpomdpProblem& problem) {
+  if (result.rewards.values() != problem.rewards.values())
+    throw UsageError("to_world_sample: the EM fit uses other reward symbols than the problem (fit with the problem's table)");
+  IpomdpSample out;
+  out.pomdp = to_pomdp(result, problem.discount);
+  if (!problem.action_names.empty()) out.pomdp.action_names = problem.action_names;
+  if (!problem.observation_names.empty()) out.pomdp.observation_names = problem.observation_names;
+  out.reward_probs = result.parameters.Rw;
+  out.rvals = result.rewards.values();
+  out.num_instantiated = result.parameters.num_states();
+  out.iteration = result.iterations;
+  out.log_likelihood = result.best_log_likelihood;
+  out.log_joint = result.log_posterior_trace.empty() ? result.best_log_likelihood : result.log_posterior_trace.back();
+  return out;
+}
+
 }  // namespace ppi

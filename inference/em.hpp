@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "inference/iohmm_data.hpp"
+#include "inference/ipomdp_posterior.hpp"
 #include "runtime/history.hpp"
 #include "runtime/pomdp.hpp"
 #include "runtime/rng.hpp"
@@ -108,5 +109,10 @@ EmResult fit_em(const Dataset& data, int num_actions, int num_observations, cons
 /// R̄(s, a) = Σ_r Rw[a](s, r)·rvals[r] (0 when the reward set is empty). Names are s0.., a0.., o0...
 /// Throws ppi::UsageError when `discount` is outside [0, 1].
 Pomdp to_pomdp(const EmResult& result, double discount);
+
+/// The fit as a world-model sample (the form the agent plans and filters with): to_pomdp with the
+/// problem's discount and names, Rw as the reward distributions, num_instantiated = K, the
+/// log-likelihood of the fit. The fit's reward symbols must be the problem's (fit with them).
+IpomdpSample to_world_sample(const EmResult& result, const IpomdpProblem& problem);
 
 }  // namespace ppi

@@ -34,29 +34,16 @@ Fsc to_fsc(const HdpParameters& p, int num_actions, int num_observations) {
 
 IfscSample to_ifsc_sample(const HdpSample& sample, int num_actions, int num_observations) {
   IfscSample s;
+  static_cast<SampleInfo&>(s) = SampleInfo::of(sample);
   s.fsc = to_fsc(sample.params, num_actions, num_observations);
-  s.num_instantiated = sample.params.K;
-  s.iteration = sample.iteration;
-  s.alpha0 = sample.params.alpha0;
-  s.gamma = sample.params.gamma;
-  s.log_joint = sample.log_joint;
-  s.log_likelihood = sample.log_likelihood;
-  s.log_weight = sample.log_weight;
   return s;
 }
 
 IfscPosterior sample_ifsc_posterior(const Dataset& data, int num_actions, int num_observations, const IfscOptions& options,
                                     Rng& rng, const RunCallbacks& callbacks) {
   BeamSampler sampler(policy_data(data, num_actions, num_observations), options.sampler);
-  RunResult run = run_beam_sampler(sampler, options.schedule, rng, callbacks);
-  IfscPosterior post;
-  post.samples.reserve(run.samples.size());
-  for (const auto& s : run.samples) post.samples.push_back(to_ifsc_sample(s, num_actions, num_observations));
-  post.stats = std::move(run.stats);
-  post.interrupted = run.interrupted;
-  post.max_state_hits = run.max_state_hits;
-  post.skipped_episodes = run.skipped_episodes;
-  return post;
+  return convert_run<IfscSample>(run_beam_sampler(sampler, options.schedule, rng, callbacks),
+                                 [&](const HdpSample& s) { return to_ifsc_sample(s, num_actions, num_observations); });
 }
 
 PseudoCounts ifsc_pseudo_counts(const Fsc& fsc, int K, double scale) {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "inference/beam_sampler.hpp"
+#include "inference/posterior_run.hpp"
 #include "inference/iohmm_data.hpp"
 #include "runtime/fsc.hpp"
 #include "runtime/history.hpp"
@@ -27,24 +28,11 @@ struct IfscOptions {
 };
 
 /// One posterior sample as a finite controller.
-struct IfscSample {
+struct IfscSample : SampleInfo {
   Fsc fsc;                   ///< K + 1 nodes; node K is the aggregate new node
-  int num_instantiated = 0;  ///< K
-  int iteration = 0;
-  double alpha0 = 0.0;
-  double gamma = 0.0;
-  double log_joint = 0.0;
-  double log_likelihood = 0.0;
-  double log_weight = 0.0;  ///< importance log-weight; 0 (uniform) from the sampler
 };
 
-struct IfscPosterior {
-  std::vector<IfscSample> samples;
-  std::vector<IterationStats> stats;  ///< one per sweep
-  bool interrupted = false;
-  int max_state_hits = 0;
-  int skipped_episodes = 0;
-};
+using IfscPosterior = PosteriorRun<IfscSample>;
 
 /// §3.3: the finite controller of the sampler parameters `params` (the policy_data layout).
 Fsc to_fsc(const HdpParameters& params, int num_actions, int num_observations);

@@ -35,9 +35,25 @@ BeamSamplerOptions ipomdp_default_options() {
   return o;
 }
 
+SampleInfo SampleInfo::of(const HdpSample& sample) {
+  SampleInfo i;
+  i.num_instantiated = sample.params.K;
+  i.iteration = sample.iteration;
+  i.alpha0 = sample.params.alpha0;
+  i.gamma = sample.params.gamma;
+  i.log_joint = sample.log_joint;
+  i.log_likelihood = sample.log_likelihood;
+  i.log_weight = sample.log_weight;
+  return i;
+}
+
 IpomdpSample to_ipomdp_sample(const HdpSample& sample, const IpomdpProblem& problem, const BeamSamplerOptions& options) {
   const HdpParameters& p = sample.params;
-  const int K = p.K, S = K + 1;
+  const int K = p.K;
+  // A finite prior's draw has an empty remainder: no aggregate state then (nothing can reach it).
+  bool empty_remainder = K > 0 && p.beta[K] == 0 && p.start[K] == 0;
+  for (const RowMatrix& T : p.transitions) empty_remainder = empty_remainder && (T.rows() == 0 || T.col(K).maxCoeff() == 0);
+  const int S = empty_remainder ? K : K + 1;
   const int A = problem.num_actions, O = problem.num_observations, R = problem.rewards.size();
   if (static_cast<int>(p.transitions.size()) != A || p.emissions.size() != 2 ||
       static_cast<int>(p.emissions[kObservationChannel].size()) != A ||
@@ -46,18 +62,12 @@ IpomdpSample to_ipomdp_sample(const HdpSample& sample, const IpomdpProblem& prob
     throw std::invalid_argument("to_ipomdp_sample: the sample does not have the world-model layout of the problem");
   (void)options;  // the aggregate rows use the prior means of symmetric Dirichlets: uniform
   IpomdpSample out;
-  out.num_instantiated = K;
-  out.iteration = sample.iteration;
-  out.alpha0 = p.alpha0;
-  out.gamma = p.gamma;
-  out.log_joint = sample.log_joint;
-  out.log_likelihood = sample.log_likelihood;
-  out.log_weight = sample.log_weight;
+  static_cast<SampleInfo&>(out) = SampleInfo::of(sample);
   out.rvals = problem.rewards.values();
 
   Pomdp& m = out.pomdp;
   m.state_names = numbered_names("s", K);
-  m.state_names.push_back("new");
+  if (!empty_remainder) m.state_names.push_back("new");
   m.action_names = problem.action_names.empty() ? numbered_names("a", A) : problem.action_names;
   m.observation_names = problem.observation_names.empty() ? numbered_names("o", O) : problem.observation_names;
   m.discount = problem.discount;
@@ -65,18 +75,20 @@ IpomdpSample to_ipomdp_sample(const HdpSample& sample, const IpomdpProblem& prob
   const Eigen::Map<const Eigen::VectorXd> rv(out.rvals.data(), R);
   for (int a = 0; a < A; ++a) {
     Eigen::MatrixXd T(S, S), Om(S, O), Rw(S, R);
-    T.topRows(K) = p.transitions[static_cast<std::size_t>(a)];
-    T.row(K) = p.beta.transpose();  // prior mean of a fresh row
+    T.topRows(K) = p.transitions[static_cast<std::size_t>(a)].leftCols(S);
     Om.topRows(K) = p.emissions[kObservationChannel][static_cast<std::size_t>(a)];
-    Om.row(K).setConstant(1.0 / O);
     Rw.topRows(K) = p.emissions[kRewardChannel][static_cast<std::size_t>(a)];
-    Rw.row(K).setConstant(1.0 / R);
+    if (!empty_remainder) {
+      T.row(K) = p.beta.transpose();  // prior mean of a fresh row
+      Om.row(K).setConstant(1.0 / O);
+      Rw.row(K).setConstant(1.0 / R);
+    }
     m.T.push_back(sparse_rows(T));
     m.O.push_back(sparse_cols(Om));
     m.R.col(a) = Rw * rv;
     out.reward_probs.push_back(std::move(Rw));
   }
-  m.start = p.start;
+  m.start = p.start.head(S);
   m.validate();
   return out;
 }
@@ -85,15 +97,8 @@ IpomdpPosterior sample_ipomdp_posterior(const Dataset& data, const IpomdpProblem
                                         Rng& rng, const RunCallbacks& callbacks) {
   BeamSampler sampler(world_model_data(data, problem.num_actions, problem.num_observations, problem.rewards),
                       options.sampler);
-  RunResult run = run_beam_sampler(sampler, options.schedule, rng, callbacks);
-  IpomdpPosterior post;
-  post.samples.reserve(run.samples.size());
-  for (const auto& s : run.samples) post.samples.push_back(to_ipomdp_sample(s, problem, options.sampler));
-  post.stats = std::move(run.stats);
-  post.interrupted = run.interrupted;
-  post.max_state_hits = run.max_state_hits;
-  post.skipped_episodes = run.skipped_episodes;
-  return post;
+  return convert_run<IpomdpSample>(run_beam_sampler(sampler, options.schedule, rng, callbacks),
+                                   [&](const HdpSample& s) { return to_ipomdp_sample(s, problem, options.sampler); });
 }
 
 std::vector<Eigen::MatrixXd> deterministic_reward_probs(const Pomdp& pomdp, const RewardSymbolTable& rewards) {
@@ -106,6 +111,17 @@ std::vector<Eigen::MatrixXd> deterministic_reward_probs(const Pomdp& pomdp, cons
   return out;
 }
 
+double filter_step(const Pomdp& pomdp, const std::vector<Eigen::MatrixXd>& reward_probs, Eigen::VectorXd& belief,
+                   int action, int observation, int reward_symbol) {
+  const auto a = static_cast<std::size_t>(action);
+  Eigen::VectorXd weighted = reward_symbol >= 0 ? Eigen::VectorXd(belief.cwiseProduct(reward_probs.at(a).col(reward_symbol))) : belief;
+  Eigen::VectorXd next = (weighted.transpose() * pomdp.T.at(a)).transpose();
+  next = next.cwiseProduct(Eigen::VectorXd(pomdp.O.at(a).col(observation)));
+  const double p = next.sum();
+  if (p > 0.0) belief = next / p;
+  return p > 0.0 ? p : 0.0;
+}
+
 double history_log_likelihood(const Pomdp& pomdp, const std::vector<Eigen::MatrixXd>& reward_probs,
                               const RewardSymbolTable& rewards, const History& history) {
   constexpr double kNegInf = -std::numeric_limits<double>::infinity();
@@ -114,13 +130,9 @@ double history_log_likelihood(const Pomdp& pomdp, const std::vector<Eigen::Matri
   for (const Step& st : history.steps) {
     const int r = rewards.find(st.reward);
     if (r < 0) return kNegInf;
-    const Eigen::VectorXd br = b.cwiseProduct(reward_probs.at(static_cast<std::size_t>(st.action)).col(r));
-    Eigen::VectorXd next = (br.transpose() * pomdp.T.at(static_cast<std::size_t>(st.action))).transpose();
-    next = next.cwiseProduct(Eigen::VectorXd(pomdp.O.at(static_cast<std::size_t>(st.action)).col(st.observation)));
-    const double c = next.sum();
+    const double c = filter_step(pomdp, reward_probs, b, st.action, st.observation, r);
     if (!(c > 0.0)) return kNegInf;
     ll += std::log(c);
-    b = next / c;
   }
   return ll;
 }

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "inference/beam_sampler.hpp"
+#include "inference/posterior_run.hpp"
 #include "inference/iohmm_data.hpp"
 #include "runtime/history.hpp"
 #include "runtime/pomdp.hpp"
@@ -44,26 +45,13 @@ struct IpomdpOptions {
 };
 
 /// One posterior sample as a finite model.
-struct IpomdpSample {
+struct IpomdpSample : SampleInfo {
   Pomdp pomdp;                                ///< K + 1 states; state K is the aggregate new state
   std::vector<Eigen::MatrixXd> reward_probs;  ///< [action] (K + 1) × |R|: P(r | s, a)
   std::vector<double> rvals;                  ///< rvals[r], the value of reward symbol r
-  int num_instantiated = 0;                   ///< K
-  int iteration = 0;
-  double alpha0 = 0.0;
-  double gamma = 0.0;
-  double log_joint = 0.0;
-  double log_likelihood = 0.0;
-  double log_weight = 0.0;  ///< importance log-weight; 0 (uniform) from the sampler
 };
 
-struct IpomdpPosterior {
-  std::vector<IpomdpSample> samples;
-  std::vector<IterationStats> stats;  ///< one per sweep
-  bool interrupted = false;
-  int max_state_hits = 0;
-  int skipped_episodes = 0;
-};
+using IpomdpPosterior = PosteriorRun<IpomdpSample>;
 
 /// §2.7: converts one sampler draw (world-model channel layout of world_model_data).
 IpomdpSample to_ipomdp_sample(const HdpSample& sample, const IpomdpProblem& problem, const BeamSamplerOptions& options);
@@ -74,6 +62,13 @@ IpomdpPosterior sample_ipomdp_posterior(const Dataset& data, const IpomdpProblem
 
 /// Deterministic reward distributions of a known model: P(r | s, a) = 1[r = symbol(R(s, a))].
 std::vector<Eigen::MatrixXd> deterministic_reward_probs(const Pomdp& pomdp, const RewardSymbolTable& rewards);
+
+/// One step of the exact filter of a finite model with reward distributions (algorithms.md §7.2,
+/// C9): p = P(o, r | b, a) = Σ_s b(s) R(r | s, a) Σ_s' T[a](s, s') Ω[a](s', o), and, when p > 0,
+/// b ← the posterior over the next state. Returns p; leaves b unchanged when p = 0 (the caller
+/// decides how to recover). `reward_symbol` < 0 conditions on the observation only.
+double filter_step(const Pomdp& pomdp, const std::vector<Eigen::MatrixXd>& reward_probs, Eigen::VectorXd& belief,
+                   int action, int observation, int reward_symbol);
 
 /// log p(o_{1:L}, r_{1:L} | a_{1:L}) of one history under a finite model with reward
 /// distributions, by the scaled forward pass (r from the current state, o from the next).

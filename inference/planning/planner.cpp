@@ -15,19 +15,6 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-/// The single-node controller repeating the action with the best blind value at b0.
-Fsc best_blind_node(const Pomdp& pomdp) {
-  const int Z = pomdp.num_observations();
-  int best = 0;
-  double best_value = -std::numeric_limits<double>::infinity();
-  for (int a = 0; a < pomdp.num_actions(); ++a) {
-    const Fsc f = Fsc::deterministic(pomdp.num_actions(), {a}, {std::vector<int>(static_cast<std::size_t>(Z), 0)});
-    const double v = fsc_value(f, pomdp);
-    if (v > best_value) best_value = v, best = a;
-  }
-  return Fsc::deterministic(pomdp.num_actions(), {best}, {std::vector<int>(static_cast<std::size_t>(Z), 0)});
-}
-
 nlohmann::json qmdp_json(const Eigen::MatrixXd& Q, const Pomdp& pomdp) {
   nlohmann::json rows = nlohmann::json::array();
   for (int s = 0; s < Q.rows(); ++s) {
@@ -46,6 +33,18 @@ void check_sizes(const std::string& name, int states, int actions, int observati
 }
 
 }  // namespace
+
+Fsc best_blind_controller(const Pomdp& pomdp) {
+  const int Z = pomdp.num_observations();
+  int best = 0;
+  double best_value = -std::numeric_limits<double>::infinity();
+  for (int a = 0; a < pomdp.num_actions(); ++a) {
+    const Fsc f = Fsc::deterministic(pomdp.num_actions(), {a}, {std::vector<int>(static_cast<std::size_t>(Z), 0)});
+    const double v = fsc_value(f, pomdp);
+    if (v > best_value) best_value = v, best = a;
+  }
+  return Fsc::deterministic(pomdp.num_actions(), {best}, {std::vector<int>(static_cast<std::size_t>(Z), 0)});
+}
 
 const std::vector<std::string>& planner_names() {
   static const std::vector<std::string> names = {"pbvi", "bpi", "qmdp"};
@@ -68,7 +67,7 @@ PlannedPolicy plan(const Pomdp& pomdp, const PlannerSettings& settings) {
     auto policy = std::make_shared<AlphaVectors>(std::move(r.policy));
     out.make_controller = [&pomdp, policy] { return std::make_unique<AlphaVectorController>(pomdp, *policy); };
   } else if (settings.name == "bpi") {
-    BpiResult r = bounded_policy_iteration(pomdp, best_blind_node(pomdp), settings.bpi);
+    BpiResult r = bounded_policy_iteration(pomdp, best_blind_controller(pomdp), settings.bpi);
     out.value = r.value_trace().back();
     out.value_kind = "exact";
     out.size = r.fsc.num_nodes();

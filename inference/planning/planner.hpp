@@ -51,6 +51,10 @@ struct PlannedPolicy {
   std::function<std::unique_ptr<Controller>()> make_controller;
 };
 
+/// The single-node controller repeating the action with the best blind value at b0 (BPI's start
+/// when no better controller is known).
+Fsc best_blind_controller(const Pomdp& pomdp);
+
 /// Solves `pomdp` with the planner named in `settings`; ppi::UsageError for an unknown name.
 PlannedPolicy plan(const Pomdp& pomdp, const PlannerSettings& settings);
 

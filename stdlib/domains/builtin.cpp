@@ -236,3 +236,37 @@ Pomdp make_builtin(const std::string& text) {
 }
 
 }  // namespace ppi::domains
+
+namespace ppi::domains {
+
+EpisodeEnd builtin_episode_end(const std::string& name, const Pomdp& pomdp) {
+  EpisodeEnd end;
+  const auto index_of = [](const std::vector<std::string>& names, const std::string& n) {
+    const auto it = std::find(names.begin(), names.end(), n);
+    return it == names.end() ? -1 : static_cast<int>(it - names.begin());
+  };
+  if (name == "tiger") {
+    for (const char* a : {"open-left", "open-right"})
+      if (const int i = index_of(pomdp.action_names, a); i >= 0) end.actions.push_back(i);
+  } else if (name == "gridworld" || name == "multicolored-gridworld" || name == "multicolored_gridworld") {
+    end.reward = 50.0;
+  } else if (name == "follow" || name == "tag") {
+    end.reward = 10.0;
+  } else if (name == "image-search" || name == "image_search") {
+    end.reward = 500.0;
+  } else if (name == "rocksample") {
+    if (const int i = index_of(pomdp.state_names, "st"); i >= 0) end.states.push_back(i);
+  } else if (name == "hallway" || name == "hallway2") {
+    // The goal cells: the states that emit the observation "goal" under every action.
+    const int goal = index_of(pomdp.observation_names, "goal");
+    if (goal >= 0)
+      for (int s = 0; s < pomdp.num_states(); ++s) {
+        bool all = true;
+        for (const auto& O : pomdp.O) all = all && O.coeff(s, goal) == 1.0;
+        if (all) end.states.push_back(s);
+      }
+  }
+  return end;
+}
+
+}  // namespace ppi::domains

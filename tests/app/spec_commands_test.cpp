@@ -53,13 +53,16 @@ TEST_CASE("ppi check: diagnostics on stderr, exit 2, for checker and syntax erro
   const auto syntax = run_ppi("check " + kSource + "/tests/lang/golden/bad/missing_comma.ppl");
   CHECK(syntax.status == 2);
   CHECK_THAT(syntax.err, Catch::Contains("error: expected ',' or ')' after the argument"));
-  // A problem file is found only along the search path.
-  const auto no_path = run_ppi("check " + example("tiger.ppl"));
+  // A problem file is found only along the search path (the examples use built-ins, which need none).
+  const fs::path file_spec = temp_file("file_tiger.ppl", "environment tiger = pomdp(\"tiger.95.POMDP\");\ninfer ipomdp;\n");
+  const auto no_path = run_ppi("check " + file_spec.string());
   CHECK(no_path.status == 2);
   CHECK_THAT(no_path.err, Catch::Contains("error: file 'tiger.95.POMDP' not found"));
+  CHECK(run_ppi("check " + example("tiger.ppl")).status == 0);
   ::setenv("PPI_PROBLEM_PATH", PPI_PROBLEMS_DIR, 1);
-  const auto env = run_ppi("check " + example("tiger.ppl"));
+  const auto env = run_ppi("check " + file_spec.string());
   ::unsetenv("PPI_PROBLEM_PATH");
+  fs::remove(file_spec);
   CHECK(env.status == 0);
   CHECK_THAT(env.out, Catch::Contains(": OK"));
   // A spec that cannot be read is a usage error.
@@ -128,7 +131,7 @@ TEST_CASE("ppi explain: every default filled in, parses back to the same graph",
   CHECK_THAT(empty.out, Catch::Contains("statements it leaves out: environment, expert, world, policy, couple, infer, plan, experiment"));
   const auto j = nlohmann::json::parse(run_ppi("explain --json " + example("tiger.ppl") + kProblems).out);
   CHECK(j["program"]["approach"] == "joint");
-  CHECK_THAT(j["spec"].get<std::string>(), Catch::StartsWith("environment tiger = pomdp(file = \"tiger.95.POMDP\");"));
+  CHECK_THAT(j["spec"].get<std::string>(), Catch::StartsWith("environment tiger = tiger();"));
 }
 
 TEST_CASE("ppi kernels: every entry, one entry, JSON, markdown", "[cli][registry]") {

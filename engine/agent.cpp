@@ -1,0 +1,158 @@
+#include "engine/agent.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace ppi {
+namespace {
+
+constexpr double kNegInf = -std::numeric_limits<double>::infinity();
+
+int argmax_lowest(const Eigen::VectorXd& v) {
+  int best = 0;
+  for (int i = 1; i < v.size(); ++i)
+    if (v[i] > v[best]) best = i;
+  return best;
+}
+
+int uniform_action(Rng& rng, int actions) {
+  return std::min(static_cast<int>(uniform01(rng) * actions), actions - 1);
+}
+
+}  // namespace
+
+std::string ActionRule::name() const {
+  switch (kind) {
+    case Kind::weighted_sample: return "weighted_sample";
+    case Kind::greedy_mean: return "greedy_mean";
+    case Kind::epsilon_greedy: return "epsilon_greedy";
+    case Kind::forward_search: return "forward_search";
+  }
+  return "?";
+}
+
+SampleAgent SampleAgent::random(int actions) {
+  if (actions < 1) throw std::invalid_argument("SampleAgent::random: at least one action");
+  SampleAgent a;
+  a.actions_ = actions;
+  return a;
+}
+
+SampleAgent SampleAgent::of_models(std::vector<ModelTracker> models, std::vector<double> log_weights, RewardSymbolTable rewards) {
+  if (models.empty()) throw std::invalid_argument("SampleAgent::of_models: no models");
+  SampleAgent a;
+  a.actions_ = models.front().model().pomdp.num_actions();
+  a.models_ = std::move(models);
+  a.rewards_ = std::move(rewards);
+  if (log_weights.empty()) log_weights.assign(a.models_.size(), 0.0);
+  if (log_weights.size() != a.models_.size()) throw std::invalid_argument("SampleAgent::of_models: one log-weight per model");
+  a.set_log_weights(std::move(log_weights));
+  return a;
+}
+
+SampleAgent SampleAgent::of_policies(std::vector<PolicyTracker> policies, std::vector<double> log_weights) {
+  if (policies.empty()) throw std::invalid_argument("SampleAgent::of_policies: no controllers");
+  SampleAgent a;
+  a.actions_ = policies.front().fsc().num_actions();
+  a.policies_ = std::move(policies);
+  if (log_weights.empty()) log_weights.assign(a.policies_.size(), 0.0);
+  if (log_weights.size() != a.policies_.size()) throw std::invalid_argument("SampleAgent::of_policies: one log-weight per controller");
+  a.set_log_weights(std::move(log_weights));
+  return a;
+}
+
+void SampleAgent::set_log_weights(std::vector<double> log_weights) {
+  double top = kNegInf;
+  for (double l : log_weights) {
+    if (std::isnan(l)) throw std::invalid_argument("SampleAgent: a log-weight is NaN");
+    top = std::max(top, l);
+  }
+  weights_.assign(log_weights.size(), 0.0);
+  if (!std::isfinite(top)) {  // nothing to tell them apart: equal weights
+    std::fill(log_weights.begin(), log_weights.end(), 0.0);
+    top = 0;
+  }
+  double total = 0;
+  for (std::size_t i = 0; i < log_weights.size(); ++i) total += weights_[i] = std::exp(log_weights[i] - top);
+  for (double& w : weights_) w /= total;
+  // Keep log-weights relative to the best, so they never drift towards overflow.
+  for (double& l : log_weights) l -= top;
+  log_weights_ = std::move(log_weights);
+}
+
+void SampleAgent::begin_episode() {
+  for (ModelTracker& m : models_) m.reset();
+  for (PolicyTracker& p : policies_) p.reset();
+}
+
+int SampleAgent::preferred(int i) const {
+  return models_.empty() ? policies_[static_cast<std::size_t>(i)].best_action() : models_[static_cast<std::size_t>(i)].best_action();
+}
+
+Eigen::VectorXd SampleAgent::mean_scores() const {
+  Eigen::VectorXd total = Eigen::VectorXd::Zero(actions_);
+  for (std::size_t i = 0; i < weights_.size(); ++i) {
+    if (weights_[i] == 0) continue;
+    total += weights_[i] * (models_.empty() ? policies_[i].scores() : models_[i].scores());
+  }
+  return total;
+}
+
+int SampleAgent::act(const ActionRule& rule, Rng& rng) const {
+  if (is_random()) return uniform_action(rng, actions_);
+  switch (rule.kind) {
+    case ActionRule::Kind::weighted_sample:
+      return preferred(sample_index(rng, weights_, 1.0));
+    case ActionRule::Kind::greedy_mean:
+      return argmax_lowest(mean_scores());
+    case ActionRule::Kind::epsilon_greedy:
+      if (uniform01(rng) < rule.epsilon) return uniform_action(rng, actions_);
+      return argmax_lowest(mean_scores());
+    case ActionRule::Kind::forward_search: {
+      if (models_.empty()) throw std::invalid_argument("forward_search acts with world-model samples; this approach acts with controllers (set act_with = models)");
+      std::vector<SearchModel> search;
+      std::vector<Eigen::VectorXd> beliefs;
+      for (const ModelTracker& m : models_) {
+        if (!m.plan().values || !m.plan().lookahead)
+          throw std::invalid_argument("forward_search needs a PBVI value function for every model (plan pbvi(...))");
+        search.push_back({&m.model().pomdp, &*m.plan().values});
+        beliefs.push_back(m.belief());
+      }
+      const Eigen::Map<const Eigen::VectorXd> w(weights_.data(), static_cast<Eigen::Index>(weights_.size()));
+      return forward_search_action(search, beliefs, w, rule.search, rng);
+    }
+  }
+  return 0;
+}
+
+void SampleAgent::observe(int action, int observation, double reward) {
+  if (action < 0 || action >= actions_) throw std::invalid_argument("SampleAgent::observe: action out of range");
+  if (!policies_.empty()) {
+    for (PolicyTracker& p : policies_) p.observe(action, observation);
+    return;
+  }
+  if (models_.empty()) return;
+  const int symbol = rewards_.find(reward);
+  std::vector<double> next = log_weights_;
+  bool any = false;
+  for (std::size_t i = 0; i < models_.size(); ++i) {
+    const double p = models_[i].observe(action, observation, symbol);
+    next[i] += p > 0 ? std::log(p) : kNegInf;
+    any = any || (p > 0 && std::isfinite(log_weights_[i]));
+  }
+  if (!any) {
+    ++fallbacks_;  // every model ruled out what happened: keep the weights from before the step
+    return;
+  }
+  set_log_weights(std::move(next));
+}
+
+double SampleAgent::effective_sample_size() const {
+  double s2 = 0;
+  for (double w : weights_) s2 += w * w;
+  return s2 > 0 ? 1.0 / s2 : 0.0;
+}
+
+}  // namespace ppi

@@ -1,0 +1,82 @@
+#pragma once
+// The learning agent between two posterior updates (paper §3.3, algorithms.md §7): a set of
+// weighted samples, either world models (each with its plan and its belief, ModelTracker) or
+// controllers (each with its node distribution, PolicyTracker, CHOICE C27). After every real step
+// each model's weight is multiplied by the probability it gave to what happened (C9: observation
+// and reward) and its belief moves on; weights carry over across episodes until the next update
+// (§7.1); beliefs restart at every episode. Actions follow an ActionRule.
+//
+// All weights zero. When every model gives the step probability zero, the agent keeps the weights
+// it had before the step (they remain the best information it has) and every model's belief
+// restarts from what the observation alone says (ModelTracker::observe); the event is counted in
+// fallbacks(). Weights never become NaN.
+//
+// Policy samples are not reweighted: their node distributions move on with every step, and the
+// equal weights of the recorded draws are kept (the actions the agent took carry no evidence
+// about which controller the expert runs).
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "engine/model_tracker.hpp"
+#include "inference/forward_search.hpp"
+#include "inference/iohmm_data.hpp"
+#include "runtime/rng.hpp"
+
+namespace ppi {
+
+/// How the agent picks its action (the `act` and `test_act` settings of `experiment`).
+struct ActionRule {
+  enum class Kind {
+    weighted_sample,  ///< draw a sample by weight, take its preferred action (the paper's rule, §3.3)
+    greedy_mean,      ///< argmax_a Σ_i w_i score_i(a) (test episodes, C10)
+    epsilon_greedy,   ///< greedy_mean, or a uniformly random action with probability ε
+    forward_search,   ///< Doshi-Velez 2009 stochastic forward search over the weighted models (§7.4)
+  };
+  Kind kind = Kind::weighted_sample;
+  double epsilon = 0.1;           ///< epsilon_greedy
+  ForwardSearchOptions search;    ///< forward_search
+  std::string name() const;
+};
+
+class SampleAgent {
+ public:
+  /// Before the first update: uniformly random actions.
+  static SampleAgent random(int actions);
+  /// World-model samples with their prior log-weights (uniform: all 0; or App. 1/2's weights).
+  static SampleAgent of_models(std::vector<ModelTracker> models, std::vector<double> log_weights, RewardSymbolTable rewards);
+  /// Controller samples (equal weights unless given).
+  static SampleAgent of_policies(std::vector<PolicyTracker> policies, std::vector<double> log_weights);
+
+  int num_actions() const { return actions_; }
+  /// Back to the start of an episode (beliefs to b0, start nodes); weights are kept.
+  void begin_episode();
+  /// The action under `rule`. forward_search needs model samples with value functions
+  /// (std::invalid_argument otherwise).
+  int act(const ActionRule& rule, Rng& rng) const;
+  /// The world answered (observation, reward) to `action`.
+  void observe(int action, int observation, double reward);
+
+  /// Normalised weights.
+  const std::vector<double>& weights() const { return weights_; }
+  double effective_sample_size() const;
+  int fallbacks() const { return fallbacks_; }
+  int size() const { return static_cast<int>(weights_.size()); }
+  bool is_random() const { return models_.empty() && policies_.empty(); }
+
+ private:
+  SampleAgent() = default;
+  void set_log_weights(std::vector<double> log_weights);
+  Eigen::VectorXd mean_scores() const;
+  int preferred(int sample) const;
+
+  int actions_ = 0;
+  std::vector<ModelTracker> models_;
+  std::vector<PolicyTracker> policies_;
+  std::vector<double> log_weights_;
+  std::vector<double> weights_;
+  RewardSymbolTable rewards_;
+  int fallbacks_ = 0;
+};
+
+}  // namespace ppi

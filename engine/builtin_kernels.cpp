@@ -1,0 +1,214 @@
+#include "engine/builtin_kernels.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "engine/model_tracker.hpp"
+#include "inference/coupling.hpp"
+#include "inference/em.hpp"
+#include "inference/ifsc_posterior.hpp"
+#include "inference/planning/bpi.hpp"
+#include "inference/planning/fsc_evaluation.hpp"
+
+namespace ppi {
+namespace {
+
+constexpr double kNegInf = -std::numeric_limits<double>::infinity();
+
+double log_sum_exp(const std::vector<double>& x) {
+  double top = kNegInf;
+  for (double v : x) top = std::max(top, v);
+  if (!std::isfinite(top)) return top;
+  double s = 0;
+  for (double v : x) s += std::exp(v - top);
+  return top + std::log(s);
+}
+
+int uniform_index(Rng& rng, std::size_t n) {
+  return std::min(static_cast<int>(uniform01(rng) * static_cast<double>(n)), static_cast<int>(n) - 1);
+}
+
+// ---- baum_welch -------------------------------------------------------------------------------
+
+class BaumWelch : public Kernel {
+ public:
+  explicit BaumWelch(const KernelContext& ctx) {
+    const ResolvedCall* world = ctx.factor(FactorRole::world_prior);
+    if (!world || !world->find("states"))
+      throw std::logic_error("baum_welch needs a finite world-model prior with a number of states");
+    const ResolvedCall& s = ctx.program.settings;
+    options_.states = static_cast<int>(world->integer("states"));
+    options_.max_iterations = static_cast<int>(s.integer("iterations"));
+    options_.restarts = static_cast<int>(s.integer("restarts"));
+    options_.tolerance = s.number("tolerance");
+    options_.pseudo_count = s.number("pseudo_count");
+  }
+  void sweep(InferenceState& state, Rng& rng) override {
+    EmOptions o = options_;
+    o.seed = rng();
+    const IpomdpProblem& p = state.problem();
+    const EmResult fit = fit_em(state.data(), p.num_actions, p.num_observations, p.rewards, o);
+    state.set_world(std::make_shared<const IpomdpSample>(to_world_sample(fit, p)));
+    state.note("em_iterations", fit.iterations);
+    state.note("em_log_likelihood", fit.best_log_likelihood);
+  }
+
+ private:
+  EmOptions options_;
+};
+
+// ---- importance_plan --------------------------------------------------------------------------
+
+class ImportancePlan : public Kernel {
+ public:
+  explicit ImportancePlan(const KernelContext& ctx) {
+    const Argument* e = ctx.program.settings.find("epsilon");
+    epsilon_ = e ? e->value.number() : 0.05;
+  }
+  double weigh(const InferenceState& state, int i, Rng&) const override {
+    const RecordedSample& s = state.samples.at(static_cast<std::size_t>(i));
+    if (!s.world) throw std::logic_error("importance_plan weighs world models, and this sample has none");
+    if (static_cast<std::size_t>(i) >= state.planned.size() || !state.planned[static_cast<std::size_t>(i)])
+      throw std::logic_error("importance_plan needs plan(M) of every sample: the spec's plan chain is empty");
+    ModelTracker track(s.world, state.planned[static_cast<std::size_t>(i)]);
+    const RewardSymbolTable& rewards = state.problem().rewards;
+    double ll = 0;
+    for (const History& h : state.expert_data().histories) {
+      track.reset();
+      for (const Step& st : h.steps) {
+        ll += std::log(soft_greedy_probability(track.scores(), st.action, epsilon_));
+        track.observe(st.action, st.observation, rewards.find(st.reward));
+      }
+    }
+    return ll;
+  }
+
+ private:
+  double epsilon_ = 0.05;
+};
+
+// ---- weight_value -----------------------------------------------------------------------------
+
+class WeightValue : public Kernel {
+ public:
+  explicit WeightValue(const KernelContext&) {}
+  void begin(InferenceState& state, Rng&) override {
+    for (const RecordedSample& s : state.samples)
+      if (s.policy) policies_.push_back(s.policy);
+  }
+  double weigh(const InferenceState& state, int i, Rng&) const override {
+    const RecordedSample& s = state.samples.at(static_cast<std::size_t>(i));
+    if (!s.world) throw std::logic_error("weight_value weighs world models, and this sample has none");
+    if (policies_.empty()) return 0;  // no policy samples: no information about M
+    const double a = state.temperature;
+    std::vector<double> terms;
+    terms.reserve(policies_.size());
+    for (const auto& pi : policies_) terms.push_back(a * fsc_value(pi->fsc, s.world->pomdp));
+    return log_sum_exp(terms);
+  }
+
+ private:
+  std::vector<std::shared_ptr<const IfscSample>> policies_;
+};
+
+// ---- gibbs_policy -----------------------------------------------------------------------------
+
+class GibbsPolicy : public Kernel {
+ public:
+  explicit GibbsPolicy(const KernelContext& ctx) : bpi_(ctx.bpi()) {
+    prior_ = ctx.posterior_kernel(FactorRole::policy_prior);
+    if (!prior_) throw std::logic_error("gibbs_policy needs a policy prior on the graph");
+    const Argument* r = ctx.program.settings.find("policy_sweeps");
+    sweeps_ = r ? static_cast<int>(r->value.integer) : 1;
+  }
+  void begin(InferenceState& state, Rng& rng) override {
+    chain_ = prior_->start(state.policy_data(), rng);
+    if (!chain_->accepts_pseudo_counts())
+      throw std::logic_error("the policy prior's posterior kernel does not take pseudo-counts, which gibbs_policy needs");
+    state.set_policy(chain_->parameters(), chain_->stats());
+  }
+  void sweep(InferenceState& state, Rng& rng) override {
+    const IpomdpProblem& p = state.problem();
+    if (state.has_world()) {
+      const HdpParameters params = chain_->parameters();
+      const Fsc pi = to_fsc(params, p.num_actions, p.num_observations);
+      BpiOptions o = bpi_;
+      o.max_nodes = 0;
+      o.reselect_start = false;
+      const BpiResult improved = bounded_policy_iteration(state.world()->pomdp, pi, o);
+      chain_->set_pseudo_counts(ifsc_pseudo_counts(improved.fsc, params.K, state.temperature));
+      state.note("policy_value", improved.initial_value);
+      state.note("improved_value", improved.value_trace().back());
+    }
+    for (int r = 0; r < sweeps_; ++r) chain_->sweep(rng);
+    IterationStats st = chain_->stats();
+    st.iteration = static_cast<int>(state.sweep);
+    state.set_policy(chain_->parameters(), st);
+  }
+
+ private:
+  BpiOptions bpi_;
+  std::unique_ptr<PriorKernel> prior_;
+  std::unique_ptr<PriorChain> chain_;
+  int sweeps_ = 1;
+};
+
+// ---- mh_world ---------------------------------------------------------------------------------
+
+class MhWorld : public Kernel {
+ public:
+  explicit MhWorld(const KernelContext& ctx) : bpi_(ctx.bpi()) {
+    const ResolvedCall* coupling = ctx.factor(FactorRole::coupling);
+    form_ = coupling_form(coupling ? coupling->entry : "exp_value");
+  }
+  void begin(InferenceState& state, Rng& rng) override {
+    if (state.pool.empty()) throw std::logic_error("mh_world proposes from the pool of world models, and the pool is empty");
+    state.set_world(state.pool[static_cast<std::size_t>(uniform_index(rng, state.pool.size()))]);
+  }
+  void sweep(InferenceState& state, Rng& rng) override {
+    const auto& proposal = state.pool[static_cast<std::size_t>(uniform_index(rng, state.pool.size()))];
+    const double u = uniform01(rng);
+    bool accept = true;
+    if (state.has_policy() && state.temperature > 0) {
+      const Fsc& pi = state.policy()->fsc;
+      const int K = state.policy()->num_instantiated;
+      const double proposed = coupling_log_factor(form_, state.temperature, pi, K, proposal->pomdp, bpi_);
+      const double current = coupling_log_factor(form_, state.temperature, pi, K, state.world()->pomdp, bpi_);
+      const double log_ratio = proposed - current;
+      if (std::isnan(log_ratio)) throw std::runtime_error("the MH log acceptance ratio is NaN");
+      accept = std::log(u) < log_ratio;
+      state.note("log_f", accept ? proposed : current);
+    }
+    state.note("mh_accept", accept ? 1 : 0);
+    if (accept) state.set_world(proposal);
+  }
+
+ private:
+  BpiOptions bpi_;
+  CouplingForm form_ = CouplingForm::exp_value;
+};
+
+}  // namespace
+
+double soft_greedy_probability(const Eigen::VectorXd& q, int action, double epsilon) {
+  const int A = static_cast<int>(q.size());
+  if (action < 0 || action >= A) throw std::invalid_argument(fmt::format("action {} is out of range (|A| = {})", action, A));
+  const double top = q.maxCoeff();
+  const double tol = 1e-9 * std::max(1.0, q.cwiseAbs().maxCoeff());
+  int ties = 0;
+  for (int a = 0; a < A; ++a) ties += q[a] >= top - tol ? 1 : 0;
+  const bool greedy = q[action] >= top - tol;
+  return (greedy ? (1 - epsilon) / ties : 0.0) + epsilon / A;
+}
+
+std::unique_ptr<Kernel> make_baum_welch(const KernelContext& c) { return std::make_unique<BaumWelch>(c); }
+std::unique_ptr<Kernel> make_importance_plan(const KernelContext& c) { return std::make_unique<ImportancePlan>(c); }
+std::unique_ptr<Kernel> make_weight_value(const KernelContext& c) { return std::make_unique<WeightValue>(c); }
+std::unique_ptr<Kernel> make_gibbs_policy(const KernelContext& c) { return std::make_unique<GibbsPolicy>(c); }
+std::unique_ptr<Kernel> make_mh_world(const KernelContext& c) { return std::make_unique<MhWorld>(c); }
+
+}  // namespace ppi

@@ -1,0 +1,157 @@
+#pragma once
+// The paper's experiment protocol (§4; algorithms.md §9), run from a spec's factor graph and
+// inference program: for every trial, the agent acts in the environment for N interactions in
+// episodes of at most `episode_cap` steps (shorter when the environment's task is achieved); at
+// each episode start it is shown an expert episode with probability expert_probability(n, N)
+// while n < expert_until; every `update_every` interactions (checked at episode end) inference
+// runs from scratch on every history so far, every sampled model is planned, and
+// `test_episodes` test episodes (not added to the data) measure the new policy. Expert steps do
+// not count towards n (C18); cumulative reward is the sum of the agent's training rewards (C21).
+// Two reference policies run through the same protocol in every trial: uniformly random actions,
+// and the true model's plan (the ceiling).
+//
+// Streams: trial t draws its world from make_rng(seed, {t, kWorldStream}), its expert offers and
+// episodes from {t, kExpertStream}, its actions from {t, kActStream}; update u's inference from
+// derive_seed(seed, {t, kUpdateStream, u}); test episode e of update u from {t, kTestStream, u, e}.
+// Trials run in parallel on `threads`; nothing depends on the thread count.
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "engine/agent.hpp"
+#include "engine/executor.hpp"
+#include "engine/factor_graph.hpp"
+#include "engine/inference_program.hpp"
+#include "engine/registry.hpp"
+#include "runtime/episode_end.hpp"
+#include "runtime/pomdp.hpp"
+
+namespace ppi {
+
+/// The `experiment` settings, evaluated.
+struct Protocol {
+  int trials = 10;
+  long long iterations = 2500;  ///< N
+  long long update_every = 100;
+  int episode_cap = 50;
+  int test_episodes = 50;
+  Formula expert_probability;    ///< in n and N
+  double expert_until = 1875;    ///< in interactions
+  ActionRule act;                ///< training episodes
+  ActionRule test_act;           ///< test episodes
+  bool domain_episode_end = true;
+
+  /// From the checked `experiment` call.
+  static Protocol from(const ResolvedCall& experiment);
+  double expert_probability_at(long long n) const;
+};
+
+/// A mean with its 95% confidence half-width (Student's t on n − 1 degrees of freedom).
+struct MeanCi {
+  double mean = 0;
+  double ci95 = 0;
+  int n = 0;
+  static MeanCi of(const std::vector<double>& values);
+};
+
+/// One row of curves.csv: the state of one trial after one update.
+struct UpdateRecord {
+  int trial = 0;   ///< 1-based
+  int update = 0;  ///< 1-based
+  long long n = 0;              ///< the agent's interactions so far
+  long long expert_steps = 0;   ///< expert steps shown so far
+  int expert_episodes = 0;
+  MeanCi test_return;           ///< undiscounted test-episode returns (C20)
+  MeanCi test_discounted;       ///< discounted
+  double cumulative_reward = 0; ///< the agent's training rewards so far (C21)
+  int samples = 0;              ///< samples the agent acts with
+  double ess = 0;               ///< effective sample size of their weights
+  double mh_acceptance = -1;    ///< -1: no MH step
+  double world_states = -1;     ///< mean K of the sampled world models (-1: none)
+  double policy_nodes = -1;     ///< mean K of the sampled controllers (-1: none)
+  int fallbacks = 0;            ///< steps in which every model ruled out what happened (training, since the update before)
+  // Timing (run.json and the progress line only; never in curves.csv, which must not depend on the machine).
+  double seconds_inference = 0, seconds_planning = 0, seconds_test = 0;
+};
+
+/// Per sweep of one update: what the trace file keeps.
+struct UpdateTrace {
+  int trial = 0, update = 0;
+  std::vector<SweepRecord> sweeps;
+  std::vector<double> log_weights;  ///< of the samples acted with, unnormalised
+  std::vector<double> weights;      ///< normalised
+};
+
+/// One trial's outcome for a policy that does not learn (random, the true-model plan).
+struct ReferenceRecord {
+  int trial = 0;
+  double cumulative_reward = 0;
+  MeanCi test_return, test_discounted;
+};
+
+struct TrialRecord {
+  int trial = 0;
+  std::vector<UpdateRecord> updates;
+  double cumulative_reward = 0;
+  long long agent_steps = 0, expert_steps = 0;
+  int expert_episodes = 0, agent_episodes = 0;
+  ReferenceRecord random, true_model;
+  /// The final reward: the test mean after the last update (0 updates: the random policy's).
+  double final_reward() const;
+};
+
+/// What a run gives, and what it did not finish.
+struct ExperimentResult {
+  std::vector<TrialRecord> trials;  ///< in trial order (complete trials only)
+  bool interrupted = false;
+  double seconds = 0;
+};
+
+/// Hooks of a run (called from the trial's thread, under a lock the experiment holds).
+struct ExperimentObserver {
+  std::function<void(const UpdateRecord&, const UpdateTrace&)> on_update;
+  std::function<void(const TrialRecord&)> on_trial;
+  /// The samples of an update, for --save-samples: the models (with their plans) and controllers.
+  std::function<void(int trial, int update, const InferenceResult&)> on_samples;
+  std::function<bool()> interrupted;
+};
+
+struct ExperimentOptions {
+  std::uint64_t seed = 1;
+  int threads = 1;
+  bool keep_samples = false;  ///< call on_samples
+};
+
+/// The environment and expert of a graph, built once per run.
+struct World {
+  Pomdp pomdp;
+  EpisodeEnd episode_end;
+  std::string description;  ///< "tiger", "pomdp(file = ...)"
+};
+
+/// Builds the environment of `graph` through its registry entry.
+World make_world(const FactorGraph& graph, const Registry& registry, bool domain_episode_end);
+
+/// Runs the protocol. Throws KernelFailure / ExperimentFailure naming the trial and update.
+ExperimentResult run_experiment(const FactorGraph& graph, const InferenceProgram& program, const Registry& registry,
+                                const ExperimentOptions& options, const ExperimentObserver& observer = {});
+
+/// A failure during a run, with the coordinates a user needs to reproduce it.
+class ExperimentFailure : public std::runtime_error {
+  // what(): "<the failure> (trial T, update U, seed S)"; update 0 means before the first update.
+ public:
+  ExperimentFailure(int trial, int update, std::uint64_t seed, const std::string& what);
+  int trial() const { return trial_; }
+  int update() const { return update_; }
+
+ private:
+  int trial_, update_;
+};
+
+inline constexpr std::uint64_t kWorldStream = 1, kExpertStream = 2, kActStream = 3, kUpdateStream = 4, kTestStream = 5,
+                               kReferenceStream = 6;
+
+}  // namespace ppi

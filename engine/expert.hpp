@@ -1,0 +1,30 @@
+#pragma once
+// The expert who gives demonstrations, from the spec's `expert` declaration: `optimal` plans the
+// true problem with its planner and acts greedily (CHOICE C19); `policy_file` runs a saved policy
+// (alpha vectors, a controller or QMDP values, as `ppi solve --out` writes them);
+// `epsilon_greedy` and `noisy` perturb another expert's actions; `none` gives no demonstrations.
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "engine/registry.hpp"
+#include "runtime/policy.hpp"
+#include "runtime/pomdp.hpp"
+
+namespace ppi {
+
+/// A way to make the expert's controller for one episode (fresh node or belief each time).
+struct Expert {
+  std::string description;  ///< "optimal(pbvi(beliefs = 500, backups = 25))"
+  /// Empty for `none`.
+  std::function<std::unique_ptr<Controller>()> make_controller;
+  bool gives_demonstrations() const { return static_cast<bool>(make_controller); }
+};
+
+/// Builds the expert of a checked `expert` call for the world `world` (which must outlive the
+/// expert). `seed` seeds the expert's planner. Throws ppi::UsageError for an unreadable or
+/// unfitting policy file.
+Expert make_expert(const ResolvedCall& call, const Registry& registry, const Pomdp& world, std::uint64_t seed);
+
+}  // namespace ppi

@@ -1,0 +1,80 @@
+#include "engine/kernel.hpp"
+
+#include <fmt/format.h>
+
+#include <stdexcept>
+
+namespace ppi {
+
+const ResolvedCall* KernelContext::factor(FactorRole role) const {
+  const GraphFactor* f = graph.factor(role);
+  return f && f->entry ? &*f->entry : nullptr;
+}
+
+std::unique_ptr<PriorKernel> KernelContext::posterior_kernel(FactorRole prior) const {
+  const ResolvedCall* call = factor(prior);
+  if (!call) return nullptr;
+  const Entry* e = registry.find(call->kind, call->entry);
+  const auto role = e ? e->kernels.find("posterior") : std::map<std::string, std::string>::const_iterator{};
+  if (!e || role == e->kernels.end())
+    throw std::logic_error(fmt::format("{} '{}' has no posterior kernel", kind_name(call->kind), call->entry));
+  const Entry* k = registry.find(EntryKind::kernel, role->second);
+  if (!k || !k->make_prior_kernel)
+    throw std::logic_error(fmt::format("kernel '{}' of {} '{}' cannot sample a posterior", role->second,
+                                       kind_name(call->kind), call->entry));
+  return k->make_prior_kernel(*call);
+}
+
+BpiOptions KernelContext::bpi() const {
+  for (const PlannerSettings& p : planners)
+    if (p.name == "bpi") return p.bpi;
+  BpiOptions o;
+  o.iterations = 1;
+  return o;
+}
+
+void Kernel::begin(InferenceState&, Rng&) {}
+
+void Kernel::sweep(InferenceState&, Rng&) { throw std::logic_error("this kernel has no sweep step (it weighs samples)"); }
+
+double Kernel::weigh(const InferenceState&, int, Rng&) const {
+  throw std::logic_error("this kernel does not weigh samples (it is a sweep step)");
+}
+
+namespace {
+
+class PriorStep : public Kernel {
+ public:
+  PriorStep(std::unique_ptr<PriorKernel> prior, FactorRole target) : prior_(std::move(prior)), target_(target) {
+    if (!prior_) throw std::invalid_argument("make_prior_step: no prior kernel");
+    if (target != FactorRole::world_prior && target != FactorRole::policy_prior)
+      throw std::invalid_argument("make_prior_step: the target is the world model or the policy");
+  }
+  void begin(InferenceState& state, Rng& rng) override {
+    const bool world = target_ == FactorRole::world_prior;
+    chain_ = prior_->start(world ? state.world_data() : state.policy_data(), rng);
+  }
+  void sweep(InferenceState& state, Rng& rng) override {
+    if (!chain_) throw std::logic_error("PriorStep::sweep before begin");
+    chain_->sweep(rng);
+    IterationStats st = chain_->stats();
+    st.iteration = static_cast<int>(state.sweep);
+    if (target_ == FactorRole::world_prior)
+      state.set_world(chain_->parameters(), st);
+    else
+      state.set_policy(chain_->parameters(), st);
+  }
+
+ private:
+  std::unique_ptr<PriorKernel> prior_;
+  FactorRole target_;
+  std::unique_ptr<PriorChain> chain_;
+};
+
+}  // namespace
+
+std::unique_ptr<Kernel> make_prior_step(std::unique_ptr<PriorKernel> prior, FactorRole target) {
+  return std::make_unique<PriorStep>(std::move(prior), target);
+}
+
+}  // namespace ppi

@@ -1,0 +1,280 @@
+#include "engine/run_directory.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <fstream>
+#include <sstream>
+
+#include "runtime/diagnostic.hpp"
+#include "runtime/output.hpp"
+#include "stdlib/cassandra.hpp"
+
+namespace ppi {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string now_iso() {
+  const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  localtime_r(&t, &tm);
+  char buf[64];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%S%z", &tm);
+  return buf;
+}
+
+/// Shortest round-trip text of a double ("" for NaN, which CSV readers take as missing).
+std::string num(double v) {
+  if (std::isnan(v)) return "";
+  return fmt::format("{}", v);
+}
+
+nlohmann::json mean_ci_json(const MeanCi& m) { return {{"mean", m.mean}, {"ci95", m.ci95}, {"n", m.n}}; }
+
+/// The notes every built-in kernel may write; others go to the `extra` column.
+const std::vector<std::string> kNoteColumns = {"mh_accept", "log_f", "policy_value", "improved_value", "em_iterations",
+                                               "em_log_likelihood"};
+
+std::string trace_rows(const UpdateTrace& t) {
+  std::string out;
+  for (const SweepRecord& r : t.sweeps) {
+    out += fmt::format("{},{},{},{},{},{},{},{},{},{}", t.trial, t.update, r.chain, r.phase, r.sweep, num(r.temperature),
+                       r.world_states, num(r.world_log_joint), r.policy_nodes, num(r.policy_log_joint));
+    std::string extra;
+    for (const std::string& c : kNoteColumns) {
+      const auto it = r.notes.find(c);
+      out += ',';
+      if (it != r.notes.end()) out += num(it->second);
+    }
+    for (const auto& [k, v] : r.notes)
+      if (std::find(kNoteColumns.begin(), kNoteColumns.end(), k) == kNoteColumns.end())
+        extra += fmt::format("{}{}={}", extra.empty() ? "" : "|", k, num(v));
+    out += ',';
+    out += extra;
+    out += '\n';
+  }
+  return out;
+}
+
+std::string trace_header() {
+  std::string h = "trial,update,chain,phase,sweep,temperature,world_states,world_log_joint,policy_nodes,policy_log_joint";
+  for (const std::string& c : kNoteColumns) {
+    h += ',';
+    h += c;
+  }
+  h += ",extra\n";
+  return h;
+}
+
+void append(const fs::path& path, const std::string& header, const std::string& rows) {
+  const bool fresh = !fs::exists(path);
+  std::ofstream out(path, std::ios::app | std::ios::binary);
+  if (!out) throw std::runtime_error(fmt::format("cannot write {}", path.string()));
+  if (fresh) out << header;
+  out << rows;
+  out.flush();
+  if (!out) throw std::runtime_error(fmt::format("error while writing {}", path.string()));
+}
+
+std::string fixed(double v, int digits = 3) {
+  const double a = std::abs(v);
+  if (a != 0 && (a >= 1e5 || a < 1e-2)) return fmt::format("{:.2e}", v);
+  return fmt::format("{:.{}f}", v, digits);
+}
+
+std::string cell(const MeanCi& m) { return fmt::format("{} ± {}", fixed(m.mean), fixed(m.ci95)); }
+
+}  // namespace
+
+fs::path default_run_directory(const std::string& spec_path) {
+  const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  localtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y%m%d-%H%M%S", &tm);
+  return fs::path("runs") / fmt::format("{}-{}", fs::path(spec_path).stem().string(), buf);
+}
+
+RunDirectory::RunDirectory(fs::path dir, RunInfo info, bool force) : dir_(std::move(dir)), info_(std::move(info)) {
+  if (fs::exists(dir_ / "run.json") && !force)
+    throw UsageError(fmt::format("'{}' already holds a run (run.json); choose another --out or pass --force to overwrite it",
+                                 dir_.string()));
+  std::error_code ec;
+  fs::create_directories(dir_, ec);
+  if (ec) throw UsageError(fmt::format("cannot create the run directory '{}': {}", dir_.string(), ec.message()));
+  if (force) {
+    for (const char* f : {"curves.csv", "summary.json", "table.md"}) fs::remove(dir_ / f, ec);
+    fs::remove_all(dir_ / "trace", ec);
+    fs::remove_all(dir_ / "samples", ec);
+  }
+  fs::create_directories(dir_ / "trace", ec);
+  started_ = now_iso();
+  write_run_json("running", "");
+}
+
+void RunDirectory::write_run_json(const std::string& status, const std::string& message) {
+  nlohmann::json j = {{"format", "ppi-run"},
+                      {"version", 1},
+                      {"ppi_version", PPI_VERSION},
+                      {"status", status},
+                      {"spec_path", info_.spec_path},
+                      {"spec", info_.spec_text},
+                      {"approach", info_.approach},
+                      {"paper", info_.paper},
+                      {"environment", info_.environment},
+                      {"episode_end", info_.episode_end},
+                      {"seed", info_.seed},
+                      {"threads", info_.threads},
+                      {"command_line", info_.command_line},
+                      {"started", started_},
+                      {"updates_done", rows_.size()},
+                      {"trials_done", trials_.size()},
+                      {"seconds", {{"total", seconds_total_},
+                                   {"inference", seconds_inference_},
+                                   {"planning", seconds_planning_},
+                                   {"test_episodes", seconds_test_}}},
+                      {"program", info_.program},
+                      {"graph", info_.graph}};
+  if (!finished_.empty()) j["finished"] = finished_;
+  if (!message.empty()) j["message"] = message;
+  write_file_atomic(dir_ / "run.json", j.dump(2) + "\n");
+}
+
+std::string RunDirectory::curves_csv(const std::vector<UpdateRecord>& rows) {
+  std::string out =
+      "trial,update,n,expert_steps,expert_episodes,test_return_mean,test_return_ci95,test_discounted_mean,"
+      "test_discounted_ci95,test_episodes,cumulative_reward,samples,ess,mh_acceptance,world_states,policy_nodes,fallbacks\n";
+  for (const UpdateRecord& r : rows)
+    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.trial, r.update, r.n, r.expert_steps,
+                       r.expert_episodes, num(r.test_return.mean), num(r.test_return.ci95), num(r.test_discounted.mean),
+                       num(r.test_discounted.ci95), r.test_return.n, num(r.cumulative_reward), r.samples, num(r.ess),
+                       r.mh_acceptance < 0 ? std::string() : num(r.mh_acceptance),
+                       r.world_states < 0 ? std::string() : num(r.world_states),
+                       r.policy_nodes < 0 ? std::string() : num(r.policy_nodes), r.fallbacks);
+  return out;
+}
+
+void RunDirectory::update(const UpdateRecord& row, const UpdateTrace& trace) {
+  std::lock_guard<std::mutex> g(lock_);
+  rows_[{row.trial, row.update}] = row;
+  seconds_inference_ += row.seconds_inference;
+  seconds_planning_ += row.seconds_planning;
+  seconds_test_ += row.seconds_test;
+  std::vector<UpdateRecord> rows;
+  for (const auto& [k, r] : rows_) rows.push_back(r);
+  write_file_atomic(dir_ / "curves.csv", curves_csv(rows));
+  append(dir_ / "trace" / fmt::format("trial-{}.csv", trace.trial), trace_header(), trace_rows(trace));
+  std::string w;
+  for (std::size_t i = 0; i < trace.weights.size(); ++i)
+    w += fmt::format("{},{},{},{}\n", trace.update, i + 1, num(trace.log_weights[i]), num(trace.weights[i]));
+  append(dir_ / "trace" / fmt::format("trial-{}-weights.csv", trace.trial), "update,sample,log_weight,weight\n", w);
+  write_run_json("running", "");
+}
+
+nlohmann::json RunDirectory::summary_json(const RunInfo& info, const std::vector<TrialRecord>& trials) {
+  std::vector<double> cum, fin, rc, rf, tc, tf;
+  nlohmann::json per = nlohmann::json::array();
+  for (const TrialRecord& t : trials) {
+    cum.push_back(t.cumulative_reward);
+    fin.push_back(t.final_reward());
+    rc.push_back(t.random.cumulative_reward);
+    rf.push_back(t.random.test_return.mean);
+    tc.push_back(t.true_model.cumulative_reward);
+    tf.push_back(t.true_model.test_return.mean);
+    per.push_back({{"trial", t.trial},
+                   {"cumulative_reward", t.cumulative_reward},
+                   {"final_reward", t.final_reward()},
+                   {"updates", t.updates.size()},
+                   {"agent_steps", t.agent_steps},
+                   {"agent_episodes", t.agent_episodes},
+                   {"expert_steps", t.expert_steps},
+                   {"expert_episodes", t.expert_episodes},
+                   {"random", {{"cumulative_reward", t.random.cumulative_reward}, {"final_reward", t.random.test_return.mean}}},
+                   {"true_model",
+                    {{"cumulative_reward", t.true_model.cumulative_reward}, {"final_reward", t.true_model.test_return.mean}}}});
+  }
+  const auto pair = [](const std::vector<double>& c, const std::vector<double>& f) {
+    return nlohmann::json{{"cumulative_reward", mean_ci_json(MeanCi::of(c))}, {"final_reward", mean_ci_json(MeanCi::of(f))}};
+  };
+  nlohmann::json j = {{"format", "ppi-summary"},
+                      {"version", 1},
+                      {"approach", info.approach},
+                      {"paper", info.paper},
+                      {"environment", info.environment},
+                      {"seed", info.seed},
+                      {"trials", trials.size()},
+                      {"agent", pair(cum, fin)},
+                      {"random", pair(rc, rf)},
+                      {"true_model", pair(tc, tf)},
+                      {"per_trial", per}};
+  return j;
+}
+
+std::string RunDirectory::table_md(const RunInfo& info, const std::vector<TrialRecord>& trials) {
+  std::vector<double> cum, fin, rc, rf, tc, tf;
+  for (const TrialRecord& t : trials) {
+    cum.push_back(t.cumulative_reward);
+    fin.push_back(t.final_reward());
+    rc.push_back(t.random.cumulative_reward);
+    rf.push_back(t.random.test_return.mean);
+    tc.push_back(t.true_model.cumulative_reward);
+    tf.push_back(t.true_model.test_return.mean);
+  }
+  std::string out = fmt::format("# {} on {}\n\n", info.approach, info.environment);
+  out += fmt::format("{}; {} trial{}, seed {}. Mean ± 95% CI over trials (Student's t).\n\n", info.paper, trials.size(),
+                     trials.size() == 1 ? "" : "s", info.seed);
+  out += "| | cumulative reward | final reward |\n|---|---|---|\n";
+  out += fmt::format("| **{}** | {} | {} |\n", info.approach, cell(MeanCi::of(cum)), cell(MeanCi::of(fin)));
+  out += fmt::format("| random | {} | {} |\n", cell(MeanCi::of(rc)), cell(MeanCi::of(rf)));
+  out += fmt::format("| true model | {} | {} |\n", cell(MeanCi::of(tc)), cell(MeanCi::of(tf)));
+  out += "\nCumulative reward: the sum of the agent's training rewards over a trial (CHOICE C21). Final reward: the mean "
+         "undiscounted return of the test episodes after the last update (C20).\n";
+  return out;
+}
+
+void RunDirectory::trial(const TrialRecord& t) {
+  std::lock_guard<std::mutex> g(lock_);
+  trials_[t.trial] = t;
+  std::vector<TrialRecord> done;
+  for (const auto& [k, v] : trials_) done.push_back(v);
+  write_file_atomic(dir_ / "summary.json", summary_json(info_, done).dump(2) + "\n");
+  write_file_atomic(dir_ / "table.md", table_md(info_, done));
+  write_run_json("running", "");
+}
+
+void RunDirectory::samples(int trial, int update, const InferenceResult& result) {
+  const fs::path d = dir_ / "samples" / fmt::format("trial-{}", trial) / fmt::format("update-{:02}", update);
+  std::string weights = "sample,log_weight,weight,world_states,policy_nodes\n";
+  const std::vector<double> w = result.weights();
+  for (std::size_t i = 0; i < result.samples.size(); ++i) {
+    const RecordedSample& s = result.samples[i];
+    const std::string stem = fmt::format("{:03}", i + 1);
+    if (s.world) {
+      std::ostringstream text;
+      write_cassandra(text, s.world->pomdp);
+      write_file_atomic(d / fmt::format("model-{}.POMDP", stem), text.str());
+      if (i < result.planned.size() && result.planned[i]) {
+        const SolvedModel& plan = *result.planned[i];
+        if (plan.values) write_file_atomic(d / fmt::format("model-{}.policy.json", stem), plan.values->to_json(s.world->pomdp.action_names).dump() + "\n");
+        if (plan.controller) write_file_atomic(d / fmt::format("model-{}.fsc.json", stem), plan.controller->to_json_text() + "\n");
+      }
+    }
+    if (s.policy) write_file_atomic(d / fmt::format("policy-{}.fsc.json", stem), s.policy->fsc.to_json_text() + "\n");
+    weights += fmt::format("{},{},{},{},{}\n", i + 1, num(s.log_weight), num(w[i]), s.world ? s.world->num_instantiated : -1,
+                           s.policy ? s.policy->num_instantiated : -1);
+  }
+  write_file_atomic(d / "weights.csv", weights);
+}
+
+void RunDirectory::finish(const std::string& status, double seconds, const std::string& message) {
+  std::lock_guard<std::mutex> g(lock_);
+  finished_ = now_iso();
+  seconds_total_ = seconds;
+  write_run_json(status, message);
+}
+
+}  // namespace ppi

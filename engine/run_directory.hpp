@@ -1,0 +1,82 @@
+#pragma once
+// The directory a `ppi infer` run leaves (docs/formats.md describes every file):
+//   run.json       the resolved spec, seed, threads, versions, command line, start/end time,
+//                  status (running, complete, interrupted, failed), seconds per phase
+//   curves.csv     one row per trial × update (the learning curves)
+//   summary.json   Table 1's columns for this approach beside the random and true-model policies
+//   table.md       the same as a Markdown table
+//   trace/trial-T.csv          every sweep of every update of trial T (kernels' figures)
+//   trace/trial-T-weights.csv  the samples' weights at every update of trial T
+//   samples/trial-T/update-U/  with --save-samples: the sampled models (.POMDP) and their plans,
+//                              the sampled controllers (FSC JSON), loadable by `ppi evaluate`
+// Every file except the per-trial traces is rewritten whole through a temporary file and a rename
+// after every finished update, so a reader never sees a torn file; curves.csv and summary.json
+// hold no timing, so they are byte-identical for the same spec and seed whatever --threads is.
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "engine/experiment.hpp"
+
+namespace ppi {
+
+/// What run.json says about the run besides its results.
+struct RunInfo {
+  std::string spec_path;
+  std::string spec_text;  ///< the resolved spec (`ppi explain`'s text)
+  std::string approach;
+  std::string paper;      ///< "approach #3 (joint model-policy inference)"
+  std::string environment;
+  std::string episode_end;
+  std::string command_line;
+  std::uint64_t seed = 1;
+  int threads = 1;
+  nlohmann::json program;  ///< InferenceProgram::to_json()
+  nlohmann::json graph;    ///< FactorGraph::to_json()
+};
+
+/// Writes a run directory as the run goes. Thread-safe.
+class RunDirectory {
+ public:
+  /// Creates `dir` (it must not hold a run already unless `force`), writes run.json with status
+  /// "running". Throws ppi::UsageError when the directory holds another run and !force.
+  RunDirectory(std::filesystem::path dir, RunInfo info, bool force);
+
+  const std::filesystem::path& path() const { return dir_; }
+  /// After every update: curves.csv, the trial's trace files, run.json.
+  void update(const UpdateRecord& row, const UpdateTrace& trace);
+  /// After every trial: summary.json and table.md.
+  void trial(const TrialRecord& trial);
+  /// The samples of one update (--save-samples).
+  void samples(int trial, int update, const InferenceResult& result);
+  /// The end: status "complete", "interrupted" or "failed" (with the message), end time, seconds.
+  void finish(const std::string& status, double seconds, const std::string& message = {});
+
+  /// curves.csv's text for rows sorted by (trial, update) (exposed for tests).
+  static std::string curves_csv(const std::vector<UpdateRecord>& rows);
+  /// summary.json's document for complete trials (in trial order).
+  static nlohmann::json summary_json(const RunInfo& info, const std::vector<TrialRecord>& trials);
+  /// table.md's text.
+  static std::string table_md(const RunInfo& info, const std::vector<TrialRecord>& trials);
+
+ private:
+  void write_run_json(const std::string& status, const std::string& message);
+
+  std::filesystem::path dir_;
+  RunInfo info_;
+  std::string started_;
+  std::mutex lock_;
+  std::map<std::pair<int, int>, UpdateRecord> rows_;
+  std::map<int, TrialRecord> trials_;
+  double seconds_inference_ = 0, seconds_planning_ = 0, seconds_test_ = 0;
+  std::string finished_;
+  double seconds_total_ = 0;
+};
+
+/// The default run directory: runs/<spec file stem>-<local time YYYYmmdd-HHMMSS>.
+std::filesystem::path default_run_directory(const std::string& spec_path);
+
+}  // namespace ppi

@@ -1,0 +1,33 @@
+#pragma once
+// The coupling factor f_M(π) of the paper's Fig. 1(b) in the forms approach #3's MH step needs
+// (algorithms.md §8.3, CHOICEs C15 and C16), for an iFSC policy π with K instantiated nodes (node K
+// is the aggregate node of §3.3) and a finite world model M:
+//   exp_value   log f_M(π) = a·V(π | M)                                 (Eq. 8's exp{V}, a = 1/T)
+//   smoothed    log f_M(π) = −a·(V(π | M) − V(π_M | M))²                (the smoothed δ(plan(M)), sign fixed)
+//   counts      log f_M(π) = a·Σ_{n<K} [Σ_a ψ_M(a|n) log ψ(a|n) + Σ_{o,n'} η̃_M(n'|n,o) log η(n'|n,o)]
+//               (the Dirichlet-count approximation of Eq. 9 that the policy step is conjugate to)
+// where π_M is π improved by BPI in M without adding nodes, so it stays node-aligned with π
+// (C16), and η̃ is the action average of C8. V is the exact controller value at the model's b0 and
+// the controller's start distribution (C7).
+#include <string>
+
+#include "inference/planning/bpi.hpp"
+#include "runtime/fsc.hpp"
+#include "runtime/pomdp.hpp"
+
+namespace ppi {
+
+enum class CouplingForm { exp_value, smoothed, counts };
+
+/// "exp_value", "smoothed", "counts" (the registry's coupling names); std::invalid_argument otherwise.
+CouplingForm coupling_form(const std::string& name);
+
+/// π improved in M by BPI with `options`, node addition disabled (node-aligned with π).
+Fsc improve_in_model(const Fsc& policy, const Pomdp& model, BpiOptions options);
+
+/// log f_M(π) at scale a ≥ 0 (see the header comment). `instantiated` = K. `improved` is π_M when
+/// the caller has it already (smoothed, counts); otherwise it is computed with `bpi`.
+double coupling_log_factor(CouplingForm form, double scale, const Fsc& policy, int instantiated, const Pomdp& model,
+                           const BpiOptions& bpi, const Fsc* improved = nullptr);
+
+}  // namespace ppi

@@ -1,0 +1,42 @@
+#include "runtime/episode_end.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+namespace ppi {
+namespace {
+
+std::string names(const std::vector<int>& ids, const std::vector<std::string>& table) {
+  std::string out;
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    const auto id = static_cast<std::size_t>(ids[i]);
+    out += fmt::format("{}{}", i == 0 ? "" : i + 1 == ids.size() ? " or " : ", ", id < table.size() ? table[id] : std::to_string(ids[i]));
+  }
+  return out;
+}
+
+}  // namespace
+
+bool EpisodeEnd::ends(int action, int next_state, double r) const {
+  if (std::find(actions.begin(), actions.end(), action) != actions.end()) return true;
+  if (std::find(states.begin(), states.end(), next_state) != states.end()) return true;
+  return reward && std::abs(r - *reward) <= 1e-9 * std::max(1.0, std::abs(*reward));
+}
+
+std::string EpisodeEnd::describe(const Pomdp& pomdp) const {
+  std::vector<std::string> parts;
+  if (!actions.empty()) parts.push_back("after " + names(actions, pomdp.action_names));
+  if (!states.empty()) {
+    parts.push_back(states.size() <= 4 ? "on entering " + names(states, pomdp.state_names)
+                                       : fmt::format("on entering one of {} goal states", states.size()));
+  }
+  if (reward) parts.push_back(fmt::format("on a reward of {}", *reward));
+  if (parts.empty()) return "never (the step cap only)";
+  std::string out;
+  for (std::size_t i = 0; i < parts.size(); ++i) out += (i ? "; or " : "") + parts[i];
+  return out;
+}
+
+}  // namespace ppi
