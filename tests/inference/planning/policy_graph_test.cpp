@@ -1,0 +1,334 @@
+#include "inference/planning/policy_graph.hpp"
+
+#include <algorithm>
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <limits>
+#include <nlohmann/json.hpp>
+
+#include "inference/planning/bpi.hpp"
+#include "inference/planning/fsc_evaluation.hpp"
+#include "inference/planning/pbvi.hpp"
+#include "planning_fixtures.hpp"
+#include "runtime/belief.hpp"
+#include "runtime/diagnostic.hpp"
+#include "runtime/evaluation.hpp"
+#include "stdlib/cassandra.hpp"
+
+using namespace ppi;
+using ppi::testing::problem_path;
+
+namespace {
+
+PbviResult pbvi(const Pomdp& p, int backups) {
+  PbviOptions o;
+  o.beliefs = 500;
+  o.backups = backups;
+  return solve_pbvi(p, o);
+}
+
+/// Runs a PolicyGraph deterministically without drawing from the Rng, and alongside it the greedy
+/// alpha-vector policy on the exact belief: acts with the greedy policy when `follow_greedy`
+/// (counting the steps where the graph's node would have acted otherwise), else with the graph.
+/// Since neither policy draws random numbers, the world sees the same random numbers in both modes.
+class LockstepController : public Controller {
+ public:
+  LockstepController(const Pomdp& p, const AlphaVectors& values, const PolicyGraph& g, bool follow_greedy)
+      : greedy_(p, values), g_(g), follow_greedy_(follow_greedy), Z_(p.num_observations()) {}
+  void reset(Rng& rng) override {
+    greedy_.reset(rng);
+    node_ = 0;
+  }
+  int act(Rng& rng) override {
+    const int a_graph = g_.action_of_node[static_cast<std::size_t>(node_)];
+    const int a_greedy = greedy_.act(rng);
+    ++steps;
+    if (a_graph != a_greedy) {
+      ++disagreements;
+      // Material when the node's vector is not (tied for) the best at the exact belief.
+      const Eigen::VectorXd& b = greedy_.belief();
+      const AlphaVectors& gamma = greedy_.policy();
+      if (gamma.vector(g_.vector_of_node[static_cast<std::size_t>(node_)]).dot(b) < gamma.value(b) - 1e-9)
+        ++material;
+    }
+    return follow_greedy_ ? a_greedy : a_graph;
+  }
+  void observe(int action, int observation, Rng& rng) override {
+    greedy_.observe(action, observation, rng);
+    node_ = g_.successor[static_cast<std::size_t>(node_ * Z_ + observation)];
+  }
+  long steps = 0, disagreements = 0, material = 0;
+
+ private:
+  AlphaVectorController greedy_;
+  const PolicyGraph& g_;
+  bool follow_greedy_;
+  int Z_;
+  int node_ = 0;
+};
+
+/// The structural promises of build_policy_graph, checked edge by edge.
+void check_construction(const Pomdp& p, const AlphaVectors& gamma, const PolicyGraph& g) {
+  const int N = g.fsc.num_nodes(), Z = p.num_observations();
+  REQUIRE(N >= 1);
+  REQUIRE(N <= gamma.size());
+  REQUIRE_NOTHROW(g.fsc.validate());
+  REQUIRE(static_cast<int>(g.vector_of_node.size()) == N);
+  REQUIRE(static_cast<int>(g.successor.size()) == N * Z);
+  REQUIRE(static_cast<int>(g.edge.size()) == N * Z);
+  CHECK(g.fsc.start()[0] == 1.0);
+  CHECK(g.vector_of_node[0] == gamma.best_index(p.start));
+  CHECK(g.witness[0] == p.start);
+  CHECK(g.witness_value[0] == Approx(gamma.value(p.start)).margin(1e-9));
+  std::vector<int> seen(static_cast<std::size_t>(gamma.size()), 0);
+  for (int n = 0; n < N; ++n) {
+    const int k = g.vector_of_node[static_cast<std::size_t>(n)];
+    CHECK(++seen[static_cast<std::size_t>(k)] == 1);  // one node per vector
+    const int a = gamma.action(k);
+    CHECK(g.action_of_node[static_cast<std::size_t>(n)] == a);
+    CHECK(g.fsc.psi()(n, a) == 1.0);
+    for (int o = 0; o < Z; ++o) {
+      const int m = g.successor[static_cast<std::size_t>(n * Z + o)];
+      for (int b = 0; b < p.num_actions(); ++b) CHECK(g.fsc.eta(n, b, o, m) == 1.0);  // every action's row
+      const Eigen::VectorXd x = predict(p, g.witness[static_cast<std::size_t>(n)], a)
+                                    .cwiseProduct(Eigen::VectorXd(p.O[static_cast<std::size_t>(a)].col(o)));
+      if (x.sum() > 0 && g.edge[static_cast<std::size_t>(n * Z + o)] == PolicyGraphEdge::best) {
+        const Eigen::VectorXd b = x / x.sum();
+        INFO("node " << n << ", observation " << o);
+        CHECK(gamma.vector(g.vector_of_node[static_cast<std::size_t>(m)]).dot(b) >= gamma.value(b) - 1e-9);
+      }
+      if (g.edge[static_cast<std::size_t>(n * Z + o)] == PolicyGraphEdge::impossible) {
+        CHECK(m == n);
+        CHECK(Eigen::VectorXd(p.O[static_cast<std::size_t>(a)].col(o)).sum() == 0.0);
+      }
+    }
+  }
+}
+
+}  // namespace
+
+TEST_CASE("Policy graph of converged PBVI on tiger.95 is the listen-until-two controller worth 19.37",
+          "[policy_graph][planning]") {
+  const Pomdp p = read_cassandra_file(problem_path("tiger.95.POMDP"));
+  const PbviResult r = pbvi(p, 100);
+  const PolicyGraph g = build_policy_graph(p, r.policy);
+  check_construction(p, r.policy, g);
+  const double v = fsc_value(g.fsc, p);
+  INFO("|Γ| = " << r.policy.size() << ", nodes " << g.fsc.num_nodes() << ", V_Γ(b0) = " << r.value_at_start
+                << ", graph " << v);
+  CHECK(v == Approx(19.3714).margin(0.1));
+  CHECK(v >= r.value_at_start - 1e-6);  // converged Γ: the graph realises V_Γ(b0)
+  // Listen-until-two: a listen start node, a listen node on each side, and one open node per side.
+  CHECK(g.fsc.num_nodes() == 5);
+  CHECK(g.action_of_node[0] == 0);
+  int listen = 0, open = 0;
+  for (int n = 0; n < g.fsc.num_nodes(); ++n) {
+    if (g.action_of_node[static_cast<std::size_t>(n)] == 0) {
+      ++listen;
+      // The two growls lead to different nodes (the count of growls matters).
+      CHECK(g.successor[static_cast<std::size_t>(2 * n)] != g.successor[static_cast<std::size_t>(2 * n + 1)]);
+    } else {
+      ++open;
+      // Opening resets the tiger: back to the start node whatever is heard.
+      CHECK(g.successor[static_cast<std::size_t>(2 * n)] == 0);
+      CHECK(g.successor[static_cast<std::size_t>(2 * n + 1)] == 0);
+    }
+  }
+  CHECK(listen == 3);
+  CHECK(open == 2);
+  CHECK(g.unobserved_edges == 0);
+}
+
+TEST_CASE("Policy graph of 25-backup PBVI: exact value against the greedy policy's simulated return",
+          "[policy_graph][planning][slow]") {
+  // Measured (seed 7, 4000 episodes of 300 steps; γ^300·max|R|/(1−γ) is below 1e-4 here):
+  //   tiger.95       |Γ| 5,  5 nodes, graph 19.3714, V_Γ(b0) 13.415, greedy 19.99 ± 0.92
+  //   shuttle.95     |Γ| 40, 6 nodes, graph 32.8897, V_Γ(b0) 22.626, greedy 33.06 ± 0.15
+  //   network        |Γ| 43, 24 nodes, graph 293.19, V_Γ(b0) 213.58, greedy 290.8 ± 5.6
+  //   RockSample 4,4 |Γ| 63, 13 nodes, graph 15.639, V_Γ(b0) 16.163, greedy 15.63 ± 0.18
+  // V_Γ(b0) is a horizon-25 value, not comparable to the infinite-horizon graph and greedy
+  // values, except on RockSample, where both fall 0.52 short of it (the greedy policy of an
+  // unconverged Γ does not realise Γ's own bound).
+  const char* file = GENERATE("tiger.95.POMDP", "shuttle.95.POMDP", "network.POMDP", "RockSample_4_4.pomdp");
+  const Pomdp p = read_cassandra_file(problem_path(file));
+  const PbviResult r = pbvi(p, 25);
+  const PolicyGraph g = build_policy_graph(p, r.policy);
+  check_construction(p, r.policy, g);
+  const double v = fsc_value(g.fsc, p);
+  const int steps = 300;
+  LockstepController greedy(p, r.policy, g, true);
+  const SimulatedReturn sim = simulate_return(p, greedy, 4000, steps, 7);
+  const double tail = std::pow(p.discount, steps) * p.R.cwiseAbs().maxCoeff() / (1 - p.discount);
+  INFO(file << ": |Γ| " << r.policy.size() << ", nodes " << g.fsc.num_nodes() << ", V_Γ(b0) " << r.value_at_start
+            << ", graph " << v << ", greedy " << sim.mean << " ± " << sim.ci95 << ", the graph disagrees on "
+            << greedy.disagreements << " of " << greedy.steps << " greedy steps (" << greedy.material
+            << " where its vector is not the best at the exact belief)");
+  CHECK(std::abs(v - sim.mean) <= 1.5 * sim.ci95 + tail);
+  // Along the greedy policy's own trajectories the graph's node vector is always (tied for) the
+  // best at the exact belief on these four problems, so the graph and the greedy policy are the
+  // same policy there (measured: no action differs on tiger, shuttle and network; on RockSample
+  // they differ only among tied vectors, after the exit, where every action is worth 0).
+  CHECK(greedy.material == 0);
+}
+
+TEST_CASE("BPI from the policy graph never lowers its exact value", "[policy_graph][planning][bpi]") {
+  // Measured at PBVI 500 × 25: tiger 19.3714 → 19.3714, shuttle 32.8897 → 32.8897,
+  // network 293.185 → 293.185, RockSample(4,4) 15.639 → 15.639 (one sweep, no node added).
+  const char* file = GENERATE("tiger.95.POMDP", "shuttle.95.POMDP", "network.POMDP", "RockSample_4_4.pomdp");
+  const Pomdp p = read_cassandra_file(problem_path(file));
+  const PbviResult r = pbvi(p, 25);
+  const Fsc graph = policy_graph(p, r.policy);
+  const FscEvaluation before = evaluate_fsc(graph, p);
+  const double v_old = fsc_start_value(graph, p, before.V);
+  BpiOptions o;
+  o.iterations = 1;
+  const BpiResult b = bounded_policy_iteration(p, graph, o);
+  REQUIRE(b.trace.size() == 1);
+  const double v_new = fsc_value(b.fsc, p);
+  INFO(file << ": graph " << v_old << " (" << graph.num_nodes() << " nodes), after one BPI sweep " << v_new << " ("
+            << b.fsc.num_nodes() << " nodes, " << b.trace[0].improved_nodes << " improved)");
+  CHECK(b.initial_value == Approx(v_old).margin(1e-9));
+  CHECK(v_new >= v_old - 1e-8);
+  CHECK(b.trace[0].value >= v_old - 1e-8);
+  REQUIRE(b.V.rows() >= before.V.rows());
+  CHECK((before.V - b.V.topRows(before.V.rows())).maxCoeff() <= 1e-8);
+}
+
+TEST_CASE("Policy graph is deterministic and validates", "[policy_graph][planning]") {
+  SECTION("shuttle.95 at 25 backups") {
+    const Pomdp p = read_cassandra_file(problem_path("shuttle.95.POMDP"));
+    const PbviResult r = pbvi(p, 25);
+    const PolicyGraph a = build_policy_graph(p, r.policy), b = build_policy_graph(p, r.policy);
+    check_construction(p, r.policy, a);
+    CHECK(a.fsc == b.fsc);
+    CHECK(a.vector_of_node == b.vector_of_node);
+    CHECK(a.successor == b.successor);
+    CHECK(policy_graph(p, r.policy) == a.fsc);
+    CHECK(a.fsc.action_independent());
+    // From the JSON form and back.
+    CHECK(Fsc::from_json(a.fsc.to_json()) == a.fsc);
+  }
+  SECTION("random POMDPs") {
+    for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+      const Pomdp p = ppi::testing::random_pomdp(seed, 6, 3, 3, 0.4);
+      PbviOptions o;
+      o.beliefs = 80;
+      o.backups = 15;
+      o.seed = seed;
+      const PbviResult r = solve_pbvi(p, o);
+      INFO("seed " << seed << ": |Γ| " << r.policy.size());
+      const PolicyGraph a = build_policy_graph(p, r.policy), b = build_policy_graph(p, r.policy);
+      check_construction(p, r.policy, a);
+      CHECK(a.fsc == b.fsc);
+      CHECK(a.witness == b.witness);
+    }
+  }
+}
+
+TEST_CASE("Policy graph respects max_nodes: the first nodes are the uncapped graph's", "[policy_graph][planning]") {
+  const Pomdp p = read_cassandra_file(problem_path("network.POMDP"));
+  const PbviResult r = pbvi(p, 25);
+  const PolicyGraph full = build_policy_graph(p, r.policy);
+  const int N = full.fsc.num_nodes();
+  REQUIRE(N > 4);
+  CHECK(full.capped_edges == 0);
+  for (int cap : {1, 2, N / 2, N - 1, N, N + 5}) {
+    PolicyGraphOptions o;
+    o.max_nodes = cap;
+    const PolicyGraph g = build_policy_graph(p, r.policy, o);
+    INFO("max_nodes " << cap << ": " << g.fsc.num_nodes() << " nodes, " << g.capped_edges << " capped edges");
+    check_construction(p, r.policy, g);
+    CHECK(g.fsc.num_nodes() == std::min(cap, N));
+    // Breadth-first creation is the same until the cap is hit.
+    CHECK(std::equal(g.vector_of_node.begin(), g.vector_of_node.end(), full.vector_of_node.begin()));
+    CHECK((g.capped_edges > 0) == (cap < N));
+    if (cap >= N) CHECK(g.fsc == full.fsc);
+    CHECK(std::isfinite(fsc_value(g.fsc, p)));
+  }
+  PolicyGraphOptions one;
+  one.max_nodes = 1;
+  const PolicyGraph g = build_policy_graph(p, r.policy, one);
+  for (int s : g.successor) CHECK(s == 0);
+}
+
+TEST_CASE("Policy graph merge_tolerance reuses nodes near the best", "[policy_graph][planning]") {
+  const Pomdp p = read_cassandra_file(problem_path("network.POMDP"));
+  const PbviResult r = pbvi(p, 25);
+  const PolicyGraph exact = build_policy_graph(p, r.policy);
+  CHECK(exact.merged_edges == 0);
+  PolicyGraphOptions o;
+  o.merge_tolerance = 1e12;  // everything merges into the start node
+  const PolicyGraph all = build_policy_graph(p, r.policy, o);
+  CHECK(all.fsc.num_nodes() == 1);
+  o.merge_tolerance = 5;
+  const PolicyGraph some = build_policy_graph(p, r.policy, o);
+  INFO("merge_tolerance 5: " << some.fsc.num_nodes() << " nodes (exact: " << exact.fsc.num_nodes() << "), "
+                             << some.merged_edges << " merged edges");
+  check_construction(p, r.policy, some);
+  CHECK(some.fsc.num_nodes() <= exact.fsc.num_nodes());
+  CHECK(some.merged_edges > 0);
+}
+
+TEST_CASE("Policy graph: observations unseen from the witness and impossible observations", "[policy_graph][planning]") {
+  // Two states that never change; "look" reports the state exactly (o0, o1) and never o2.
+  Pomdp p;
+  p.state_names = {"s0", "s1"};
+  p.action_names = {"look"};
+  p.observation_names = {"o0", "o1", "o2"};
+  p.discount = 0.9;
+  p.T = {sparse_rows(Eigen::MatrixXd::Identity(2, 2))};
+  Eigen::MatrixXd O = Eigen::MatrixXd::Zero(2, 3);
+  O(0, 0) = 1;
+  O(1, 1) = 1;
+  p.O = {sparse_cols(O)};
+  p.R = Eigen::MatrixXd::Zero(2, 1);
+  p.start = Eigen::Vector2d(1, 0);
+  p.validate();
+  Eigen::MatrixXd vectors(2, 2);
+  vectors << 1, 0, 0, 1;
+  const AlphaVectors gamma(vectors, {0, 0});
+  const PolicyGraph g = build_policy_graph(p, gamma);
+  // Node 0 (α0, witness s0): o0 stays; o1 is unseen from s0, so it is chosen at b ∝ O(·,o1) = s1,
+  // which creates node 1 (α1); o2 can never follow "look": a self-loop.
+  REQUIRE(g.fsc.num_nodes() == 2);
+  CHECK(g.vector_of_node == std::vector<int>{0, 1});
+  CHECK(g.successor == std::vector<int>{0, 1, 0, 0, 1, 1});
+  CHECK(g.edge == std::vector<PolicyGraphEdge>{PolicyGraphEdge::best, PolicyGraphEdge::best, PolicyGraphEdge::impossible,
+                                               PolicyGraphEdge::best, PolicyGraphEdge::best, PolicyGraphEdge::impossible});
+  CHECK(g.unobserved_edges == 2);
+  CHECK(g.witness[1] == Eigen::Vector2d(0, 1));
+  check_construction(p, gamma, g);
+
+  SECTION("RockSample(4,4): the moves never report obad, so those edges are self-loops") {
+    const Pomdp rs = read_cassandra_file(problem_path("RockSample_4_4.pomdp"));
+    const PbviResult r = pbvi(rs, 25);
+    const PolicyGraph h = build_policy_graph(rs, r.policy);
+    check_construction(rs, r.policy, h);
+    int impossible = 0;
+    for (auto e : h.edge) impossible += e == PolicyGraphEdge::impossible;
+    CHECK(impossible > 0);
+  }
+}
+
+TEST_CASE("Policy graph rejects bad options and mismatched policies", "[policy_graph][planning]") {
+  const Pomdp p = read_cassandra_file(problem_path("tiger.95.POMDP"));
+  const AlphaVectors gamma = AlphaVectors::immediate_reward(p);
+  PolicyGraphOptions o;
+  o.max_nodes = -1;
+  CHECK_THROWS_AS(build_policy_graph(p, gamma, o), UsageError);
+  CHECK_THROWS_WITH(validate(o), Catch::Contains("max_nodes = -1"));
+  o = {};
+  o.merge_tolerance = -1;
+  CHECK_THROWS_AS(validate(o), UsageError);
+  o.merge_tolerance = std::numeric_limits<double>::quiet_NaN();
+  CHECK_THROWS_WITH(validate(o), Catch::Contains("merge_tolerance"));
+  CHECK_NOTHROW(validate(PolicyGraphOptions{}));
+  CHECK_THROWS_AS(build_policy_graph(p, AlphaVectors()), std::invalid_argument);
+  CHECK_THROWS_AS(build_policy_graph(p, AlphaVectors(Eigen::MatrixXd::Zero(3, 1), {0})), std::invalid_argument);
+  CHECK_THROWS_AS(build_policy_graph(p, AlphaVectors(Eigen::MatrixXd::Zero(2, 1), {3})), std::invalid_argument);
+  // Γ_0 on tiger: listen at b0, and listening never changes which reward vector is best at ½-ish beliefs.
+  const PolicyGraph g = build_policy_graph(p, gamma);
+  check_construction(p, gamma, g);
+  CHECK(fsc_value(g.fsc, p) <= 19.3714 + 1e-6);
+}
+
