@@ -23,7 +23,9 @@ Action add_problems_command(CLI::App& app, const GlobalOptions& g) {
         else params.back()["choices"] = prm.choices;
         signature += fmt::format("{}{}={}", signature.empty() ? "" : ", ", prm.name, prm.default_value);
       }
+      const std::string ends = domains::builtin_episode_end(info.name, p).describe(p);
       list.push_back({{"name", info.name},
+                      {"episode_end", ends},
                       {"states", p.num_states()},
                       {"actions", p.num_actions()},
                       {"observations", p.num_observations()},
@@ -33,6 +35,7 @@ Action add_problems_command(CLI::App& app, const GlobalOptions& g) {
       say(g, fmt::format("builtin:{:<{}} {:>6} states {:>3} actions {:>3} observations  {}\n", info.name, width,
                          p.num_states(), p.num_actions(), p.num_observations(), info.description));
       if (!signature.empty()) say(g, fmt::format("        {:<{}} parameters: {}\n", "", width, signature));
+      say(g, fmt::format("        {:<{}} an episode ends {}\n", "", width, ends));
     }
     if (g.json) emit_json(list);
     return 0;

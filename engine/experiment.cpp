@@ -66,8 +66,8 @@ Episode run_episode(const World& world, Rng& rng, int cap, long long budget, Sou
   return ep;
 }
 
-/// Test episodes of a frozen agent: each from the agent as it is now; episode e on the stream
-/// make_rng(base, {e}).
+}  // namespace
+
 void test_agent(const SampleAgent& agent, const World& world, const Protocol& protocol, std::uint64_t base,
                 MeanCi& undiscounted, MeanCi& discounted) {
   std::vector<double> u, d;
@@ -84,6 +84,8 @@ void test_agent(const SampleAgent& agent, const World& world, const Protocol& pr
   undiscounted = MeanCi::of(u);
   discounted = MeanCi::of(d);
 }
+
+namespace {
 
 /// A policy that does not learn, through the same protocol: N interactions in capped episodes,
 /// then the test episodes.
@@ -107,12 +109,13 @@ ReferenceRecord run_reference(const SampleAgent& agent, const World& world, cons
   return rec;
 }
 
+}  // namespace
+
 bool acts_with_policies(const InferenceProgram& program) {
   const Argument* a = program.settings.find("act_with");
   return a && a->value.type == Value::Type::word && a->value.text == "policies";
 }
 
-/// The agent of an update's samples.
 SampleAgent agent_of(const InferenceResult& res, const InferenceProgram& program, const IpomdpProblem& problem) {
   std::vector<double> log_weights;
   if (acts_with_policies(program)) {
@@ -134,6 +137,8 @@ SampleAgent agent_of(const InferenceResult& res, const InferenceProgram& program
   if (models.empty()) throw std::runtime_error("the update recorded no world model to act with (is the plan chain empty?)");
   return SampleAgent::of_models(std::move(models), std::move(log_weights), problem.rewards);
 }
+
+namespace {
 
 double mean_or(const std::vector<double>& v, double fallback) {
   if (v.empty()) return fallback;
@@ -225,7 +230,14 @@ ExperimentResult run_experiment(const FactorGraph& graph, const InferenceProgram
   truth->reward_probs = deterministic_reward_probs(world.pomdp, problem.rewards);
   truth->rvals = problem.rewards.values();
   truth->num_instantiated = world.pomdp.num_states();
-  const auto truth_plan = std::make_shared<const SolvedModel>(solve_plan_chain(world.pomdp, planners, derive_seed(seed, {kReferenceStream})));
+  // The ceiling is the true model's alpha-vector plan (the chain's PBVI or QMDP): BPI on the policy
+  // graph of a large true model would cost minutes and does not change how the agent acts.
+  std::vector<PlannerSettings> value_planners;
+  for (const PlannerSettings& p : planners)
+    if (p.name != "bpi") value_planners.push_back(p);
+  if (value_planners.empty()) value_planners = planners;
+  const auto truth_plan =
+      std::make_shared<const SolvedModel>(solve_plan_chain(world.pomdp, value_planners, derive_seed(seed, {kReferenceStream})));
   const SampleAgent true_agent = SampleAgent::of_models({ModelTracker(truth, truth_plan)}, {}, problem.rewards);
 
   const int outer = std::max(1, std::min(options.threads, protocol.trials));

@@ -135,6 +135,19 @@ struct World {
 /// Builds the environment of `graph` through its registry entry.
 World make_world(const FactorGraph& graph, const Registry& registry, bool domain_episode_end);
 
+/// Test episodes of a frozen agent (not added to any data): `protocol.test_episodes` episodes of
+/// at most `protocol.episode_cap` steps with `protocol.test_act`, each from the agent as it is
+/// now; episode e draws from make_rng(base, {e}).
+void test_agent(const SampleAgent& agent, const World& world, const Protocol& protocol, std::uint64_t base,
+                MeanCi& undiscounted, MeanCi& discounted);
+
+/// Whether the approach acts with its controller samples (`act_with = policies`, C27).
+bool acts_with_policies(const InferenceProgram& program);
+
+/// The agent of an update's samples: controllers when the approach acts with policies, else
+/// every recorded world model with its plan and weight.
+SampleAgent agent_of(const InferenceResult& result, const InferenceProgram& program, const IpomdpProblem& problem);
+
 /// Runs the protocol. Throws KernelFailure / ExperimentFailure naming the trial and update.
 ExperimentResult run_experiment(const FactorGraph& graph, const InferenceProgram& program, const Registry& registry,
                                 const ExperimentOptions& options, const ExperimentObserver& observer = {});

@@ -373,7 +373,7 @@ void register_planners(Registry& r) {
 
   Entry bpi = entry("bpi", "bounded policy iteration of a finite-state controller (Poupart & Boutilier 2003)",
                     {Param::integer("iterations", "improvement sweeps (the paper: one per sampled model)").range(0, 1000000).defaults_to(d.bpi.iterations),
-                     Param::integer("nodes", "node cap of the escape step").range(1, 100000).defaults_to(d.bpi.max_nodes)},
+                     Param::integer("nodes", "node cap: of the policy graph BPI starts from in a plan chain, and of its escape step").range(1, 100000).defaults_to(d.bpi.max_nodes)},
                     "plan bpi(iterations = 1);");
   bpi.make_planner = [](const ResolvedCall& c) {
     PlannerSettings s;

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <limits>
 #include <stdexcept>
@@ -52,8 +53,12 @@ SolvedModel solve_plan_chain(const Pomdp& pomdp, const std::vector<PlannerSettin
       step.value_kind = "upper bound";
       step.size = static_cast<int>(r.Q.cols());
     } else if (settings.name == "bpi") {
+      // The policy graph is capped at BPI's node budget: one BPI sweep costs an LP per node, and
+      // an uncapped graph of a large value function (hallway: 415 nodes) takes minutes.
+      PolicyGraphOptions graph_options;
+      graph_options.max_nodes = std::max(1, settings.bpi.max_nodes);
       Fsc start = out.controller ? *out.controller
-                  : out.values   ? policy_graph(pomdp, *out.values)
+                  : out.values   ? policy_graph(pomdp, *out.values, graph_options)
                                  : best_blind_controller(pomdp);
       BpiResult r = bounded_policy_iteration(pomdp, std::move(start), settings.bpi);
       step.value = r.value_trace().back();

@@ -2,9 +2,9 @@
 // plan(M): a model solved by the spec's chain of planners (`plan pbvi(...), bpi(...)`), in order.
 // An alpha-vector planner (PBVI, QMDP) gives the value function the agent acts with (Q(b, a) by
 // the one-step lookahead of CHOICE C4 for PBVI, bᵀQ for QMDP); BPI improves a controller: the
-// policy graph of the alpha vectors before it when there are some (the paper's "25 backups of
-// PBVI ... one iteration of bounded policy iteration"), else the best blind node. Each planner's
-// time, value and size are kept.
+// policy graph of the alpha vectors before it when there are some, capped at BPI's node budget
+// (the paper's "25 backups of PBVI ... one iteration of bounded policy iteration"), else the best
+// blind node. Each planner's time, value and size are kept.
 #include <cstdint>
 #include <optional>
 #include <string>

@@ -1,0 +1,144 @@
+// `ppi infer` from the command line: the run directory and its files, reproducibility across
+// thread counts, overrides, refusing to overwrite a run, failures and their exit codes, saved
+// samples that `ppi evaluate` reads, and a --plugin kernel running like a built-in.
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <string>
+
+#include "app/app_runner.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kSource = PPI_SOURCE_DIR;
+const std::string kPlugin = PPI_CUSTOM_KERNEL_PLUGIN;
+
+std::string example(const std::string& name) { return kSource + "/examples/" + name; }
+
+/// A fresh directory under the temp directory (removed first).
+fs::path fresh(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("ppi_infer_" + std::to_string(::getpid()) + "_" + name);
+  fs::remove_all(d);
+  return d;
+}
+
+const std::string kTiny =
+    " --set experiment.trials=2 --set experiment.iterations=150 --set experiment.update_every=50"
+    " --set experiment.episode_cap=20 --set experiment.test_episodes=4 --set infer.burnin=10 --set infer.samples=4"
+    " --set infer.thin=2 --set pbvi.beliefs=30 --set pbvi.backups=5";
+
+int lines(const std::string& text) { return static_cast<int>(std::count(text.begin(), text.end(), '\n')); }
+
+}  // namespace
+
+TEST_CASE("ppi infer: writes the run directory, every file parses", "[cli][infer]") {
+  const fs::path dir = fresh("files");
+  const auto r = run_ppi("infer " + example("ipomdp_tiger.ppl") + " --out " + dir.string() + kTiny + " --seed 5");
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  CHECK_THAT(r.out, Catch::Contains("| **ipomdp** |") && Catch::Contains("| random |") && Catch::Contains("| true model |"));
+  CHECK_THAT(r.err, Catch::Contains("trial 2/2 update"));
+
+  const auto run = nlohmann::json::parse(slurp(dir / "run.json"));
+  CHECK(run["status"] == "complete");
+  CHECK(run["seed"] == 5);
+  CHECK(run["approach"] == "ipomdp");
+  CHECK_THAT(run["spec"].get<std::string>(), Catch::Contains("experiment {"));
+  CHECK_THAT(run["command_line"].get<std::string>(), Catch::Contains("--seed 5"));
+  CHECK(run["episode_end"] == "after open-left or open-right");
+  CHECK(run.contains("started"));
+  CHECK(run.contains("finished"));
+  CHECK(run["seconds"]["total"].get<double>() > 0);
+
+  // Updates fall at the first episode end after each 50 interactions: 2 or 3 per trial.
+  const auto summary = nlohmann::json::parse(slurp(dir / "summary.json"));
+  const int u1 = summary["per_trial"][0]["updates"], u2 = summary["per_trial"][1]["updates"];
+  CHECK(u1 >= 2);
+  CHECK(u2 >= 2);
+  const std::string curves = slurp(dir / "curves.csv");
+  CHECK_THAT(curves, Catch::StartsWith("trial,update,n,expert_steps,"));
+  CHECK(lines(curves) == 1 + u1 + u2);
+
+  CHECK(summary["trials"] == 2);
+  CHECK(summary["agent"]["final_reward"]["n"] == 2);
+  CHECK(summary["random"]["cumulative_reward"]["mean"].get<double>() < 0);
+  CHECK(summary["per_trial"].size() == 2);
+  CHECK_THAT(slurp(dir / "table.md"), Catch::Contains("| **ipomdp** |"));
+
+  const std::string trace = slurp(dir / "trace" / "trial-1.csv");
+  CHECK_THAT(trace, Catch::StartsWith("trial,update,chain,phase,sweep,temperature,"));
+  CHECK(lines(trace) == 1 + u1 * 18);  // every update: 10 burn-in + 4 × 2 sweeps
+  CHECK(lines(slurp(dir / "trace" / "trial-2-weights.csv")) == 1 + u2 * 4);
+
+  // A directory holding a run is not overwritten without --force.
+  const auto again = run_ppi("infer " + example("ipomdp_tiger.ppl") + " --out " + dir.string() + kTiny);
+  CHECK(again.status == 2);
+  CHECK_THAT(again.err, Catch::Contains("already holds a run") && Catch::Contains("--force"));
+  CHECK(run_ppi("infer " + example("ipomdp_tiger.ppl") + " --out " + dir.string() + kTiny + " --force -q").status == 0);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("ppi infer: the same seed gives byte-identical curves and summary for --threads 1 and 2", "[cli][infer]") {
+  const fs::path a = fresh("t1"), b = fresh("t2");
+  REQUIRE(run_ppi("infer " + example("tiger.ppl") + " --out " + a.string() + kTiny + " --set infer.pool=4 -q --threads 1").status == 0);
+  REQUIRE(run_ppi("infer " + example("tiger.ppl") + " --out " + b.string() + kTiny + " --set infer.pool=4 -q --threads 2").status == 0);
+  CHECK(slurp(a / "curves.csv") == slurp(b / "curves.csv"));
+  CHECK(slurp(a / "summary.json") == slurp(b / "summary.json"));
+  CHECK(slurp(a / "trace" / "trial-2.csv") == slurp(b / "trace" / "trial-2.csv"));
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
+TEST_CASE("ppi infer: bad overrides are usage errors, a failure during the run exits 1 with its coordinates", "[cli][infer]") {
+  const fs::path dir = fresh("bad");
+  const auto key = run_ppi("infer " + example("tiger.ppl") + " --out " + dir.string() + " --set experiment.trails=2");
+  CHECK(key.status == 2);
+  CHECK_THAT(key.err, Catch::Contains("has no setting 'trails'"));
+  const auto range = run_ppi("infer " + example("tiger.ppl") + " --out " + dir.string() + " --set infer.burnin=-1");
+  CHECK(range.status == 2);
+  CHECK_THAT(range.err, Catch::Contains("out of range"));
+  // Forward search needs model samples; approach #3 acts with controllers by default.
+  const auto run = run_ppi("infer " + example("tiger.ppl") + " --out " + dir.string() + kTiny +
+                           " --set infer.pool=4 --set experiment.act=forward_search --seed 3 -q");
+  CHECK(run.status == 1);
+  CHECK_THAT(run.err, Catch::Contains("forward_search") && Catch::Contains("(trial 1, update 1, seed 3)"));
+  const auto status = nlohmann::json::parse(slurp(dir / "run.json"));
+  CHECK(status["status"] == "failed");
+  CHECK_THAT(status["message"].get<std::string>(), Catch::Contains("forward_search"));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("ppi infer: --save-samples writes models and plans that ppi evaluate reads", "[cli][infer]") {
+  const fs::path dir = fresh("samples");
+  REQUIRE(run_ppi("infer " + example("weighted_policy_tiger.ppl") + " --out " + dir.string() + kTiny +
+                  " --set experiment.trials=1 --save-samples -q")
+              .status == 0);
+  const fs::path u = dir / "samples" / "trial-1" / "update-01";
+  REQUIRE(fs::exists(u / "model-001.POMDP"));
+  REQUIRE(fs::exists(u / "model-001.policy.json"));
+  CHECK(fs::exists(u / "model-001.fsc.json"));
+  CHECK(fs::exists(u / "policy-001.fsc.json"));
+  CHECK(lines(slurp(u / "weights.csv")) == 1 + 4);
+  const auto ev = run_ppi("evaluate " + (u / "model-001.policy.json").string() + " " + (u / "model-001.POMDP").string() +
+                          " --episodes 20 --steps 20 --json");
+  INFO(ev.err);
+  CHECK(ev.status == 0);
+  const auto fsc = run_ppi("evaluate " + (u / "model-001.fsc.json").string() + " " + (u / "model-001.POMDP").string() + " --exact --json");
+  CHECK(fsc.status == 0);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("ppi infer --plugin: a user kernel runs exactly like a built-in", "[cli][infer][plugin]") {
+  const fs::path dir = fresh("plugin");
+  const auto r = run_ppi("infer --plugin " + kPlugin + " " + kSource + "/examples/custom_kernel/sticky.ppl --out " + dir.string() + " -q");
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  CHECK(lines(slurp(dir / "curves.csv")) == 1 + 2);  // 1 trial, updates at n = 100 and 200
+  const std::string trace = slurp(dir / "trace" / "trial-1.csv");
+  CHECK(lines(trace) == 1 + 2 * 30);  // 20 burn-in + 5 × 2 sweeps of sticky_gibbs per update
+  CHECK_THAT(slurp(dir / "run.json"), Catch::Contains("sticky_gibbs"));
+  fs::remove_all(dir);
+}

@@ -1,0 +1,261 @@
+// The experiment driver end to end (engine/experiment.hpp, engine/executor.hpp): every example
+// spec runs under a tiny protocol, the protocol's parameters do what they say, failures name
+// where they happened, and a zero-probability observation under every sampled model is survived.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <stdexcept>
+
+#include "engine/experiment.hpp"
+#include "engine/overrides.hpp"
+#include "engine/registry.hpp"
+#include "inference/prior_chain.hpp"
+#include "lang/lower.hpp"
+
+namespace fs = std::filesystem;
+using namespace ppi;
+
+namespace {
+
+/// The tiny protocol every test uses (what `--set` does on the command line).
+std::vector<std::string> tiny(const InferenceProgram& program) {
+  std::vector<std::string> s = {"experiment.trials=1",     "experiment.iterations=120", "experiment.update_every=60",
+                                "experiment.episode_cap=20", "experiment.test_episodes=3"};
+  if (program.approach == "em") {
+    s.push_back("infer.iterations=20");
+  } else {
+    s.insert(s.end(), {"infer.burnin=6", "infer.samples=3", "infer.thin=2"});
+    if (program.settings.find("pool")) s.push_back("infer.pool=3");
+  }
+  return s;
+}
+
+struct Compiled {
+  lang::Compilation c;
+  FactorGraph graph;
+  InferenceProgram program;
+};
+
+Compiled compile(const std::string& path_or_name, const Registry& registry, const std::vector<std::string>& extra = {},
+                 const std::string& text = {}) {
+  Compiled out{text.empty() ? lang::compile_file(path_or_name, registry) : lang::compile_text(path_or_name, text, registry), {}, {}};
+  INFO(lang::render(out.c.sources, out.c.diagnostics));
+  REQUIRE(out.c.ok());
+  out.graph = *out.c.graph;
+  std::vector<std::string> sets = tiny(*out.c.program);
+  sets.insert(sets.end(), extra.begin(), extra.end());
+  for (const ResolvedCall& p : out.graph.planners) {
+    if (p.entry == "pbvi") sets.insert(sets.end(), {"pbvi.beliefs=20", "pbvi.backups=4"});
+  }
+  for (const std::string& s : sets) apply_override(out.graph, registry, s);
+  ProgramBuild b = build_inference_program(out.graph, registry);
+  REQUIRE(b.ok());
+  out.program = *b.program;
+  return out;
+}
+
+bool finite_row(const UpdateRecord& r) {
+  return std::isfinite(r.test_return.mean) && std::isfinite(r.test_return.ci95) && std::isfinite(r.cumulative_reward) &&
+         std::isfinite(r.ess);
+}
+
+// ---- a world prior whose models forbid an observation, and one whose kernel fails ---------------
+
+/// A 1-state "model" that never emits observation 1 (tiger's growl-right): every real step with
+/// that observation has probability 0 under every sample.
+class BlindChain : public PriorChain {
+ public:
+  BlindChain(const IohmmData& data, bool fail) : spec_(data.spec), fail_(fail) {}
+  void sweep(Rng&) override {
+    if (fail_ && ++sweeps_ == 3) throw std::runtime_error("deliberate failure in sweep 3");
+  }
+  HdpParameters parameters() const override {
+    HdpParameters p;
+    p.K = 1;
+    p.beta = Eigen::VectorXd::Zero(2);
+    p.beta[0] = 1;
+    p.start = p.beta;
+    p.transitions.assign(static_cast<std::size_t>(spec_.num_inputs), RowMatrix::Zero(1, 2));
+    for (auto& T : p.transitions) T(0, 0) = 1;
+    p.emissions.resize(spec_.channels.size());
+    for (std::size_t c = 0; c < spec_.channels.size(); ++c) {
+      const OutputChannel& ch = spec_.channels[c];
+      for (int r = 0; r < ch.num_rows(spec_.num_inputs); ++r) {
+        RowMatrix E = RowMatrix::Constant(1, ch.num_symbols, 1.0 / ch.num_symbols);
+        if (c == kObservationChannel && ch.num_symbols > 1) {
+          E.setZero();
+          E(0, 0) = 1;  // only observation 0, ever
+        }
+        p.emissions[c].push_back(E);
+      }
+    }
+    return p;
+  }
+  IterationStats stats() const override {
+    IterationStats s;
+    s.num_states = 1;
+    return s;
+  }
+
+ private:
+  IohmmSpec spec_;
+  bool fail_;
+  int sweeps_ = 0;
+};
+
+class BlindKernel : public PriorKernel {
+ public:
+  explicit BlindKernel(bool fail) : fail_(fail) {}
+  std::unique_ptr<PriorChain> start(const IohmmData& data, Rng&) const override { return std::make_unique<BlindChain>(data, fail_); }
+
+ private:
+  bool fail_;
+};
+
+Registry registry_with_test_priors() {
+  Registry r = make_registry();
+  for (const bool fail : {false, true}) {
+    Entry prior;
+    prior.name = fail ? "failing_world" : "blind_world";
+    prior.doc = "test prior";
+    prior.example = "world M ~ blind_world();";
+    prior.kernels = {{"posterior", fail ? "failing_kernel" : "blind_kernel"}};
+    r.register_world_prior(prior);
+    Entry k;
+    k.name = fail ? "failing_kernel" : "blind_kernel";
+    k.doc = "test kernel";
+    k.example = "infer ipomdp;";
+    k.make_prior_kernel = [fail](const ResolvedCall&) { return std::make_unique<BlindKernel>(fail); };
+    r.register_kernel(k);
+  }
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("experiment: every example spec runs end to end under a tiny protocol", "[experiment][slow]") {
+  const Registry& registry = default_registry();
+  int ran = 0;
+  for (const auto& entry : fs::directory_iterator(fs::path(PPI_SOURCE_DIR) / "examples")) {
+    if (entry.path().extension() != ".ppl" || entry.path().filename() == "paper_protocol.ppl") continue;
+    const std::string name = entry.path().filename().string();
+    if (name == "image_search.ppl") continue;  // 16321 states: its own test below
+    INFO(name);
+    Compiled c = compile(entry.path().string(), registry);
+    const ExperimentResult r = run_experiment(c.graph, c.program, registry, {});
+    REQUIRE(r.trials.size() == 1);
+    const TrialRecord& t = r.trials[0];
+    CHECK(t.updates.size() >= 1);  // at the first episode end after 60 interactions, and maybe after 120
+    CHECK(t.agent_steps == 120);
+    for (const UpdateRecord& u : t.updates) {
+      CHECK(finite_row(u));
+      CHECK(u.samples >= 1);
+      CHECK(u.test_return.n == 3);
+    }
+    ++ran;
+  }
+  CHECK(ran >= 18);
+}
+
+TEST_CASE("experiment: image-search runs end to end under a tiny protocol", "[experiment][slow]") {
+  const Registry& registry = default_registry();
+  Compiled c = compile((fs::path(PPI_SOURCE_DIR) / "examples" / "image_search.ppl").string(), registry);
+  const ExperimentResult r = run_experiment(c.graph, c.program, registry, {});
+  REQUIRE(r.trials.size() == 1);
+  CHECK(r.trials[0].updates.size() >= 1);
+  for (const UpdateRecord& u : r.trials[0].updates) CHECK(finite_row(u));
+}
+
+TEST_CASE("experiment: the protocol counts interactions, updates and expert steps as specified", "[experiment]") {
+  const Registry& registry = default_registry();
+  const std::string spec = "environment t = tiger;\ninfer ipomdp;\n";
+  SECTION("expert probability 0: no demonstrations") {
+    Compiled c = compile("p0.ppl", registry, {"experiment.expert_probability=0", "experiment.trials=2"}, spec);
+    const ExperimentResult r = run_experiment(c.graph, c.program, registry, {});
+    REQUIRE(r.trials.size() == 2);
+    for (const TrialRecord& t : r.trials) {
+      CHECK(t.expert_steps == 0);
+      CHECK(t.expert_episodes == 0);
+      for (const UpdateRecord& u : t.updates) CHECK(u.expert_steps == 0);
+    }
+  }
+  SECTION("expert probability 1: a demonstration before every agent episode until expert_until") {
+    Compiled c = compile("p1.ppl", registry, {"experiment.expert_probability=1", "experiment.expert_until=120"}, spec);
+    const ExperimentResult r = run_experiment(c.graph, c.program, registry, {});
+    REQUIRE(r.trials.size() == 1);
+    const TrialRecord& t = r.trials[0];
+    CHECK(t.expert_episodes == t.agent_episodes);
+    CHECK(t.expert_steps >= t.expert_episodes);
+  }
+  SECTION("expert_until 0: none either") {
+    Compiled c = compile("u0.ppl", registry, {"experiment.expert_probability=1", "experiment.expert_until=0"}, spec);
+    CHECK(run_experiment(c.graph, c.program, registry, {}).trials[0].expert_steps == 0);
+  }
+  SECTION("updates fall at episode ends once update_every interactions have passed") {
+    Compiled c = compile("u.ppl", registry, {"experiment.iterations=300", "experiment.update_every=100"}, spec);
+    const TrialRecord t = run_experiment(c.graph, c.program, registry, {}).trials.at(0);
+    long long last = 0;
+    for (const UpdateRecord& u : t.updates) {
+      CHECK(u.n - last >= 100);
+      last = u.n;
+    }
+    CHECK(t.updates.size() >= 2);
+    CHECK(t.agent_steps == 300);
+  }
+}
+
+TEST_CASE("experiment: the same seed gives the same numbers whatever the thread count", "[experiment]") {
+  const Registry& registry = default_registry();
+  Compiled c = compile("det.ppl", registry, {"experiment.trials=3"}, "environment t = tiger;\ninfer weighted_plan;\n");
+  ExperimentOptions one, two;
+  one.seed = two.seed = 42;
+  one.threads = 1;
+  two.threads = 2;
+  const ExperimentResult a = run_experiment(c.graph, c.program, registry, one);
+  const ExperimentResult b = run_experiment(c.graph, c.program, registry, two);
+  REQUIRE(a.trials.size() == b.trials.size());
+  for (std::size_t i = 0; i < a.trials.size(); ++i) {
+    CHECK(a.trials[i].cumulative_reward == b.trials[i].cumulative_reward);
+    REQUIRE(a.trials[i].updates.size() == b.trials[i].updates.size());
+    for (std::size_t u = 0; u < a.trials[i].updates.size(); ++u) {
+      CHECK(a.trials[i].updates[u].test_return.mean == b.trials[i].updates[u].test_return.mean);
+      CHECK(a.trials[i].updates[u].ess == b.trials[i].updates[u].ess);
+    }
+  }
+  ExperimentOptions other = one;
+  other.seed = 43;
+  const ExperimentResult d = run_experiment(c.graph, c.program, registry, other);
+  CHECK(d.trials[0].cumulative_reward != a.trials[0].cumulative_reward);
+}
+
+TEST_CASE("experiment: every model ruling out the real observation is survived, no NaN", "[experiment]") {
+  const Registry registry = registry_with_test_priors();
+  Compiled c = compile("blind.ppl", registry, {}, "environment t = tiger;\nworld M ~ blind_world();\ninfer ipomdp;\n");
+  const ExperimentResult r = run_experiment(c.graph, c.program, registry, {});
+  REQUIRE(r.trials.size() == 1);
+  const TrialRecord& t = r.trials[0];
+  REQUIRE(t.updates.size() == 2);
+  CHECK(t.updates[1].fallbacks > 0);  // the agent met growl-right while acting with blind models
+  for (const UpdateRecord& u : t.updates) CHECK(finite_row(u));
+}
+
+TEST_CASE("experiment: a failure inside a kernel names the kernel, the trial, the update and the seed", "[experiment]") {
+  const Registry registry = registry_with_test_priors();
+  Compiled c = compile("fail.ppl", registry, {}, "environment t = tiger;\nworld M ~ failing_world();\ninfer ipomdp;\n");
+  ExperimentOptions o;
+  o.seed = 7;
+  try {
+    run_experiment(c.graph, c.program, registry, o);
+    FAIL("no failure");
+  } catch (const ExperimentFailure& e) {
+    const std::string what = e.what();
+    CHECK_THAT(what, Catch::Contains("failing_kernel"));
+    CHECK_THAT(what, Catch::Contains("deliberate failure in sweep 3"));
+    CHECK_THAT(what, Catch::Contains("sweep 3"));
+    CHECK_THAT(what, Catch::Contains("trial 1, update 1, seed 7"));
+    CHECK(e.trial() == 1);
+    CHECK(e.update() == 1);
+  }
+}
