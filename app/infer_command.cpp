@@ -8,7 +8,7 @@
 
 #include "app/command.hpp"
 #include "engine/experiment.hpp"
-#include "engine/overrides.hpp"
+#include "lang/overrides.hpp"
 #include "engine/run_directory.hpp"
 #include "lang/ast_printer.hpp"
 #include "lang/lower.hpp"
@@ -48,14 +48,15 @@ Action add_infer_command(CLI::App& app, const GlobalOptions& g) {
     const auto registry = load_registry(o->spec);
     lang::Compilation c = compile_spec(o->spec, *registry, g.quiet);
     if (!c.ok()) return kExitBadInput;
-    FactorGraph& graph = *c.graph;
     if (o->trials > 0) o->sets.insert(o->sets.begin(), fmt::format("experiment.trials={}", o->trials));
-    for (const std::string& s : o->sets) apply_override(graph, *registry, s);
-    if (!o->sets.empty()) {  // the program's phases follow the approach's settings
-      ProgramBuild rebuilt = build_inference_program(graph, *registry);
+    if (!o->sets.empty()) {  // the graph and the program follow the overridden settings
+      lang::apply_overrides(*c.checked, *registry, o->sets);
+      c.graph = lang::lower(*c.checked, *registry);
+      ProgramBuild rebuilt = build_inference_program(*c.graph, *registry);
       if (!rebuilt.ok()) throw UsageError("the overridden settings do not give an inference program");
       c.program = std::move(*rebuilt.program);
     }
+    FactorGraph& graph = *c.graph;
 
     RunInfo info;
     info.spec_path = o->spec.spec;
@@ -66,6 +67,7 @@ Action add_infer_command(CLI::App& app, const GlobalOptions& g) {
     info.seed = g.seed;
     info.threads = g.threads;
     info.command_line = g.command_line;
+    info.overrides = o->sets;
     info.program = c.program->to_json();
     info.graph = graph.to_json();
     const Protocol protocol = Protocol::from(graph.experiment);

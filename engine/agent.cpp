@@ -83,6 +83,7 @@ void SampleAgent::set_log_weights(std::vector<double> log_weights) {
 }
 
 void SampleAgent::begin_episode() {
+  episode_sample_ = -1;
   for (ModelTracker& m : models_) m.reset();
   for (PolicyTracker& p : policies_) p.reset();
 }
@@ -104,7 +105,11 @@ int SampleAgent::act(const ActionRule& rule, Rng& rng) const {
   if (is_random()) return uniform_action(rng, actions_);
   switch (rule.kind) {
     case ActionRule::Kind::weighted_sample:
-      return preferred(sample_index(rng, weights_, 1.0));
+      if (!rule.per_episode) return preferred(sample_index(rng, weights_, 1.0));
+      // Drawn at the first step of the episode; kept while its weight stays positive.
+      if (episode_sample_ < 0 || weights_[static_cast<std::size_t>(episode_sample_)] == 0)
+        episode_sample_ = sample_index(rng, weights_, 1.0);
+      return preferred(episode_sample_);
     case ActionRule::Kind::greedy_mean:
       return argmax_lowest(mean_scores());
     case ActionRule::Kind::epsilon_greedy:
@@ -134,11 +139,13 @@ void SampleAgent::observe(int action, int observation, double reward) {
     return;
   }
   if (models_.empty()) return;
+  // A reward outside the models' symbol table has probability 0 under every model (as in
+  // history_log_likelihood); the beliefs still move on with the observation.
   const int symbol = rewards_.find(reward);
   std::vector<double> next = log_weights_;
   bool any = false;
   for (std::size_t i = 0; i < models_.size(); ++i) {
-    const double p = models_[i].observe(action, observation, symbol);
+    const double p = models_[i].observe(action, observation, symbol) * (symbol < 0 ? 0.0 : 1.0);
     next[i] += p > 0 ? std::log(p) : kNegInf;
     any = any || (p > 0 && std::isfinite(log_weights_[i]));
   }

@@ -34,6 +34,7 @@ struct ActionRule {
     forward_search,   ///< Doshi-Velez 2009 stochastic forward search over the weighted models (§7.4)
   };
   Kind kind = Kind::weighted_sample;
+  bool per_episode = false;       ///< weighted_sample: draw the sample once per episode, not at every step
   double epsilon = 0.1;           ///< epsilon_greedy
   ForwardSearchOptions search;    ///< forward_search
   std::string name() const;
@@ -77,6 +78,7 @@ class SampleAgent {
   std::vector<double> weights_;
   RewardSymbolTable rewards_;
   int fallbacks_ = 0;
+  mutable int episode_sample_ = -1;  ///< weighted_sample(per = episode): this episode's draw
 };
 
 }  // namespace ppi

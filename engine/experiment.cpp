@@ -25,7 +25,7 @@ Formula formula_of(const Value& v) { return v.type == Value::Type::formula ? *v.
 
 ActionRule action_rule_of(const ResolvedCall& c) {
   ActionRule r;
-  if (c.entry == "weighted_sample") r.kind = ActionRule::Kind::weighted_sample;
+  if (c.entry == "weighted_sample") r.kind = ActionRule::Kind::weighted_sample, r.per_episode = c.word("per") == "episode";
   else if (c.entry == "greedy_mean") r.kind = ActionRule::Kind::greedy_mean;
   else if (c.entry == "epsilon_greedy") r.kind = ActionRule::Kind::epsilon_greedy, r.epsilon = c.number("epsilon");
   else if (c.entry == "forward_search") {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <optional>
 
 #include "runtime/diagnostic.hpp"
 
@@ -40,49 +41,113 @@ Value parse_value(const Param& p, const std::string& text, const Registry& regis
     case ParamType::word:
       if (std::find(p.choices.begin(), p.choices.end(), text) == p.choices.end()) throw bad("not one of the choices");
       return Value::of_word(text);
-    case ParamType::entry:
-      for (EntryKind k : p.kinds)
-        if (registry.find(k, text)) return Value::of_call(complete_call(registry, k, text));
+    case ParamType::entry: {
+      // NAME or NAME(ARG=VALUE, ...) with number or word arguments.
+      const std::size_t open = text.find('(');
+      const std::string name = trim(std::string_view(text).substr(0, open));
+      for (EntryKind k : p.kinds) {
+        const Entry* e = registry.find(k, name);
+        if (!e) continue;
+        std::vector<std::pair<std::string, Value>> args;
+        if (open != std::string::npos) {
+          if (text.back() != ')') throw bad("a call must end with ')'");
+          std::string_view inner = std::string_view(text).substr(open + 1, text.size() - open - 2);
+          while (!trim(inner).empty()) {
+            const std::size_t comma = inner.find(',');
+            const std::string_view part = inner.substr(0, comma);
+            const std::size_t eq = part.find('=');
+            if (eq == std::string_view::npos) throw bad("write the call's arguments as NAME=VALUE");
+            const std::string an = trim(part.substr(0, eq)), av = trim(part.substr(eq + 1));
+            const Param* ap = e->param(an);
+            if (!ap) throw bad(fmt::format("{} has no parameter '{}'", name, an));
+            args.emplace_back(an, parse_value(*ap, av, registry, key));
+            if (comma == std::string_view::npos) break;
+            inner.remove_prefix(comma + 1);
+          }
+        }
+        return Value::of_call(complete_call(registry, k, name, std::move(args)));
+      }
       throw bad("no such entry");
+    }
     default:
       throw bad("this parameter cannot be set from the command line");
   }
 }
 
-void set_in(ResolvedCall& call, const Registry& registry, const std::string& name, const std::string& text, const std::string& key) {
+}  // namespace
+
+Override Override::parse(std::string_view assignment) {
+  const std::size_t eq = assignment.find('=');
+  Override o;
+  o.key = trim(assignment.substr(0, eq));
+  if (eq == std::string_view::npos || o.key.empty())
+    throw UsageError(fmt::format("--set '{}': write BLOCK.NAME=VALUE, e.g. experiment.trials=2", assignment));
+  o.value = trim(assignment.substr(eq + 1));
+  const std::size_t dot = o.key.find('.');
+  if (dot == std::string::npos)
+    throw UsageError(fmt::format("--set {}: name the block too (experiment.{}, infer.{}, pbvi.{} ...)", o.key, o.key, o.key, o.key));
+  o.block = o.key.substr(0, dot);
+  o.name = o.key.substr(dot + 1);
+  return o;
+}
+
+void set_setting(ResolvedCall& call, const Registry& registry, const Override& o) {
   const Entry* e = registry.find(call.kind, call.entry);
-  const Param* p = e ? e->param(name) : nullptr;
+  const Param* p = e ? e->param(o.name) : nullptr;
   if (!p) {
     std::string names;
     if (e)
       for (const Param& q : e->params) names += (names.empty() ? "" : ", ") + q.name;
-    throw UsageError(fmt::format("--set {}: {} has no setting '{}' (it has: {})", key, call.entry, name, names));
+    throw UsageError(fmt::format("--set {}: {} has no setting '{}' (it has: {})", o.key, call.entry, o.name, names));
   }
-  const Value v = parse_value(*p, text, registry, key);
+  const Value v = parse_value(*p, o.value, registry, o.key);
   for (Argument& a : call.args)
-    if (a.name == name) a.value = v, a.defaulted = false;
-  if (e->validate)
-    for (const Problem& problem : e->validate(call))
-      throw UsageError(fmt::format("--set {}={}: {}", key, text, problem.message));
+    if (a.name == o.name) a.value = v, a.defaulted = false;
 }
 
-}  // namespace
+void validate_settings(const ResolvedCall& call, const Registry& registry, const std::string& key) {
+  const Entry* e = registry.find(call.kind, call.entry);
+  if (e && e->validate)
+    for (const Problem& problem : e->validate(call)) throw UsageError(fmt::format("--set {}: {}", key, problem.message));
+}
+
+void apply_overrides(FactorGraph& graph, const Registry& registry, const std::vector<std::string>& assignments) {
+  FactorGraph g = graph;
+  // A coupling equal to the approach's default for the old settings is that default: it follows
+  // the new settings (its schedule spans the burn-in, C17).
+  const Entry* approach = registry.find(EntryKind::approach, g.inference.entry);
+  const auto default_coupling = [&]() -> std::optional<ResolvedCall> {
+    if (!approach || !approach->approach.default_coupling) return std::nullopt;
+    return approach->approach.default_coupling(registry, g.inference);
+  };
+  GraphFactor* coupling = nullptr;
+  for (GraphFactor& f : g.factors)
+    if (f.role == FactorRole::coupling && f.entry) coupling = &f;
+  const std::optional<ResolvedCall> old_default = coupling ? default_coupling() : std::nullopt;
+  const bool was_default = old_default && *old_default == *coupling->entry;
+  std::vector<std::pair<ResolvedCall*, std::string>> changed;
+  for (const std::string& text : assignments) {
+    const Override o = Override::parse(text);
+    ResolvedCall* target = o.block == "experiment" ? &g.experiment : o.block == "infer" ? &g.inference : nullptr;
+    for (ResolvedCall& planner : g.planners)
+      if (!target && planner.entry == o.block) target = &planner;
+    if (!target)
+      throw UsageError(fmt::format("--set {}: '{}' is not a block of this spec (experiment, infer, or a planner of the plan chain)", o.key,
+                                   o.block));
+    set_setting(*target, registry, o);
+    changed.emplace_back(target, text);
+  }
+  for (const auto& [call, key] : changed) validate_settings(*call, registry, key);
+  if (was_default)
+    if (std::optional<ResolvedCall> now = default_coupling()) {
+      coupling->entry = *now;
+      if (const Argument* a = now->find("scale")) coupling->scale = a->value;
+    }
+  graph = std::move(g);
+}
 
 void apply_override(FactorGraph& graph, const Registry& registry, std::string_view assignment) {
-  const std::size_t eq = assignment.find('=');
-  const std::string key = trim(assignment.substr(0, eq));
-  if (eq == std::string_view::npos || key.empty())
-    throw UsageError(fmt::format("--set '{}': write BLOCK.NAME=VALUE, e.g. experiment.trials=2", assignment));
-  const std::string value = trim(assignment.substr(eq + 1));
-  const std::size_t dot = key.find('.');
-  if (dot == std::string::npos)
-    throw UsageError(fmt::format("--set {}: name the block too (experiment.{}, infer.{}, pbvi.{} ...)", key, key, key, key));
-  const std::string block = key.substr(0, dot), name = key.substr(dot + 1);
-  if (block == "experiment") return set_in(graph.experiment, registry, name, value, key);
-  if (block == "infer") return set_in(graph.inference, registry, name, value, key);
-  for (ResolvedCall& planner : graph.planners)
-    if (planner.entry == block) return set_in(planner, registry, name, value, key);
-  throw UsageError(fmt::format("--set {}: '{}' is not a block of this spec (experiment, infer, or a planner of the plan chain)", key, block));
+  apply_overrides(graph, registry, {std::string(assignment)});
 }
 
 }  // namespace ppi

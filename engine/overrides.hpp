@@ -6,14 +6,32 @@
 // spec's own value would be, and the block's cross-parameter checks run again.
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "engine/factor_graph.hpp"
 #include "engine/registry.hpp"
 
 namespace ppi {
 
-/// Applies one override `KEY=VALUE`; ppi::UsageError with a sentence on a malformed key, an
-/// unknown block or parameter, or a value of the wrong type or range.
+/// One parsed override: `block.name=value`.
+struct Override {
+  std::string block, name, value, key;  ///< key = "block.name" (for messages)
+  /// Splits `KEY=VALUE`; ppi::UsageError on a malformed assignment.
+  static Override parse(std::string_view assignment);
+};
+
+/// Sets parameter `o.name` of `call` to `o.value`, checked against the parameter's type and range
+/// (ppi::UsageError naming the key otherwise). The call's cross-parameter checks are not run.
+void set_setting(ResolvedCall& call, const Registry& registry, const Override& o);
+/// The call's cross-parameter checks; ppi::UsageError naming `key` on the first problem.
+void validate_settings(const ResolvedCall& call, const Registry& registry, const std::string& key);
+
+/// Applies the overrides to the graph's settings in order, then runs each changed block's
+/// cross-parameter checks once, so settings that only fit together may come in any order. On an
+/// error the graph is left as it was. (lang/overrides.hpp applies them to a checked spec, which
+/// also keeps the default coupling in step with an overridden burn-in.)
+void apply_overrides(FactorGraph& graph, const Registry& registry, const std::vector<std::string>& assignments);
+/// apply_overrides with one assignment.
 void apply_override(FactorGraph& graph, const Registry& registry, std::string_view assignment);
 
 }  // namespace ppi

@@ -401,8 +401,11 @@ void register_planners(Registry& r) {
 // ---- action rules -----------------------------------------------------------------------------
 
 void register_action_rules(Registry& r) {
-  r.register_action_rule(entry("weighted_sample", "draw a sample by its weight and take its preferred action (the paper's rule, §3.3)", {},
-                               "experiment { act = weighted_sample; }"));
+  r.register_action_rule(entry("weighted_sample", "draw a sample by its weight and take its preferred action (the paper's rule, §3.3)",
+                               {Param::word("per", {"step", "episode"},
+                                            "draw a new sample at every step (the literal reading), or once per episode and follow it")
+                                    .defaults_to(Value::of_word("step"))},
+                               "experiment { act = weighted_sample(per = episode); }"));
   r.register_action_rule(entry("greedy_mean", "the action with the best weighted mean score Σ_i w_i Q_i(b_i, a) (test episodes, CHOICE C10)", {},
                                "experiment { test_act = greedy_mean; }"));
   r.register_action_rule(entry("epsilon_greedy", "greedy_mean, or a uniformly random action with probability epsilon",
@@ -620,7 +623,7 @@ void register_experiment(Registry& r) {
            .at_least(0)
            .defaults_to(Value::of_formula(Formula::apply(Formula::Op::mul, {Formula::constant(0.75), Formula::var("N")}))),
        Param::entry("act", {EntryKind::action_rule}, "how the agent acts in its training episodes (§3.3)")
-           .defaults_to(Value::of_call(call_of(EntryKind::action_rule, "weighted_sample", {}))),
+           .defaults_to(Value::of_call(call_of(EntryKind::action_rule, "weighted_sample", {{"per", Value::of_word("step"), false}}))),
        Param::entry("test_act", {EntryKind::action_rule}, "how it acts in the test episodes (CHOICE C10)")
            .defaults_to(Value::of_call(call_of(EntryKind::action_rule, "greedy_mean", {}))),
        Param::word("episode_end", {"domain", "cap"},

@@ -130,6 +130,7 @@ void RunDirectory::write_run_json(const std::string& status, const std::string& 
                       {"seed", info_.seed},
                       {"threads", info_.threads},
                       {"command_line", info_.command_line},
+                      {"overrides", info_.overrides},
                       {"started", started_},
                       {"updates_done", rows_.size()},
                       {"trials_done", trials_.size()},

@@ -32,6 +32,7 @@ struct RunInfo {
   std::string environment;
   std::string episode_end;
   std::string command_line;
+  std::vector<std::string> overrides;  ///< --set assignments (already in spec_text)
   std::uint64_t seed = 1;
   int threads = 1;
   nlohmann::json program;  ///< InferenceProgram::to_json()

@@ -56,7 +56,7 @@ SolvedModel solve_plan_chain(const Pomdp& pomdp, const std::vector<PlannerSettin
       // The policy graph is capped at BPI's node budget: one BPI sweep costs an LP per node, and
       // an uncapped graph of a large value function (hallway: 415 nodes) takes minutes.
       PolicyGraphOptions graph_options;
-      graph_options.max_nodes = std::max(1, settings.bpi.max_nodes);
+      graph_options.max_nodes = std::max(0, settings.bpi.max_nodes);  // 0: no budget, the whole graph
       Fsc start = out.controller ? *out.controller
                   : out.values   ? policy_graph(pomdp, *out.values, graph_options)
                                  : best_blind_controller(pomdp);

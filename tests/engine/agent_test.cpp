@@ -184,12 +184,10 @@ TEST_CASE("agent: a model that rules out what happened gets weight exactly zero,
   CHECK(agent.effective_sample_size() == 1.0);
 }
 
-TEST_CASE("agent: a reward outside the symbol table is evidence, as in history_log_likelihood", "[agent][!mayfail]") {
+TEST_CASE("agent: a reward outside the symbol table is evidence, as in history_log_likelihood", "[agent]") {
   // Every model's reward distribution gives a reward it has no symbol for probability 0
-  // (history_log_likelihood returns −∞ for such a history), so the step should be an all-zero
-  // step: weights kept, one fallback. The agent instead drops the reward and reweights by the
-  // observation alone (RewardSymbolTable::find gives −1, which ModelTracker::observe reads as
-  // "ignore the reward").
+  // (history_log_likelihood returns −∞ for such a history), so the step is an all-zero step:
+  // weights kept, one fallback.
   const RewardSymbolTable rewards = RewardSymbolTable::from_pomdp(domains::tiger());
   const std::vector<Pomdp> models = {tiger_with(0.85), tiger_with(0.6)};
   SampleAgent agent = SampleAgent::of_models(trackers(models, rewards), {}, rewards);

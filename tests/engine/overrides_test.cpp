@@ -151,29 +151,33 @@ TEST_CASE("overrides: a value that breaks the block's cross-check is a usage err
   CHECK(g.experiment.integer("update_every") == 200);
 }
 
-TEST_CASE("overrides: a rejected override leaves the graph as it was", "[overrides][!mayfail]") {
-  // The value is written into the call before the block's cross-check runs, and stays there when
-  // the check throws.
+TEST_CASE("overrides: a rejected override leaves the graph as it was", "[overrides]") {
   FactorGraph g = compile();
   const ResolvedCall before = g.experiment;
   CHECK_THROWS_AS(apply_override(g, default_registry(), "experiment.update_every=500"), UsageError);
   CHECK(g.experiment == before);
 }
 
-TEST_CASE("overrides: two settings that fit together are accepted in either order", "[overrides][!mayfail]") {
+TEST_CASE("overrides: two settings that fit together are accepted in either order", "[overrides]") {
   // `--set experiment.iterations=50 --set experiment.update_every=10`: the first alone breaks the
-  // cross-check against the spec's update_every = 100, so it is rejected although the pair is valid.
+  // cross-check against the spec's update_every = 100; the block is checked once, after both.
+  for (const bool reversed : {false, true}) {
+    FactorGraph g = compile();
+    std::vector<std::string> sets = {"experiment.iterations=50", "experiment.update_every=10"};
+    if (reversed) std::swap(sets[0], sets[1]);
+    CHECK_NOTHROW(apply_overrides(g, default_registry(), sets));
+    CHECK(g.experiment.integer("iterations") == 50);
+    CHECK(g.experiment.integer("update_every") == 10);
+  }
+  // One at a time, the first is checked on its own and rejected.
   FactorGraph g = compile();
-  CHECK_NOTHROW(apply_override(g, default_registry(), "experiment.iterations=50"));
-  CHECK_NOTHROW(apply_override(g, default_registry(), "experiment.update_every=10"));
-  CHECK(g.experiment.integer("iterations") == 50);
-  CHECK(g.experiment.integer("update_every") == 10);
+  CHECK_THROWS_AS(apply_override(g, default_registry(), "experiment.iterations=50"), UsageError);
 }
 
-TEST_CASE("overrides: the joint approach's default schedule follows an overridden burn-in", "[overrides][!mayfail]") {
+TEST_CASE("overrides: the joint approach's default schedule follows an overridden burn-in", "[overrides]") {
   // CHOICE C17: with no `couple` statement the joint approach's coupling is counts with
   // a = geometric(0.1 → 10) over the burn-in (sweeps = burnin). Overriding infer.burnin keeps the
-  // schedule computed from the spec's burn-in, so a never reaches 10 during a shortened burn-in.
+  // schedule in step with it, so a reaches 10 at the end of a shortened burn-in too.
   FactorGraph g = compile(R"(
 environment tiger = tiger;
 infer joint { burnin = 500; samples = 2; thin = 1; pool = 2; }

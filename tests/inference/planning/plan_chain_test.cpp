@@ -117,11 +117,10 @@ TEST_CASE("plan chain: pbvi then bpi never does worse than the policy graph BPI 
   }
 }
 
-TEST_CASE("plan chain: a bpi without node budget starts from the whole policy graph", "[plan_chain][!mayfail]") {
+TEST_CASE("plan chain: a bpi without node budget starts from the whole policy graph", "[plan_chain]") {
   // BpiOptions::max_nodes = 0 means "no node addition" (bpi.hpp), and PolicyGraphOptions::max_nodes
-  // = 0 means "no cap"; solve_plan_chain caps the graph at max(1, max_nodes) = 1 node instead, so
-  // BPI starts from one node: tiger −20 (always listen) against the graph's 19.37, shuttle 0
-  // against 32.89. Not reachable from a spec (bpi's `nodes` is at least 1), only from the API.
+  // = 0 means "no cap": BPI then starts from the whole graph (tiger 19.37, shuttle 32.89), not from
+  // one node (−20, 0). Not reachable from a spec (bpi's `nodes` is at least 1), only from the API.
   for (const char* name : {"tiger", "shuttle"}) {
     INFO(name);
     const Pomdp p = domains::make_builtin(name);
