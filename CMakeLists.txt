@@ -26,13 +26,12 @@ find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
+# ppi's own targets only (never exported): warnings. GCC 12 at -O3 reports some assignments of a
+# string literal to a std::string as an overlapping memcpy (-Wrestrict inside libstdc++, a false
+# positive that comes and goes with inlining); it is off for GCC < 13.
 add_library(ppi_warnings INTERFACE)
-target_compile_options(ppi_warnings INTERFACE -Wall -Wextra -Wpedantic $<$<BOOL:${PPI_WERROR}>:-Werror>)
-if(PPI_SANITIZE)
-  target_compile_options(ppi_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
-                         -fno-sanitize-recover=undefined)
-  target_link_options(ppi_warnings INTERFACE -fsanitize=address,undefined)
-endif()
+target_compile_options(ppi_warnings INTERFACE -Wall -Wextra -Wpedantic $<$<BOOL:${PPI_WERROR}>:-Werror>
+                       $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict>)
 
 # The library: every concept of the pipeline, one file pair each.
 file(GLOB_RECURSE PPI_LIB_SOURCES CONFIGURE_DEPENDS
@@ -50,6 +49,24 @@ target_include_directories(ppi_headers INTERFACE $<BUILD_INTERFACE:${PROJECT_SOU
 target_link_libraries(ppi_headers INTERFACE Eigen3::Eigen Boost::headers fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_definitions(ppi_headers INTERFACE PPI_VERSION="${PROJECT_VERSION}")
 target_compile_features(ppi_headers INTERFACE cxx_std_20)
+# The ABI of ppi's types. It sits on ppi::headers, so libppi, the ppi executable, the tests, plugins
+# and programs linking ppi::ppi (in this tree or through find_package(ppi)) all compile with it.
+#  * Eigen's heap allocator and alignment. ppi's types hold Eigen matrices that one side allocates
+#    and the other frees, inline (~Pomdp in a user's main()). Eigen chooses, per translation unit,
+#    between plain malloc/free and its "handmade" aligned allocator (malloc + an offset, the
+#    original pointer stored before the data), and how aligned it assumes heap data to be, from
+#    the vector ISA (-mavx: 32 bytes) and from -fsanitize=address. A program built with other
+#    flags than libppi then frees pointers it did not allocate (under ASan "attempting free on
+#    address which was not malloc()-ed" in ~Pomdp; with -mavx2, free(0x21) and a segfault).
+#    Pinned here, the choice no longer depends on the flags: 16-byte alignment, handmade allocator.
+#  * The sanitizers (PPI_SANITIZE): a sanitized libppi needs its consumers compiled (Eigen's
+#    choice above, the instrumentation) and linked (the runtimes) with the same -fsanitize.
+target_compile_definitions(ppi_headers INTERFACE EIGEN_MAX_ALIGN_BYTES=16 EIGEN_MALLOC_ALREADY_ALIGNED=0)
+if(PPI_SANITIZE)
+  target_compile_options(ppi_headers INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+                         -fno-sanitize-recover=undefined)
+  target_link_options(ppi_headers INTERFACE -fsanitize=address,undefined)
+endif()
 
 add_library(ppi_lib STATIC ${PPI_LIB_SOURCES})
 add_library(ppi::ppi ALIAS ppi_lib)

@@ -49,9 +49,7 @@ case "$mode" in
     configure_and_build build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
       -DPPI_SANITIZE=ON -DPPI_BUILD_BENCH=OFF -DPPI_WERROR=OFF
     ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-      ctest --test-dir "$root/build-asan" --output-on-failure -j"$jobs" -L quick -E '^custom_kernel[.]compiled_in$'
-    # KNOWN ISSUE (excluded above, open): examples/custom_kernel's compiled-in executable reports
-    # "free on address which was not malloc()-ed" in ~Pomdp under ASan; cause not yet found.
+      ctest --test-dir "$root/build-asan" --output-on-failure -j"$jobs" -L quick
     ;;
   fuzz)
     bash "$root/fuzz/run.sh" "${PPI_FUZZ_SECONDS:-60}"

@@ -3,9 +3,11 @@
 #                        it links only ppi's headers: its calls into ppi resolve to the ppi executable
 #   * ppi_sticky         an executable of one's own that links ppi::ppi and registers the kernel itself
 # Standalone, against an installed ppi:
-#   cmake -S examples/custom_kernel -B build-sticky -DCMAKE_PREFIX_PATH=/where/ppi/is/installed
+#   cmake -S examples/custom_kernel -B build-sticky -G Ninja -DCMAKE_PREFIX_PATH=/where/ppi/is/installed
 #   cmake --build build-sticky && ctest --test-dir build-sticky
 # ppi's own build adds this folder too (the targets then come from the tree, not find_package).
+# Either way the targets carry what ppi's ABI needs (its Eigen settings; -fsanitize when ppi was
+# built with PPI_SANITIZE): link them, and add no Eigen or sanitizer flags of your own.
 cmake_minimum_required(VERSION 3.25)
 project(ppi_custom_kernel LANGUAGES CXX)
 
