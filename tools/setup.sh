@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # ppi set-up on Debian 12, as root (or with sudo available).
-#   tools/setup.sh run    install missing packages, build, run the default example
+#   tools/setup.sh run    install missing packages, build the ppi executable, run the default example
 #   tools/setup.sh test   install missing packages, build, run the whole test suite
 #   tools/setup.sh asan   the test suite again under AddressSanitizer + UBSan (build-asan/)
 #   tools/setup.sh fuzz   build the spec-parser fuzzer with clang and run it for 60 s
@@ -26,16 +26,20 @@ if [ ${#missing[@]} -gt 0 ]; then
 fi
 
 jobs=$(nproc 2>/dev/null || echo 2)
-configure_and_build() {  # dir, extra cmake args...
-  local dir=$1; shift
-  cmake -S "$root" -B "$root/$dir" -G Ninja -DPPI_WERROR=ON "$@" >/dev/null
-  cmake --build "$root/$dir" -j"$jobs"
+configure_and_build() {  # dir [extra cmake args...] [-- targets...]   (no targets: build everything)
+  local dir=$1 args=() targets=(); shift
+  while [ $# -gt 0 ] && [ "$1" != "--" ]; do args+=("$1"); shift; done
+  [ $# -gt 0 ] && shift && targets=(--target "$@")
+  cmake -S "$root" -B "$root/$dir" -G Ninja -DPPI_WERROR=ON "${args[@]}" >/dev/null
+  cmake --build "$root/$dir" -j"$jobs" "${targets[@]}"
 }
 
 case "$mode" in
   run)
-    configure_and_build build -DCMAKE_BUILD_TYPE=Release
-    "$root/build/ppi" solve builtin:tiger
+    # Only the ppi executable, not the tests and benchmarks. The configuration is the same as
+    # `test`'s, so alternating run and test in build/ never reconfigures or rebuilds what is current.
+    configure_and_build build -DCMAKE_BUILD_TYPE=Release -- ppi
+    "$root/build/ppi" solve builtin:tiger  # MAIN JOB (the run job's command: this one line)
     ;;
   test)
     configure_and_build build -DCMAKE_BUILD_TYPE=Release
