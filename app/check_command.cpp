@@ -13,11 +13,15 @@ namespace ppi::cli {
 
 void add_spec_flags(CLI::App& app, SpecFlags& flags, bool with_spec) {
   if (with_spec) app.add_option("spec", flags.spec, "The .ppl spec")->required();
+  // One value per use, repeatable: CLI11 lets a vector option take every following word, so
+  // without allow_extra_args(false) `ppi kernels --plugin LIB NAME` would read NAME as a plugin.
   app.add_option("--plugin", flags.plugins, "A shared library adding registry entries (repeatable; see docs/tutorial.md)")
-      ->type_name("LIB");
+      ->type_name("LIB")
+      ->allow_extra_args(false);
   app.add_option("--problems", flags.problems,
                  "A directory where problem files are looked for after the spec's own (repeatable; then $PPI_PROBLEM_PATH)")
-      ->type_name("DIR");
+      ->type_name("DIR")
+      ->allow_extra_args(false);
 }
 
 std::unique_ptr<Registry> load_registry(const SpecFlags& flags) {
