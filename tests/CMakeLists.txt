@@ -13,3 +13,17 @@ add_dependencies(ppi_tests ppi)
 # Tests tagged [slow] run in CI through a second ctest label, not in the quick default loop.
 catch_discover_tests(ppi_tests TEST_SPEC "~[slow]" PROPERTIES LABELS quick)
 catch_discover_tests(ppi_tests TEST_SPEC "[slow]" TEST_PREFIX "slow:" PROPERTIES LABELS slow)
+
+# The docs' shell blocks, run as written (tools/doc_test.sh; the conventions are in
+# docs/contributing.md): one test per Markdown file, every block in a fresh directory laid out like
+# a checkout whose build/ is this build (time limits ×5 under the sanitizers). The check of the
+# runner itself runs its fixture.
+file(GLOB PPI_DOC_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/README.md ${PROJECT_SOURCE_DIR}/docs/*.md)
+foreach(doc IN LISTS PPI_DOC_FILES)
+  file(RELATIVE_PATH doc_name ${PROJECT_SOURCE_DIR} ${doc})
+  add_test(NAME doc:${doc_name} COMMAND bash ${PROJECT_SOURCE_DIR}/tools/doc_test.sh --build $<TARGET_FILE_DIR:ppi>
+                                        --time-factor $<IF:$<BOOL:${PPI_SANITIZE}>,5,1> ${doc})
+  set_tests_properties(doc:${doc_name} PROPERTIES LABELS "quick;docs" TIMEOUT 3600)
+endforeach()
+add_test(NAME doc_test.self_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/doc_test_check.sh $<TARGET_FILE_DIR:ppi>)
+set_tests_properties(doc_test.self_check PROPERTIES LABELS "quick;docs")
