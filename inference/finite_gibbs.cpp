@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -38,6 +39,9 @@ void check_concentrations(const FiniteGibbsOptions& o) {
     }
     if (o.weak_limit->hyper_iterations < 1)
       throw std::invalid_argument("gibbs_finite (weak limit): hyper_iterations must be at least 1");
+    if (o.weak_limit->split_merge < 0)
+      throw std::invalid_argument("gibbs_finite (weak limit): split_merge (proposals per sweep) must be at least 0 (got " +
+                                  std::to_string(o.weak_limit->split_merge) + ")");
   }
 }
 
@@ -333,6 +337,9 @@ void FiniteGibbsChain::sweep(Rng& rng) {
     // States first, so that the draw reported after the sweep (states, hyperparameters, rows)
     // is a consistent point of the chain: rows are drawn last, given the new β and α0.
     sample_states(rng);
+    int accepted = 0;
+    for (int i = 0; i < options_.weak_limit->split_merge; ++i) accepted += split_merge(rng) ? 1 : 0;
+    stats_.split_merge_accepted = accepted;
     sample_hyper(rng);
     sample_rows(rng);
   } else {
@@ -388,6 +395,201 @@ void FiniteGibbsChain::sample_hyper(Rng& rng) {
   for (int k = 0; k < K; ++k) a[static_cast<size_t>(k)] = gamma_ / K + m[static_cast<size_t>(k)];
   dist::dirichlet(rng, std::span<const double>(a), std::span<double>(beta_.data(), static_cast<size_t>(K)));
   stats_.total_tables = tables;
+}
+
+// ---- split–merge moves (weak limit) -------------------------------------------------------------
+
+namespace {
+/// Restricted Gibbs scans per proposal: a random launch, then kSplitMergeScans − 1 intermediate
+/// scans, then the final one whose probability enters the ratio (Jain & Neal use a few).
+constexpr int kSplitMergeScans = 4;
+
+/// log density of Beta(a, 1) at v: the merge's proposal for the freed label's share of β.
+double log_share_density(double a, double v) { return std::log(a) + (a - 1) * std::log(v); }
+}  // namespace
+
+double FiniteGibbsChain::log_beta_prior(const Eigen::VectorXd& beta) const {
+  double lp = 0;
+  for (int k = 0; k < K_; ++k) lp += (gamma_ / K_ - 1) * std::log(beta[k]);
+  return lp;
+}
+
+bool FiniteGibbsChain::split_merge(Rng& rng) {
+  if (!options_.weak_limit) throw std::logic_error("gibbs_finite: split_merge needs the weak-limit prior");
+  const IohmmSpec& spec = data_.spec;
+  const int K = K_, E = static_cast<int>(s_.size());
+  std::vector<int> off(static_cast<size_t>(E) + 1, 0);  // flat position index of each episode's first
+  for (int e = 0; e < E; ++e) off[static_cast<size_t>(e) + 1] = off[static_cast<size_t>(e)] + static_cast<int>(s_[static_cast<size_t>(e)].size());
+  const int N = off.back();
+  if (N < 2) return false;
+  const auto locate = [&](int flat) {
+    const int e = static_cast<int>(std::upper_bound(off.begin(), off.end(), flat) - off.begin()) - 1;
+    return std::pair{e, flat - off[static_cast<size_t>(e)]};
+  };
+  const auto uniform_int = [&](int n) { return std::min(static_cast<int>(dist::uniform01_fast(rng) * n), n - 1); };
+
+  // The anchors: an ordered pair of distinct positions. Same label: split; else merge j's into i's.
+  const int fi = uniform_int(N);
+  int fj = uniform_int(N - 1);
+  fj += fj >= fi ? 1 : 0;
+  const auto [ei, qi] = locate(fi);
+  const auto [ej, qj] = locate(fj);
+  const int c = s_[static_cast<size_t>(ei)][static_cast<size_t>(qi)];
+  const bool split = c == s_[static_cast<size_t>(ej)][static_cast<size_t>(qj)];
+  const std::vector<char> used = visited();
+  std::vector<int> free_labels;
+  for (int k = 0; k < K; ++k)
+    if (!used[static_cast<size_t>(k)]) free_labels.push_back(k);
+  if (split && free_labels.empty()) return false;
+  const int k = split ? free_labels[static_cast<size_t>(uniform_int(static_cast<int>(free_labels.size())))]
+                      : s_[static_cast<size_t>(ej)][static_cast<size_t>(qj)];
+
+  // β: the pair's mass is kept and re-divided (split: c's share u ~ U(0, 1); merge: k's share
+  // v ~ Beta(γ/K, 1)); log_q_beta = log q(reverse share) − log q(forward share).
+  const double a = gamma_ / K, mass = beta_[c] + beta_[k];
+  if (!(beta_[c] > 0 && beta_[k] > 0 && mass > 0)) return false;
+  Eigen::VectorXd beta_new = beta_;
+  double log_q_beta = 0;
+  if (split) {
+    const double u = dist::uniform_open01(rng);
+    beta_new[c] = u * mass;
+    beta_new[k] = (1 - u) * mass;
+    log_q_beta = log_share_density(a, beta_[k] / mass);
+  } else {
+    const double v = std::exp(std::log(dist::uniform_open01(rng)) / a);
+    beta_new[c] = (1 - v) * mass;
+    beta_new[k] = v * mass;
+    log_q_beta = -log_share_density(a, v);
+  }
+  if (!(beta_new[c] > 0 && beta_new[k] > 0)) return false;
+  // The restricted scans run in the split configuration: under the proposed β for a split, the
+  // current β for a merge's reverse split.
+  const Eigen::VectorXd& bs = split ? beta_new : beta_;
+
+  // The members: every position labelled c (split) or c or k (merge) but the anchors, in order.
+  std::vector<std::pair<int, int>> members;
+  for (int e = 0; e < E; ++e)
+    for (int q = 0; q < static_cast<int>(s_[static_cast<size_t>(e)].size()); ++q) {
+      const int l = s_[static_cast<size_t>(e)][static_cast<size_t>(q)];
+      if ((l == c || l == k) && !(e == ei && q == qi) && !(e == ej && q == qj)) members.emplace_back(e, q);
+    }
+  // The launch: anchors i → c, j → k, members uniformly at random; then its counts and totals.
+  std::vector<std::vector<int>> w = s_;
+  w[static_cast<size_t>(ej)][static_cast<size_t>(qj)] = k;
+  for (const auto& [e, q] : members) w[static_cast<size_t>(e)][static_cast<size_t>(q)] = dist::uniform01_fast(rng) < 0.5 ? c : k;
+  Counts n = count_states(data_, w, K);
+  const int X = spec.num_inputs;
+  std::vector<int> trans_total(static_cast<size_t>(X * K), 0);
+  for (int r = 0; r < X * K; ++r)
+    for (int l = 0; l < K; ++l) trans_total[static_cast<size_t>(r)] += n.trans[static_cast<size_t>(r * K + l)];
+  std::vector<std::vector<int>> emis_total(spec.channels.size());
+  for (size_t ch = 0; ch < spec.channels.size(); ++ch) {
+    const int Y = spec.channels[ch].num_symbols;
+    emis_total[ch].assign(n.emis[ch].size() / static_cast<size_t>(Y), 0);
+    for (size_t r = 0; r < emis_total[ch].size(); ++r)
+      for (int y = 0; y < Y; ++y) emis_total[ch][r] += n.emis[ch][r * static_cast<size_t>(Y) + static_cast<size_t>(y)];
+  }
+  const int start_total = static_cast<int>(std::count_if(w.begin(), w.end(), [](const auto& v) { return !v.empty(); }));
+
+  // Position (e, q)'s factors under label l: the transition into it (or the start), the one out
+  // of it, its emissions. `apply` adds (d = +1) or removes (d = −1) their counts; `log_insert`
+  // is their collapsed predictive log probability with q's own counts removed, which is
+  // log p(S with s_q = l, Y) up to a constant that is the same for every l.
+  const auto apply = [&](int e, int q, int l, int d) {
+    const auto& ep = data_.episodes[static_cast<size_t>(e)];
+    const auto& s = w[static_cast<size_t>(e)];
+    if (q == 0) {
+      n.start[static_cast<size_t>(l)] += d;
+    } else {
+      const int row = ep.inputs[static_cast<size_t>(q - 1)] * K + s[static_cast<size_t>(q - 1)];
+      n.trans[static_cast<size_t>(row * K + l)] += d;
+      trans_total[static_cast<size_t>(row)] += d;
+    }
+    if (q + 1 < static_cast<int>(s.size())) {
+      const int row = ep.inputs[static_cast<size_t>(q)] * K + l;
+      n.trans[static_cast<size_t>(row * K + s[static_cast<size_t>(q + 1)])] += d;
+      trans_total[static_cast<size_t>(row)] += d;
+    }
+    for (int i = emit_off_[static_cast<size_t>(e)][static_cast<size_t>(q)]; i < emit_off_[static_cast<size_t>(e)][static_cast<size_t>(q + 1)]; ++i) {
+      const Emission& em = emit_[static_cast<size_t>(i)];
+      const int row = em.row * K + l;
+      n.emis[static_cast<size_t>(em.channel)][static_cast<size_t>(row * spec.channels[static_cast<size_t>(em.channel)].num_symbols + em.symbol)] += d;
+      emis_total[static_cast<size_t>(em.channel)][static_cast<size_t>(row)] += d;
+    }
+  };
+  const auto log_insert = [&](int e, int q, int l) {
+    const auto& ep = data_.episodes[static_cast<size_t>(e)];
+    const auto& s = w[static_cast<size_t>(e)];
+    double lp;
+    int in_row = -1;
+    if (q == 0) {
+      lp = std::log((n.start[static_cast<size_t>(l)] + alpha0_ * bs[l]) / (start_total + alpha0_));
+    } else {
+      in_row = ep.inputs[static_cast<size_t>(q - 1)] * K + s[static_cast<size_t>(q - 1)];
+      lp = std::log((n.trans[static_cast<size_t>(in_row * K + l)] + alpha0_ * bs[l]) / (trans_total[static_cast<size_t>(in_row)] + alpha0_));
+    }
+    if (q + 1 < static_cast<int>(s.size())) {
+      const int out_row = ep.inputs[static_cast<size_t>(q)] * K + l, next = s[static_cast<size_t>(q + 1)];
+      const int same = out_row == in_row ? 1 : 0;  // the transition into q already sits in this row
+      lp += std::log((n.trans[static_cast<size_t>(out_row * K + next)] + (same && next == l ? 1 : 0) + alpha0_ * bs[next]) /
+                     (trans_total[static_cast<size_t>(out_row)] + same + alpha0_));
+    }
+    for (int i = emit_off_[static_cast<size_t>(e)][static_cast<size_t>(q)]; i < emit_off_[static_cast<size_t>(e)][static_cast<size_t>(q + 1)]; ++i) {
+      const Emission& em = emit_[static_cast<size_t>(i)];
+      const int Y = spec.channels[static_cast<size_t>(em.channel)].num_symbols, row = em.row * K + l;
+      const double H = options_.channel_prior(static_cast<size_t>(em.channel));
+      lp += std::log((n.emis[static_cast<size_t>(em.channel)][static_cast<size_t>(row * Y + em.symbol)] + H) /
+                     (emis_total[static_cast<size_t>(em.channel)][static_cast<size_t>(row)] + Y * H));
+    }
+    return lp;
+  };
+  // One restricted Gibbs scan over the members, each given all the others; `to` makes every
+  // member take its label there instead of a draw. Returns the log probability of the labels the
+  // scan ends with, NaN when a conditional cannot be normalised.
+  const auto scan = [&](const std::vector<std::vector<int>>* to) {
+    double lq = 0;
+    for (const auto& [e, q] : members) {
+      int& label = w[static_cast<size_t>(e)][static_cast<size_t>(q)];
+      apply(e, q, label, -1);
+      const double lc = log_insert(e, q, c), lk = log_insert(e, q, k);
+      const double top = std::max(lc, lk);
+      if (!std::isfinite(top)) return std::numeric_limits<double>::quiet_NaN();
+      const double lse = top + std::log(std::exp(lc - top) + std::exp(lk - top));
+      label = to ? (*to)[static_cast<size_t>(e)][static_cast<size_t>(q)] : (std::log(dist::uniform_open01(rng)) < lc - lse ? c : k);
+      lq += (label == c ? lc : lk) - lse;
+      apply(e, q, label, +1);
+    }
+    return lq;
+  };
+  for (int i = 0; i + 1 < kSplitMergeScans; ++i)
+    if (std::isnan(scan(nullptr))) return false;
+  // Split: the final scan proposes; merge: the probability that the reverse split's final scan
+  // reaches the current labels.
+  const double log_q_scan = scan(split ? nullptr : &s_);
+  if (std::isnan(log_q_scan)) return false;
+
+  std::vector<std::vector<int>> proposal;
+  if (split) {
+    proposal = std::move(w);
+  } else {
+    proposal = s_;
+    for (auto& v : proposal)
+      for (int& l : v) l = l == k ? c : l;
+  }
+  const double log_current = log_joint(s_) + log_beta_prior(beta_);
+  const Eigen::VectorXd beta_old = beta_;
+  beta_ = beta_new;  // log_joint reads α0 β from the chain
+  const double log_proposed = log_joint(proposal) + log_beta_prior(beta_new);
+  // Choosing the labels: a split picks k among the free labels, a merge is determined by i and j.
+  const double free_count = static_cast<double>(free_labels.size());
+  const double log_choice = split ? std::log(free_count) : -std::log(free_count + 1);
+  const double log_accept = log_proposed - log_current + log_choice + log_q_beta + (split ? -log_q_scan : log_q_scan);
+  if (std::log(dist::uniform_open01(rng)) < log_accept) {
+    s_ = std::move(proposal);
+    return true;
+  }
+  beta_ = beta_old;
+  return false;
 }
 
 void FiniteGibbsChain::set_hyper(const Eigen::VectorXd& beta, double alpha0, double gamma) {

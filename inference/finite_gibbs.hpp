@@ -37,6 +37,17 @@
 // others into the remainder (β_rem, start and transition mass), the layout of the beam sampler's
 // draws; full_parameters() keeps all K. Pseudo-counts are not supported in this mode.
 //
+// Split–merge moves (weak limit, `split_merge` > 0; Jain & Neal 2004, restricted Gibbs launch):
+// after the states and before the hyperparameters, Metropolis–Hastings moves on (S, β) with the
+// rows integrated out, target p(β | γ) p(S, Y | α0 β). Two positions i ≠ j are drawn. Same
+// label c: a split gives j and some of c's positions a free (unvisited) label k, chosen by
+// restricted Gibbs scans over {c, k} (a random launch, kSplitMergeScans − 1 intermediate scans,
+// the final scan's probability in the ratio), and re-divides β_c + β_k by u ~ U(0, 1). Labels
+// c ≠ k: a merge relabels k as c and gives k the share v ~ Beta(γ/K, 1) of β_c + β_k; the ratio
+// holds the probability of the reverse split's final scan reaching the current labels. The
+// rows are drawn afresh at the end of the sweep, so the move is exact (partial collapsing); a
+// split needs a free label, so with every label visited only merges are proposed.
+//
 // Stats: iteration (sweeps done), num_states = K (weak-limit mode: the states visited), log_likelihood = log p(Y | rows) of the
 // forward pass of the last sweep (the sum of its log normalisers, the states summed out; note
 // that this differs from the beam sampler's "along the sampled path"), log_joint = log p(S, Y)
@@ -58,6 +69,9 @@ struct WeakLimitPrior {
   Concentration alpha0 = Concentration::gamma_prior(1.0, 1.0);  ///< C2: α0 ~ Ga(1, 1)
   Concentration gamma = Concentration::gamma_prior(5.0, 1.0);   ///< C2: γ ~ Ga(5, 1)
   int hyper_iterations = 20;  ///< auxiliary-variable rounds for α0, Metropolis steps for log γ
+  /// Split–merge proposals per sweep (0 = none): Jain & Neal's restricted-Gibbs moves on the
+  /// state labels, rows integrated out (the file comment).
+  int split_merge = 0;
 };
 
 struct FiniteGibbsOptions {
@@ -106,6 +120,9 @@ class FiniteGibbsChain : public PriorChain {
   void sample_rows(Rng& rng);
   /// Weak-limit mode: (tables, α0, γ, β) | the current states, the rows integrated out.
   void sample_hyper(Rng& rng);
+  /// Weak-limit mode: one split–merge proposal on (states, β), the rows integrated out (they
+  /// are stale until the next sample_rows). Returns whether it was accepted.
+  bool split_merge(Rng& rng);
   /// Weak-limit mode: sets β (K entries, a probability vector), α0 and γ (> 0). Throws
   /// std::invalid_argument otherwise, or when the chain is not in weak-limit mode.
   void set_hyper(const Eigen::VectorXd& beta, double alpha0, double gamma);
@@ -136,6 +153,8 @@ class FiniteGibbsChain : public PriorChain {
   void update_stats();
   /// visited()[k]: some state sequence is in state k.
   std::vector<char> visited() const;
+  /// log p(β | γ) up to a constant, for the split–merge ratio.
+  double log_beta_prior(const Eigen::VectorXd& beta) const;
   /// Copies the rows into trans_t_ and emis_t_ for the passes over the data.
   void transpose_rows();
   /// Scaled forward pass of episode e into f_ (P × K, each position normalised); returns the sum

@@ -12,6 +12,7 @@
 //  * Pseudo-counts, invariants, validation, reproducibility and the stats.
 #include <catch2/catch.hpp>
 #include <chrono>
+#include <functional>
 #include <cmath>
 #include <map>
 #include <numeric>
@@ -371,8 +372,11 @@ struct Geweke {
   double seconds = 0.0;
 };
 
+/// The successive-conditional step's move on (states, rows, hyperparameters); the chain's sweep by default.
+using SweepFn = std::function<void(FiniteGibbsChain&, Rng&)>;
+
 Geweke run_geweke(const IohmmData& inputs, const FiniteGibbsOptions& model, const FiniteGibbsOptions& kernel, int n_forward,
-                  int n_successive, std::uint64_t seed) {
+                  int n_successive, std::uint64_t seed, const SweepFn& sweep = {}) {
   const auto t0 = std::chrono::steady_clock::now();
   Rng rng = make_rng(seed, {1});
   std::vector<double> sum, sum2;
@@ -396,7 +400,10 @@ Geweke run_geweke(const IohmmData& inputs, const FiniteGibbsOptions& model, cons
   std::vector<std::vector<double>> bm(sum.size(), std::vector<double>(batches, 0.0));
   for (int b = 0; b < batches; ++b)
     for (int i = 0; i < bsize; ++i) {
-      chain.sweep(rng2);
+      if (sweep)
+        sweep(chain, rng2);
+      else
+        chain.sweep(rng2);
       const BeamState st{chain.full_parameters(), chain.states()};
       sample_outputs(st, d, rng2);
       chain.set_outputs(d);
@@ -858,4 +865,85 @@ TEST_CASE("weak-limit mode matches exact enumeration over labelled state sequenc
   // The symmetric finite prior is a different model: its posterior is measurably elsewhere.
   const auto symmetric = exact_posterior(cfg.data, world_config().options, {});
   CHECK(total_variation(symmetric, exact) > 2 * tv);
+}
+
+// ---- split–merge moves (weak limit) ---------------------------------------------------------------
+
+namespace {
+/// A kernel whose only move on the states is split–merge: proposals, then β (and α0, γ when
+/// sampled) | S, then the rows (for Geweke's output redraw). It is irreducible on its own (a
+/// split's final scan reaches every division of a label), so any error in the ratio shows.
+void split_merge_only(FiniteGibbsChain& chain, Rng& rng) {
+  for (int i = 0; i < 3; ++i) chain.split_merge(rng);
+  chain.sample_hyper(rng);
+  chain.sample_rows(rng);
+}
+}  // namespace
+
+// One-off checks of the tests' power (the bugs not kept): dropping the free-label factor log |F|
+// from the ratio gives max |z| 38 (split–merge only) and 13 (full sweep) on the Geweke test below
+// (K = 2 enumeration cannot see it: |F| ≤ 1 there); dropping the β-share proposal densities gives
+// TV 0.15 on the enumeration and |z| 22 / 7 on Geweke.
+TEST_CASE("split-merge moves keep the weak-limit posterior: exact enumeration, split-merge the only state move", "[finite_gibbs]") {
+  const Config cfg = weak_limit_config();
+  const auto exact = exact_weak_limit_posterior(cfg.data, cfg.options);
+  Rng rng = make_rng(23);
+  FiniteGibbsChain chain(cfg.data, cfg.options, rng);
+  int accepted = 0;
+  const auto step = [&] {
+    for (int i = 0; i < 2; ++i) accepted += chain.split_merge(rng) ? 1 : 0;
+    chain.sample_hyper(rng);
+  };
+  for (int i = 0; i < 100; ++i) step();
+  const int n = 40000;
+  std::vector<std::size_t> cells;
+  std::vector<double> freq(exact.size(), 0.0);
+  accepted = 0;
+  for (int i = 0; i < n; ++i) {
+    step();
+    cells.push_back(code_of(chain.states(), 2));
+    freq[cells.back()] += 1.0 / n;
+  }
+  const double tv = total_variation(freq, exact), z = max_batch_z(cells, exact);
+  CAPTURE(tv, z, accepted);
+  CHECK(accepted > n / 10);  // the moves do move
+  CHECK(tv < 0.05);
+  CHECK(z < 4.5);
+}
+
+TEST_CASE("split-merge moves keep the weak-limit joint distribution: Geweke", "[finite_gibbs]") {
+  const IohmmData inputs = geweke_inputs(world_spec(2, 2, 2));
+  {  // split–merge alone, K = 4: up to three free labels to choose from
+    const auto opts = weak_limit_geweke_options({1.0, 0.5}, 4);
+    const Geweke g = run_geweke(inputs, opts, opts, 20000, 20000, 5160, split_merge_only);
+    INFO("split-merge only z: " << describe(g));
+    CHECK(g.max_abs_z < 4.0);
+  }
+  {  // the default sweep with two proposals per sweep
+    auto opts = weak_limit_geweke_options({1.0, 0.5}, 3);
+    opts.weak_limit->split_merge = 2;
+    const Geweke g = run_geweke(inputs, opts, opts, 20000, 20000, 5161);
+    INFO("sweep with split-merge z: " << describe(g));
+    CHECK(g.max_abs_z < 4.0);
+  }
+}
+
+TEST_CASE("split-merge proposals are validated and counted in the stats", "[finite_gibbs]") {
+  const Config cfg = weak_limit_config();
+  Rng rng = make_rng(31);
+  FiniteGibbsOptions o = cfg.options;
+  o.weak_limit->split_merge = -1;
+  CHECK_THROWS_AS(FiniteGibbsChain(cfg.data, o, rng), std::invalid_argument);
+  o.weak_limit->split_merge = 5;
+  FiniteGibbsChain chain(cfg.data, o, rng);
+  int accepted = 0;
+  for (int i = 0; i < 200; ++i) {
+    chain.sweep(rng);
+    CHECK(chain.stats().split_merge_accepted >= 0);
+    CHECK(chain.stats().split_merge_accepted <= 5);
+    accepted += chain.stats().split_merge_accepted;
+  }
+  CHECK(accepted > 0);
+  FiniteGibbsChain finite(cfg.data, world_config().options, rng);
+  CHECK_THROWS_AS(finite.split_merge(rng), std::logic_error);
 }
