@@ -34,6 +34,7 @@ struct PosteriorOptions {
   WorldKernel kernel = IpomdpOptions{}.kernel;
   bool kernel_given = false;
   int truncation = IpomdpOptions{}.truncation;
+  int split_merge = IpomdpOptions{}.split_merge;
 };
 
 Dataset read_data(const std::string& path) {
@@ -120,6 +121,9 @@ Action add_posterior_command(CLI::App& app, const GlobalOptions& g) {
   app.add_option("--truncation", o->truncation, "model, --sampler weak_limit: the number of states of the truncation")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
+  app.add_option("--split-merge", o->split_merge, "model, --sampler weak_limit: split-merge proposals per sweep")
+      ->check(CLI::Range(0, 100000))
+      ->capture_default_str();
 
   return [o, &g] {
     const auto t0 = std::chrono::steady_clock::now();
@@ -141,6 +145,7 @@ Action add_posterior_command(CLI::App& app, const GlobalOptions& g) {
     nlohmann::json options;
     int max_state_hits = 0, skipped = 0, used_steps = 0;
     int truncation_hits = 0;  // weak limit: post-burn-in sweeps whose states visit every one of the K (it binds)
+    long split_merge_accepted = 0;
     if (model) {
       const IpomdpProblem problem =
           domain ? IpomdpProblem::from_domain(*domain) : IpomdpProblem::from_data(data, A, Z);
@@ -149,9 +154,12 @@ Action add_posterior_command(CLI::App& app, const GlobalOptions& g) {
       opt.schedule = schedule;
       opt.kernel = o->kernel;
       opt.truncation = o->truncation;
+      opt.split_merge = o->split_merge;
+      if (opt.kernel != WorldKernel::weak_limit && opt.split_merge > 0)
+        throw UsageError("--split-merge is a move of the weak-limit sampler: give --sampler weak_limit");
       options = sampler_json(opt.sampler);
       options["kernel"] = to_string(opt.kernel);
-      if (opt.kernel == WorldKernel::weak_limit) options["truncation"] = opt.truncation;
+      if (opt.kernel == WorldKernel::weak_limit) options["truncation"] = opt.truncation, options["split_merge"] = opt.split_merge;
       options["reward_values"] = problem.rewards.values();
       used_steps = data.num_steps();
       const auto chains = run_ipomdp_chains(data, problem, opt, o->chains, g.threads, g.seed);
@@ -160,8 +168,10 @@ Action add_posterior_command(CLI::App& app, const GlobalOptions& g) {
         max_state_hits += chains[c].max_state_hits;
         skipped += chains[c].skipped_episodes;
         if (opt.kernel == WorldKernel::weak_limit)
-          for (const IterationStats& st : chains[c].stats)  // after the burn-in: the random start uses every state
+          for (const IterationStats& st : chains[c].stats) {  // after the burn-in: the random start uses every state
             truncation_hits += st.iteration > schedule.burn_in && st.num_states >= opt.truncation ? 1 : 0;
+            split_merge_accepted += st.split_merge_accepted;
+          }
         for (std::size_t i = 0; i < chains[c].samples.size(); ++i)
           files.emplace_back(fmt::format("samples/model_{}_{}.POMDP", c, i), to_cassandra(chains[c].samples[i].pomdp));
       }
@@ -210,6 +220,7 @@ Action add_posterior_command(CLI::App& app, const GlobalOptions& g) {
                               {"draws", "the retained samples of every chain"},
                               {"max_state_hits", max_state_hits},
                               {"truncation_hits", truncation_hits},
+                              {"split_merge_accepted", split_merge_accepted},
                               {"skipped_episodes", skipped},
                               {"quantities", quantities}};
     if (!g.out_dir.empty()) {

@@ -161,7 +161,7 @@ RunVariant sampler(std::function<void(IpomdpOptions&)> tweak) {
 RunVariant warm_started(int burn_in) {
   return [burn_in](const Setup& s, const Config& c) {
     const IpomdpOptions options;  // the default kernel: weak limit, K = 30
-    const FiniteGibbsKernel kernel(weak_limit_options(options.sampler, options.truncation));
+    const FiniteGibbsKernel kernel(weak_limit_options(options.sampler, options.truncation, options.split_merge));
     Dataset half = s.train;
     half.histories.resize(half.histories.size() / 2);
     const IohmmData first = world_model_data(half, s.problem.num_actions, s.problem.num_observations, s.problem.rewards);
@@ -217,6 +217,10 @@ const std::vector<Variant>& variants() {
       {"beam-longer", "beam, 50× burn-in", sampler([](IpomdpOptions& o) { o.kernel = WorldKernel::beam, o.schedule.burn_in *= 50; }), false},
       {"wl30", "weak limit, K = 30", sampler([](IpomdpOptions& o) { o.kernel = WorldKernel::weak_limit, o.truncation = 30; })},
       {"wl60", "weak limit, K = 60", sampler([](IpomdpOptions& o) { o.kernel = WorldKernel::weak_limit, o.truncation = 60; }), false},
+      {"wl30-sm5", "weak limit, K = 30, 5 split-merge/sweep",
+       sampler([](IpomdpOptions& o) { o.kernel = WorldKernel::weak_limit, o.truncation = 30, o.split_merge = 5; })},
+      {"wl30-sm25", "weak limit, K = 30, 25 split-merge/sweep",
+       sampler([](IpomdpOptions& o) { o.kernel = WorldKernel::weak_limit, o.truncation = 30, o.split_merge = 25; }), false},
       {"warm100", "weak limit, K = 30, warm start, 100 burn-in", warm_started(100)},
       {"warm0", "weak limit, K = 30, warm start, no burn-in", warm_started(0), false},
       {"em", "EM, true |S|", em_true_states},

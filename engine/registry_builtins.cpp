@@ -90,7 +90,8 @@ std::unique_ptr<PriorKernel> make_sample_world(const ResolvedCall& prior) {
   o.initial_states = static_cast<int>(prior.integer("initial_states"));
   o.max_states = static_cast<int>(prior.integer("max_states"));
   if (parse_world_kernel(prior.word("sampler")) == WorldKernel::weak_limit)
-    return std::make_unique<FiniteGibbsKernel>(weak_limit_options(o, static_cast<int>(prior.integer("truncation"))));
+    return std::make_unique<FiniteGibbsKernel>(weak_limit_options(o, static_cast<int>(prior.integer("truncation")),
+                                                                  static_cast<int>(prior.integer("split_merge"))));
   return std::make_unique<BeamKernel>(o);
 }
 
@@ -239,7 +240,10 @@ void register_priors(Registry& r) {
            .defaults_to(Value::of_word(to_string(IpomdpOptions{}.kernel))),
        Param::integer("truncation", "sampler = weak_limit: the number of states of the truncation (≥ 2× the states expected)")
            .range(1, 100000)
-           .defaults_to(IpomdpOptions{}.truncation)},
+           .defaults_to(IpomdpOptions{}.truncation),
+       Param::integer("split_merge", "sampler = weak_limit: split–merge proposals per sweep (Jain & Neal's restricted Gibbs launch)")
+           .range(0, 100000)
+           .defaults_to(IpomdpOptions{}.split_merge)},
       "world M ~ ipomdp(alpha ~ gamma(1, 1), gamma ~ gamma(1, 1), observations ~ dirichlet(0.1), rewards ~ dirichlet(0.1));");
   ipomdp.kernels = {{"posterior", "sample_world"}};
   r.register_world_prior(std::move(ipomdp));

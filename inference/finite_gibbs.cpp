@@ -102,11 +102,11 @@ void FiniteGibbsOptions::validate(const IohmmSpec& spec) const {
                                 " output channels (give one per channel, or none for 1.0 each)");
 }
 
-FiniteGibbsOptions weak_limit_options(const BeamSamplerOptions& beam, int truncation) {
+FiniteGibbsOptions weak_limit_options(const BeamSamplerOptions& beam, int truncation, int split_merge) {
   FiniteGibbsOptions o;
   o.states = truncation;
   o.emission_prior = beam.emission_prior;
-  o.weak_limit = WeakLimitPrior{beam.alpha0, beam.gamma, beam.hyper_iterations};
+  o.weak_limit = WeakLimitPrior{beam.alpha0, beam.gamma, beam.hyper_iterations, split_merge};
   return o;
 }
 

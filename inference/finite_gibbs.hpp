@@ -89,8 +89,9 @@ struct FiniteGibbsOptions {
 };
 
 /// The weak-limit counterpart of a beam sampler's prior: the same α0 and γ (and their
-/// hyperpriors), emission priors and hyperparameter rounds, truncated at `truncation` states.
-FiniteGibbsOptions weak_limit_options(const BeamSamplerOptions& beam, int truncation);
+/// hyperpriors), emission priors and hyperparameter rounds, truncated at `truncation` states,
+/// with `split_merge` split–merge proposals per sweep.
+FiniteGibbsOptions weak_limit_options(const BeamSamplerOptions& beam, int truncation, int split_merge = 0);
 
 /// One chain of the finite sampler. Owns its data.
 class FiniteGibbsChain : public PriorChain {

@@ -117,7 +117,7 @@ IpomdpPosterior sample_ipomdp_posterior(const Dataset& data, const IpomdpProblem
   const auto convert = [&](const HdpSample& s) { return to_ipomdp_sample(s, problem, options.sampler); };
   if (options.kernel == WorldKernel::weak_limit)
     return convert_run<IpomdpSample>(
-        FiniteGibbsKernel(weak_limit_options(options.sampler, options.truncation)).sample_posterior(iohmm, options.schedule, rng, callbacks),
+        FiniteGibbsKernel(weak_limit_options(options.sampler, options.truncation, options.split_merge)).sample_posterior(iohmm, options.schedule, rng, callbacks),
         convert);
   BeamSampler sampler(std::move(iohmm), options.sampler);
   return convert_run<IpomdpSample>(run_beam_sampler(sampler, options.schedule, rng, callbacks), convert);

@@ -58,6 +58,7 @@ struct IpomdpOptions {
   /// 0.64 on gridworld (0.47), level elsewhere, at about half the beam sampler's sweeps/s.
   WorldKernel kernel = WorldKernel::weak_limit;
   int truncation = 30;  ///< weak_limit: the number of states K of the truncation (≥ 2× the states the chains use)
+  int split_merge = 0;  ///< weak_limit: split–merge proposals per sweep (finite_gibbs.hpp)
   RunSchedule schedule;  ///< burn-in 500, 50 samples, thin 10
 };
 

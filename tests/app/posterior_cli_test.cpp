@@ -99,6 +99,14 @@ TEST_CASE("ppi posterior model: samples, trace, summary, identical across --thre
   const RunResult beam = run_ppi(common + "--sampler beam --json");
   REQUIRE(beam.status == 0);
   CHECK(nlohmann::json::parse(beam.out)["truncation_hits"] == 0);
+  // Split–merge proposals are counted; they are a move of the weak limit only.
+  const RunResult sm = run_ppi(common + "--split-merge 3 --json");
+  REQUIRE(sm.status == 0);
+  CHECK(nlohmann::json::parse(sm.out)["split_merge_accepted"] > 0);
+  CHECK(summary["split_merge_accepted"] == 0);
+  const RunResult sm_beam = run_ppi(common + "--sampler beam --split-merge 3");
+  CHECK(sm_beam.status == 2);
+  CHECK_THAT(sm_beam.err, Catch::Contains("--split-merge is a move of the weak-limit sampler"));
 }
 
 TEST_CASE("ppi posterior policy on expert data from a saved BPI policy", "[cli]") {
