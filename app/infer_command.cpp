@@ -3,10 +3,17 @@
 // (engine/run_directory.hpp) as updates finish.
 #include <fmt/format.h>
 
+#include <unistd.h>
+
+#include <atomic>
 #include <chrono>
+#include <csignal>
 #include <iostream>
+#include <optional>
 
 #include "app/command.hpp"
+#include "app/progress.hpp"
+#include "app/stop_signals.hpp"
 #include "engine/experiment.hpp"
 #include "lang/overrides.hpp"
 #include "engine/run_directory.hpp"
@@ -24,9 +31,8 @@ struct InferOptions {
   int trials = 0;  ///< 0: the spec's
   std::vector<std::string> sets;
   std::string command_line;
+  double time_limit = 0;  ///< seconds; 0: none
 };
-
-std::string fmt_ci(const MeanCi& m) { return fmt::format("{:.3g} ± {:.2g}", m.mean, m.ci95); }
 
 }  // namespace
 
@@ -42,8 +48,12 @@ Action add_infer_command(CLI::App& app, const GlobalOptions& g) {
                  "(e.g. --set experiment.iterations=300 --set infer.burnin=50 --set pbvi.beliefs=100); repeatable")
       ->type_name("KEY=VALUE")
       ->allow_extra_args(false);
+  app.add_option("--time-limit", o->time_limit,
+                 "Stop at the first update boundary after this many seconds (run.json status \"time_limit\")")
+      ->check(CLI::PositiveNumber)
+      ->type_name("SECONDS");
 
-  return [o, &g] {
+  return [o, &g]() -> int {
     const auto t0 = std::chrono::steady_clock::now();
     const auto registry = load_registry(o->spec);
     lang::Compilation c = compile_spec(o->spec, *registry, g.quiet);
@@ -74,6 +84,12 @@ Action add_infer_command(CLI::App& app, const GlobalOptions& g) {
     info.program = c.program->to_json();
     info.graph = graph.to_json();
     const Protocol protocol = Protocol::from(graph.experiment);
+    info.trials = protocol.trials;
+    info.iterations = protocol.iterations;
+    info.update_every = protocol.update_every;
+    info.expert_until = protocol.expert_until;
+    info.has_expert = graph.has_variable(kVarExpertObservations);
+    info.time_limit = o->time_limit;
     {
       const World w = make_world(graph, *registry, protocol.domain_episode_end);
       info.episode_end = w.episode_end.describe(w.pomdp);
@@ -85,13 +101,33 @@ Action add_infer_command(CLI::App& app, const GlobalOptions& g) {
     if (progress)
       std::cerr << fmt::format("ppi infer: {} on {}, {} trial{} × {} interactions; writing {}\n", info.approach, info.environment,
                                protocol.trials, protocol.trials == 1 ? "" : "s", protocol.iterations, dir.string());
+    std::optional<Progress> shown;
+    if (progress) shown.emplace(std::cerr, ::isatty(STDERR_FILENO) == 1, protocol.trials, protocol.iterations);
+    install_stop_signals();
+    std::atomic<bool> told = false;  // the stop has been announced (polled from the trials' threads)
+    const auto announce = [&](const std::string& what) {
+      if (!progress || told.exchange(true)) return;
+      shown->note(what);
+    };
+    const auto time_up = [&] {
+      return o->time_limit > 0 &&
+             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() >= o->time_limit;
+    };
     ExperimentObserver observer;
+    observer.interrupted = [&] {
+      if (stop_signal() == 0) return false;
+      announce("ppi infer: stopping: the update in flight is abandoned, every finished one is kept (again: end at once)");
+      return true;
+    };
+    observer.stop_after_update = [&] {
+      if (stop_signal() != 0) return true;
+      if (!time_up()) return false;
+      announce(fmt::format("ppi infer: the time limit ({} s) has passed: stopping at this update", o->time_limit));
+      return true;
+    };
     observer.on_update = [&](const UpdateRecord& row, const UpdateTrace& trace) {
       run.update(row, trace);
-      if (progress)
-        std::cerr << fmt::format("  trial {}/{} update {:>3}  n = {:>6}  expert steps {:>5}  test return {}  ({:.1f} s)\n", row.trial,
-                                 protocol.trials, row.update, row.n, row.expert_steps, fmt_ci(row.test_return),
-                                 row.seconds_inference + row.seconds_planning + row.seconds_test);
+      if (shown) shown->update(row);
       if (g.json)
         std::cout << nlohmann::json{{"trial", row.trial},
                                     {"update", row.update},
@@ -103,7 +139,10 @@ Action add_infer_command(CLI::App& app, const GlobalOptions& g) {
                          .dump()
                   << std::endl;
     };
-    observer.on_trial = [&](const TrialRecord& t) { run.trial(t); };
+    observer.on_trial = [&](const TrialRecord& t) {
+      run.trial(t);
+      if (shown) shown->trial_done(t.trial);
+    };
     observer.on_samples = [&](int trial, int update, const InferenceResult& res) { run.samples(trial, update, res); };
 
     ExperimentOptions options;
@@ -115,18 +154,28 @@ Action add_infer_command(CLI::App& app, const GlobalOptions& g) {
       result = run_experiment(graph, *c.program, *registry, options, observer);
     } catch (const std::exception& e) {
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (shown) shown->finish();
       run.finish("failed", secs, e.what());
       std::cerr << fmt::format("ppi: error: {}\n", e.what());
       return kExitRuntime;
     }
+    if (shown) shown->finish();
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    run.finish(result.interrupted ? "interrupted" : "complete", secs);
-    if (g.json) return kExitOk;
+    const int sig = stop_signal();
+    const std::string status = !result.interrupted ? "complete" : sig != 0 ? "interrupted" : "time_limit";
+    run.finish(status, secs);
+    const int exit_code = status == "interrupted" ? 128 + sig : kExitOk;
+    if (!g.quiet && status != "complete")
+      std::cerr << fmt::format("ppi infer: {} after {:.1f} s: {} of {} trials complete; {} keeps every finished update\n",
+                               status == "interrupted" ? (sig == SIGTERM ? "stopped by SIGTERM" : "interrupted")
+                                                       : "stopped at the time limit",
+                               secs, result.trials.size(), protocol.trials, dir.string());
+    if (g.json) return exit_code;
     if (!g.quiet) {
       std::cout << RunDirectory::table_md(info, result.trials);
       std::cout << fmt::format("\nWrote {} ({:.1f} s).\n", dir.string(), secs);
     }
-    return kExitOk;
+    return exit_code;
   };
 }
 

@@ -71,10 +71,14 @@ SweepRecord record_of(const InferenceState& st) {
   if (st.has_world()) {
     r.world_states = st.world_stats().num_states;
     r.world_log_joint = st.world_stats().log_joint;
+    r.world_alpha = st.world_stats().alpha0;
+    r.world_gamma = st.world_stats().gamma;
   }
   if (st.has_policy()) {
     r.policy_nodes = st.policy_stats().num_states;
     r.policy_log_joint = st.policy_stats().log_joint;
+    r.policy_alpha = st.policy_stats().alpha0;
+    r.policy_gamma = st.policy_stats().gamma;
   }
   r.notes = st.notes();
   return r;

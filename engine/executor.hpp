@@ -13,6 +13,7 @@
 //   3. every per-sample phase adds each kernel's log-weight factor to each recorded sample.
 // a_k (the coupling's scale at sweep k of the sweeps phase) is set on the state before each sweep.
 // Every figure of every sweep goes to the trace.
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -38,6 +39,8 @@ struct SweepRecord {
   double world_log_joint = 0;
   int policy_nodes = -1;             ///< K of π_e (-1: π_e not set)
   double policy_log_joint = 0;
+  double world_alpha = std::nan(""), world_gamma = std::nan("");    ///< M's α0 and γ (NaN: M not set)
+  double policy_alpha = std::nan(""), policy_gamma = std::nan("");  ///< π_e's α0 and γ
   std::map<std::string, double, std::less<>> notes;  ///< the kernels' own figures (mh_accept, ...)
 };
 

@@ -252,6 +252,11 @@ ExperimentResult run_experiment(const FactorGraph& graph, const InferenceProgram
   parallel_for(protocol.trials, outer, [&](int index) {
     const int trial = index + 1;
     int update = 0;
+    if (observer.stop_after_update && observer.stop_after_update()) {
+      std::lock_guard<std::mutex> g(lock);
+      interrupted = true;
+      return;
+    }
     try {
       TrialRecord rec;
       rec.trial = trial;
@@ -348,6 +353,10 @@ ExperimentResult run_experiment(const FactorGraph& graph, const InferenceProgram
         std::lock_guard<std::mutex> g(lock);
         if (observer.on_update) observer.on_update(row, trace);
         if (options.keep_samples && observer.on_samples) observer.on_samples(trial, update, res);
+        if (observer.stop_after_update && observer.stop_after_update() && n < protocol.iterations) {
+          interrupted = true;
+          return;
+        }
       }
       rec.agent_steps = n;
       rec.random = run_reference(random_agent, world, protocol, seed, trial, 0);

@@ -116,7 +116,11 @@ struct ExperimentObserver {
   std::function<void(const TrialRecord&)> on_trial;
   /// The samples of an update, for --save-samples: the models (with their plans) and controllers.
   std::function<void(int trial, int update, const InferenceResult&)> on_samples;
+  /// Polled before every episode and every sweep: true abandons the update in flight (a signal).
   std::function<bool()> interrupted;
+  /// Polled after every update and before a trial starts: true ends every trial at that update
+  /// boundary (a time limit). Either way the result is marked interrupted.
+  std::function<bool()> stop_after_update;
 };
 
 struct ExperimentOptions {

@@ -43,8 +43,9 @@ const std::vector<std::string> kNoteColumns = {"mh_accept", "log_f", "policy_val
 std::string trace_rows(const UpdateTrace& t) {
   std::string out;
   for (const SweepRecord& r : t.sweeps) {
-    out += fmt::format("{},{},{},{},{},{},{},{},{},{}", t.trial, t.update, r.chain, r.phase, r.sweep, num(r.temperature),
-                       r.world_states, num(r.world_log_joint), r.policy_nodes, num(r.policy_log_joint));
+    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{}", t.trial, t.update, r.chain, r.phase, r.sweep, num(r.temperature),
+                       r.world_states, num(r.world_log_joint), r.policy_nodes, num(r.policy_log_joint), num(r.world_alpha),
+                       num(r.world_gamma), num(r.policy_alpha), num(r.policy_gamma));
     std::string extra;
     for (const std::string& c : kNoteColumns) {
       const auto it = r.notes.find(c);
@@ -62,7 +63,9 @@ std::string trace_rows(const UpdateTrace& t) {
 }
 
 std::string trace_header() {
-  std::string h = "trial,update,chain,phase,sweep,temperature,world_states,world_log_joint,policy_nodes,policy_log_joint";
+  std::string h =
+      "trial,update,chain,phase,sweep,temperature,world_states,world_log_joint,policy_nodes,policy_log_joint,world_alpha,"
+      "world_gamma,policy_alpha,policy_gamma";
   for (const std::string& c : kNoteColumns) {
     h += ',';
     h += c;
@@ -133,6 +136,12 @@ void RunDirectory::write_run_json(const std::string& status, const std::string& 
                       {"threads", info_.threads},
                       {"command_line", info_.command_line},
                       {"overrides", info_.overrides},
+                      {"protocol", {{"trials", info_.trials},
+                                    {"iterations", info_.iterations},
+                                    {"update_every", info_.update_every},
+                                    {"expert_until", info_.expert_until},
+                                    {"expert", info_.has_expert}}},
+                      {"time_limit", info_.time_limit},
                       {"started", started_},
                       {"updates_done", rows_.size()},
                       {"trials_done", trials_.size()},

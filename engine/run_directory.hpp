@@ -1,7 +1,8 @@
 #pragma once
 // The directory a `ppi infer` run leaves (docs/formats.md describes every file):
 //   run.json       the resolved spec, seed, threads, versions, command line, start/end time,
-//                  status (running, complete, interrupted, failed), seconds per phase
+//                  status (running, complete, interrupted, time_limit, failed), the protocol's
+//                  size (trials, interactions, update interval), seconds per phase
 //   curves.csv     one row per trial × update (the learning curves)
 //   summary.json   Table 1's columns for this approach beside the random and true-model policies
 //   table.md       the same as a Markdown table
@@ -35,6 +36,12 @@ struct RunInfo {
   std::vector<std::string> overrides;  ///< --set assignments (already in spec_text)
   std::uint64_t seed = 1;
   int threads = 1;
+  /// The protocol's size, so a reader of an unfinished run can say what is missing.
+  int trials = 0;
+  long long iterations = 0, update_every = 0;
+  double expert_until = 0;  ///< interactions; the expert's demonstrations stop there
+  bool has_expert = false;
+  double time_limit = 0;    ///< --time-limit seconds (0: none)
   nlohmann::json program;  ///< InferenceProgram::to_json()
   nlohmann::json graph;    ///< FactorGraph::to_json()
 };
@@ -53,7 +60,8 @@ class RunDirectory {
   void trial(const TrialRecord& trial);
   /// The samples of one update (--save-samples).
   void samples(int trial, int update, const InferenceResult& result);
-  /// The end: status "complete", "interrupted" or "failed" (with the message), end time, seconds.
+  /// The end: status "complete", "interrupted", "time_limit" or "failed" (with the message), end
+  /// time, seconds.
   void finish(const std::string& status, double seconds, const std::string& message = {});
 
   /// curves.csv's text for rows sorted by (trial, update) (exposed for tests).

@@ -4,7 +4,10 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <filesystem>
+#include <sstream>
+#include <sys/wait.h>
 #include <fstream>
 #include <string>
 
@@ -153,5 +156,84 @@ TEST_CASE("ppi infer --plugin: a user kernel runs exactly like a built-in", "[cl
   const std::string trace = slurp(dir / "trace" / "trial-1.csv");
   CHECK(lines(trace) == 1 + 2 * 30);  // 20 burn-in + 5 × 2 sweeps of sticky_gibbs per update
   CHECK_THAT(slurp(dir / "run.json"), Catch::Contains("sticky_gibbs"));
+  fs::remove_all(dir);
+}
+
+// ---- interrupts and time limits -------------------------------------------------------------------
+
+namespace {
+
+/// Every file of a run directory parses: run.json and summary.json as JSON, every CSV line with
+/// its header's number of fields.
+void check_run_files(const fs::path& dir) {
+  REQUIRE(fs::exists(dir / "run.json"));
+  CHECK_NOTHROW(nlohmann::json::parse(slurp(dir / "run.json")));
+  if (fs::exists(dir / "summary.json")) CHECK_NOTHROW(nlohmann::json::parse(slurp(dir / "summary.json")));
+  for (const auto& entry : fs::recursive_directory_iterator(dir)) {
+    if (entry.path().extension() != ".csv") continue;
+    const std::string text = slurp(entry.path());
+    INFO(entry.path().string());
+    REQUIRE(!text.empty());
+    CHECK(text.back() == '\n');
+    std::istringstream in(text);
+    std::string line;
+    std::getline(in, line);
+    const auto fields = std::count(line.begin(), line.end(), ',');
+    while (std::getline(in, line)) CHECK(std::count(line.begin(), line.end(), ',') == fields);
+  }
+}
+
+/// Runs `ppi ARGS`, sends `signal` after `seconds`; the exit status.
+int run_and_signal(const std::string& args, const char* signal, double seconds) {
+  const std::string cmd = "timeout --preserve-status -s " + std::string(signal) + " " + std::to_string(seconds) + " " +
+                          std::string(PPI_EXE) + " " + args + " </dev/null >/dev/null 2>&1";
+  const int raw = std::system(cmd.c_str());
+  return WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
+}
+
+// Each update of approach #3 on tiger takes about a second here.
+const std::string kSlow = " --set experiment.trials=2 --set experiment.iterations=1000 --set experiment.update_every=100"
+                          " --set experiment.test_episodes=4 --set infer.burnin=100 --threads 2";
+
+}  // namespace
+
+TEST_CASE("ppi infer: SIGINT and SIGTERM stop cleanly at any point, every file parses", "[cli][infer]") {
+  // Stop points spread over the run: before the first update, inside updates, between them.
+  const std::vector<std::pair<const char*, double>> stops = {{"INT", 0.3}, {"INT", 1.7}, {"TERM", 2.6}, {"INT", 4.1}};
+  int i = 0;
+  for (const auto& [signal, seconds] : stops) {
+    const fs::path dir = fresh("signal" + std::to_string(i++));
+    const int status = run_and_signal("infer " + example("tiger.ppl") + " --out " + dir.string() + kSlow, signal, seconds);
+    CAPTURE(signal, seconds, status);
+    const auto run = nlohmann::json::parse(slurp(dir / "run.json"));
+    if (status == 0) {  // the run finished first
+      CHECK(run["status"] == "complete");
+    } else {
+      CHECK(status == (std::string(signal) == "INT" ? 130 : 143));
+      CHECK(run["status"] == "interrupted");
+      CHECK(run["protocol"]["trials"] == 2);
+      CHECK(run.contains("finished"));
+    }
+    check_run_files(dir);
+    if (fs::exists(dir / "curves.csv"))
+      CHECK(run["updates_done"].get<int>() + 1 == lines(slurp(dir / "curves.csv")));
+    fs::remove_all(dir);
+  }
+}
+
+TEST_CASE("ppi infer --time-limit stops at an update boundary with status time_limit", "[cli][infer]") {
+  const fs::path dir = fresh("time_limit");
+  const auto r = run_ppi("infer " + example("tiger.ppl") + " --out " + dir.string() + kSlow + " --time-limit 1.5");
+  CHECK(r.status == 0);
+  CHECK_THAT(r.err, Catch::Contains("the time limit (1.5 s) has passed") && Catch::Contains("stopped at the time limit"));
+  const auto run = nlohmann::json::parse(slurp(dir / "run.json"));
+  CHECK(run["status"] == "time_limit");
+  CHECK(run["time_limit"] == 1.5);
+  const int done = run["updates_done"];
+  CHECK(done >= 1);
+  CHECK(done < 18);
+  CHECK(lines(slurp(dir / "curves.csv")) == 1 + done);  // only whole updates
+  check_run_files(dir);
+  CHECK(run_ppi("infer " + example("tiger.ppl") + " --time-limit 0").status == 2);
   fs::remove_all(dir);
 }

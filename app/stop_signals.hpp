@@ -1,0 +1,12 @@
+#pragma once
+// SIGINT and SIGTERM during a long command: the first one only sets a flag, which the run polls
+// (it then stops cleanly, writes what it finished and exits 128 + the signal); the handler is
+// reset after it, so a second signal ends the process at once.
+namespace ppi::cli {
+
+/// Installs the handlers for SIGINT and SIGTERM (idempotent).
+void install_stop_signals();
+/// The signal received since install_stop_signals() (SIGINT or SIGTERM), or 0.
+int stop_signal();
+
+}  // namespace ppi::cli
