@@ -36,7 +36,7 @@ target_compile_options(ppi_warnings INTERFACE -Wall -Wextra -Wpedantic $<$<BOOL:
 # The library: every concept of the pipeline, one file pair each.
 file(GLOB_RECURSE PPI_LIB_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/runtime/*.cpp ${PROJECT_SOURCE_DIR}/stdlib/*.cpp ${PROJECT_SOURCE_DIR}/engine/*.cpp
-     ${PROJECT_SOURCE_DIR}/inference/*.cpp ${PROJECT_SOURCE_DIR}/lang/*.cpp)
+     ${PROJECT_SOURCE_DIR}/inference/*.cpp ${PROJECT_SOURCE_DIR}/lang/*.cpp ${PROJECT_SOURCE_DIR}/report/*.cpp)
 include(GNUInstallDirs)
 
 # ppi::headers: the public headers and what they include, without libppi. Plugins link this
@@ -104,7 +104,7 @@ set(PPI_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/ppi)
 install(TARGETS ppi_lib ppi_headers ppi EXPORT ppiTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY runtime lang stdlib inference engine DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ppi
+install(DIRECTORY runtime lang stdlib inference engine report DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ppi
         FILES_MATCHING PATTERN "*.hpp")
 install(EXPORT ppiTargets NAMESPACE ppi:: DESTINATION ${PPI_CMAKE_DIR})
 configure_package_config_file(cmake/ppiConfig.cmake.in ${PROJECT_BINARY_DIR}/ppiConfig.cmake

@@ -73,5 +73,6 @@ Action add_simulate_command(CLI::App& app, const GlobalOptions& g);
 Action add_posterior_command(CLI::App& app, const GlobalOptions& g);
 Action add_infer_command(CLI::App& app, const GlobalOptions& g);
 Action add_score_command(CLI::App& app, const GlobalOptions& g);
+Action add_report_command(CLI::App& app, const GlobalOptions& g);
 
 }  // namespace ppi::cli

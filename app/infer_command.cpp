@@ -17,6 +17,7 @@
 #include "engine/experiment.hpp"
 #include "lang/overrides.hpp"
 #include "engine/run_directory.hpp"
+#include "report/report.hpp"
 #include "lang/ast_printer.hpp"
 #include "lang/lower.hpp"
 #include "runtime/diagnostic.hpp"
@@ -84,11 +85,7 @@ Action add_infer_command(CLI::App& app, const GlobalOptions& g) {
     info.program = c.program->to_json();
     info.graph = graph.to_json();
     const Protocol protocol = Protocol::from(graph.experiment);
-    info.trials = protocol.trials;
-    info.iterations = protocol.iterations;
-    info.update_every = protocol.update_every;
-    info.expert_until = protocol.expert_until;
-    info.has_expert = graph.has_variable(kVarExpertObservations);
+    set_protocol(info, protocol, graph.has_variable(kVarExpertObservations));
     info.time_limit = o->time_limit;
     {
       const World w = make_world(graph, *registry, protocol.domain_episode_end);
@@ -170,10 +167,14 @@ Action add_infer_command(CLI::App& app, const GlobalOptions& g) {
                                status == "interrupted" ? (sig == SIGTERM ? "stopped by SIGTERM" : "interrupted")
                                                        : "stopped at the time limit",
                                secs, result.trials.size(), protocol.trials, dir.string());
+    // The report of this run (the same code as ppi report): a missing gnuplot costs the plots only.
+    const report::ReportOutput rep = report::write_report({dir}, dir, {});
+    if (!g.quiet)
+      for (const auto& w : rep.warnings) std::cerr << "ppi: warning: " << w << "\n";
     if (g.json) return exit_code;
     if (!g.quiet) {
-      std::cout << RunDirectory::table_md(info, result.trials);
-      std::cout << fmt::format("\nWrote {} ({:.1f} s).\n", dir.string(), secs);
+      std::cout << rep.table.markdown();
+      std::cout << fmt::format("\nWrote {} ({:.1f} s): table.md, curves.png, report.html, ...\n", dir.string(), secs);
     }
     return exit_code;
   };

@@ -65,6 +65,8 @@ int main(int argc, char** argv) {
   add("kernels", "List every registry entry with its signature and doc", cli::add_kernels_command);
   add("simulate", "Simulate a policy in a problem and write the histories (JSON Lines)", cli::add_simulate_command);
   add("posterior", "Sample the iPOMDP model or iFSC policy posterior of a history file, on parallel chains", cli::add_posterior_command);
+  add("report", "Write Table 1, learning-curve plots and report.html from run directories (or --samples: one update's posterior)",
+      cli::add_report_command);
   add("score", "Score world models (or a directory of samples) by how well they predict held-out histories", cli::add_score_command);
 
   try {

@@ -84,15 +84,15 @@ void append(const fs::path& path, const std::string& header, const std::string& 
   if (!out) throw std::runtime_error(fmt::format("error while writing {}", path.string()));
 }
 
-std::string fixed(double v, int digits = 3) {
-  const double a = std::abs(v);
-  if (a != 0 && (a >= 1e5 || a < 1e-2)) return fmt::format("{:.2e}", v);
-  return fmt::format("{:.{}f}", v, digits);
-}
-
-std::string cell(const MeanCi& m) { return fmt::format("{} ± {}", fixed(m.mean), fixed(m.ci95)); }
-
 }  // namespace
+
+void set_protocol(RunInfo& info, const Protocol& protocol, bool has_expert) {
+  info.trials = protocol.trials;
+  info.iterations = protocol.iterations;
+  info.update_every = protocol.update_every;
+  info.expert_until = protocol.expert_until;
+  info.has_expert = has_expert;
+}
 
 fs::path default_run_directory(const std::string& spec_path) {
   const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
@@ -111,7 +111,9 @@ RunDirectory::RunDirectory(fs::path dir, RunInfo info, bool force) : dir_(std::m
   fs::create_directories(dir_, ec);
   if (ec) throw UsageError(fmt::format("cannot create the run directory '{}': {}", dir_.string(), ec.message()));
   if (force) {
-    for (const char* f : {"curves.csv", "summary.json", "table.md"}) fs::remove(dir_ / f, ec);
+    for (const char* f : {"curves.csv", "summary.json", "table.md", "table.csv", "table.tex", "report.html", "curves.png",
+                          "curves.svg"})
+      fs::remove(dir_ / f, ec);
     fs::remove_all(dir_ / "trace", ec);
     fs::remove_all(dir_ / "samples", ec);
   }
@@ -226,35 +228,12 @@ nlohmann::json RunDirectory::summary_json(const RunInfo& info, const std::vector
   return j;
 }
 
-std::string RunDirectory::table_md(const RunInfo& info, const std::vector<TrialRecord>& trials) {
-  std::vector<double> cum, fin, rc, rf, tc, tf;
-  for (const TrialRecord& t : trials) {
-    cum.push_back(t.cumulative_reward);
-    fin.push_back(t.final_reward());
-    rc.push_back(t.random.cumulative_reward);
-    rf.push_back(t.random.test_return.mean);
-    tc.push_back(t.true_model.cumulative_reward);
-    tf.push_back(t.true_model.test_return.mean);
-  }
-  std::string out = fmt::format("# {} on {}\n\n", info.approach, info.environment);
-  out += fmt::format("{}; {} trial{}, seed {}. Mean ± 95% CI over trials (Student's t).\n\n", info.paper, trials.size(),
-                     trials.size() == 1 ? "" : "s", info.seed);
-  out += "| | cumulative reward | final reward |\n|---|---|---|\n";
-  out += fmt::format("| **{}** | {} | {} |\n", info.approach, cell(MeanCi::of(cum)), cell(MeanCi::of(fin)));
-  out += fmt::format("| random | {} | {} |\n", cell(MeanCi::of(rc)), cell(MeanCi::of(rf)));
-  out += fmt::format("| true model | {} | {} |\n", cell(MeanCi::of(tc)), cell(MeanCi::of(tf)));
-  out += "\nCumulative reward: the sum of the agent's training rewards over a trial (CHOICE C21). Final reward: the mean "
-         "undiscounted return of the test episodes after the last update (C20).\n";
-  return out;
-}
-
 void RunDirectory::trial(const TrialRecord& t) {
   std::lock_guard<std::mutex> g(lock_);
   trials_[t.trial] = t;
   std::vector<TrialRecord> done;
   for (const auto& [k, v] : trials_) done.push_back(v);
   write_file_atomic(dir_ / "summary.json", summary_json(info_, done).dump(2) + "\n");
-  write_file_atomic(dir_ / "table.md", table_md(info_, done));
   write_run_json("running", "");
 }
 

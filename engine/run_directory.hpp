@@ -5,7 +5,8 @@
 //                  size (trials, interactions, update interval), seconds per phase
 //   curves.csv     one row per trial × update (the learning curves)
 //   summary.json   Table 1's columns for this approach beside the random and true-model policies
-//   table.md       the same as a Markdown table
+//   (the report of report/report.hpp — table.md, table.csv, curves.png/.svg, report.html — is
+//   written by ppi infer when the run ends)
 //   trace/trial-T.csv          every sweep of every update of trial T (kernels' figures)
 //   trace/trial-T-weights.csv  the samples' weights at every update of trial T
 //   samples/trial-T/update-U/  with --save-samples: the sampled models (.POMDP) and their plans,
@@ -46,6 +47,9 @@ struct RunInfo {
   nlohmann::json graph;    ///< FactorGraph::to_json()
 };
 
+/// Fills the protocol's size into `info` (has_expert: the graph has expert data).
+void set_protocol(RunInfo& info, const Protocol& protocol, bool has_expert);
+
 /// Writes a run directory as the run goes. Thread-safe.
 class RunDirectory {
  public:
@@ -56,7 +60,7 @@ class RunDirectory {
   const std::filesystem::path& path() const { return dir_; }
   /// After every update: curves.csv, the trial's trace files, run.json.
   void update(const UpdateRecord& row, const UpdateTrace& trace);
-  /// After every trial: summary.json and table.md.
+  /// After every trial: summary.json.
   void trial(const TrialRecord& trial);
   /// The samples of one update (--save-samples).
   void samples(int trial, int update, const InferenceResult& result);
@@ -68,8 +72,6 @@ class RunDirectory {
   static std::string curves_csv(const std::vector<UpdateRecord>& rows);
   /// summary.json's document for complete trials (in trial order).
   static nlohmann::json summary_json(const RunInfo& info, const std::vector<TrialRecord>& trials);
-  /// table.md's text.
-  static std::string table_md(const RunInfo& info, const std::vector<TrialRecord>& trials);
 
  private:
   void write_run_json(const std::string& status, const std::string& message);

@@ -12,6 +12,7 @@
 #include "engine/experiment.hpp"
 #include "engine/registry.hpp"
 #include "engine/run_directory.hpp"
+#include "report/report.hpp"
 #include "lang/lower.hpp"
 #include "sticky_dirichlet.hpp"
 
@@ -38,13 +39,15 @@ int main(int argc, char** argv) {
     info.environment = ppi::format_call(c.graph->environment.value);
     info.program = c.program->to_json();
     info.graph = c.graph->to_json();
-    ppi::RunDirectory run(argc > 2 ? argv[2] : "sticky-run", info, /*force=*/true);
+    ppi::set_protocol(info, ppi::Protocol::from(c.graph->experiment), c.graph->has_variable(ppi::kVarExpertObservations));
+    const std::string dir = argc > 2 ? argv[2] : "sticky-run";
+    ppi::RunDirectory run(dir, info, /*force=*/true);
     ppi::ExperimentObserver observer;
     observer.on_update = [&](const ppi::UpdateRecord& row, const ppi::UpdateTrace& trace) { run.update(row, trace); };
     observer.on_trial = [&](const ppi::TrialRecord& t) { run.trial(t); };
     const ppi::ExperimentResult result = ppi::run_experiment(*c.graph, *c.program, registry, {}, observer);
     run.finish("complete", result.seconds);
-    std::cout << ppi::RunDirectory::table_md(info, result.trials);
+    std::cout << ppi::report::write_report({dir}, dir, {.latex = false, .plots = false}).table.markdown();
     std::size_t updates = 0;
     for (const auto& t : result.trials) updates += t.updates.size();
     return updates > 0 ? 0 : 1;

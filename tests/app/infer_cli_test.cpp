@@ -43,7 +43,8 @@ TEST_CASE("ppi infer: writes the run directory, every file parses", "[cli][infer
   const auto r = run_ppi("infer " + example("ipomdp_tiger.ppl") + " --out " + dir.string() + kTiny + " --seed 5");
   INFO(r.err);
   REQUIRE(r.status == 0);
-  CHECK_THAT(r.out, Catch::Contains("| **ipomdp** |") && Catch::Contains("| random |") && Catch::Contains("| true model |"));
+  CHECK_THAT(r.out, Catch::Contains("| problem | trials | reward | iPOMDP | random | true model |") &&
+                        Catch::Contains("| tiger | 2 | cumulative | **"));
   CHECK_THAT(r.err, Catch::Contains("trial 2/2 update"));
 
   const auto run = nlohmann::json::parse(slurp(dir / "run.json"));
@@ -72,7 +73,12 @@ TEST_CASE("ppi infer: writes the run directory, every file parses", "[cli][infer
   CHECK(summary["agent"]["final_reward"]["n"] == 2);
   CHECK(summary["random"]["cumulative_reward"]["mean"].get<double>() < 0);
   CHECK(summary["per_trial"].size() == 2);
-  CHECK_THAT(slurp(dir / "table.md"), Catch::Contains("| **ipomdp** |"));
+  // The report of the run: the same code as ppi report.
+  CHECK_THAT(slurp(dir / "table.md"), Catch::Contains("| tiger | 2 | cumulative | **"));
+  CHECK_THAT(slurp(dir / "table.csv"), Catch::StartsWith("problem,reward,ipomdp_mean,ipomdp_ci95,ipomdp_trials,random_mean"));
+  CHECK(fs::exists(dir / "curves.png"));
+  CHECK(fs::exists(dir / "curves.svg"));
+  CHECK_THAT(slurp(dir / "report.html"), Catch::Contains("<svg") && Catch::Contains("ipomdp_tiger.ppl"));
 
   const std::string trace = slurp(dir / "trace" / "trial-1.csv");
   CHECK_THAT(trace, Catch::StartsWith("trial,update,chain,phase,sweep,temperature,"));

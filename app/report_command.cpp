@@ -1,0 +1,75 @@
+// `ppi report DIR [DIR...]`: Table 1, learning curves and report.html from run directories
+// (report/report.hpp); `--samples` draws one update's posterior pictures (report/posterior_plots.hpp).
+#include <fmt/format.h>
+
+#include <iostream>
+
+#include "app/command.hpp"
+#include "report/gnuplot.hpp"
+#include "report/posterior_plots.hpp"
+#include "report/report.hpp"
+#include "runtime/diagnostic.hpp"
+
+namespace ppi::cli {
+namespace {
+
+struct ReportFlags {
+  std::vector<std::string> dirs;
+  bool latex = false;
+  bool no_plots = false;
+  bool samples = false;
+  int trial = 1;
+  int update = 0;
+};
+
+}  // namespace
+
+Action add_report_command(CLI::App& app, const GlobalOptions& g) {
+  auto o = std::make_shared<ReportFlags>();
+  app.add_option("dirs", o->dirs, "Run directories written by ppi infer (any mix of problems and approaches)")
+      ->required()
+      ->type_name("DIR");
+  app.add_flag("--latex", o->latex, "Also write table.tex (a booktabs tabular)");
+  app.add_flag("--no-plots", o->no_plots, "Skip the gnuplot pictures (table and report.html only)");
+  app.add_flag("--samples", o->samples,
+               "Draw one update's posterior pictures instead: states/nodes histogram, log joint, alpha and gamma per chain, "
+               "the weights' ESS over updates");
+  app.add_option("--trial", o->trial, "--samples: the trial")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--update", o->update, "--samples: the update (default: the trial's last)")->check(CLI::NonNegativeNumber);
+
+  return [o, &g]() -> int {
+    const std::filesystem::path out = g.out_dir.empty() ? std::filesystem::path(o->dirs.front()) : std::filesystem::path(g.out_dir);
+    if (o->samples) {
+      if (o->dirs.size() != 1) throw UsageError("--samples draws one run: give one directory");
+      const report::RunRecord run = report::read_run(o->dirs.front());
+      const auto trace = report::read_trace(run, o->trial);
+      const int update = o->update > 0 ? o->update : report::last_update(trace);
+      const auto stem = out / fmt::format("posterior-trial-{}-update-{}", o->trial, update);
+      try {
+        report::draw(report::posterior_plot(run, trace, o->trial, update), stem, 1400, 1000, 960, 700);
+      } catch (const report::PlotError& e) {
+        std::cerr << fmt::format("ppi: error: {}\n", e.what());
+        return kExitRuntime;
+      }
+      if (g.json)
+        emit_json({{"files", {stem.string() + ".png", stem.string() + ".svg"}}, {"trial", o->trial}, {"update", update}});
+      else
+        say(g, fmt::format("Wrote {0}.png and {0}.svg (trial {1}, update {2}).\n", stem.string(), o->trial, update));
+      return kExitOk;
+    }
+    std::vector<std::filesystem::path> dirs(o->dirs.begin(), o->dirs.end());
+    const report::ReportOutput r = report::write_report(dirs, out, {o->latex, !o->no_plots});
+    for (const auto& w : r.warnings) std::cerr << "ppi: warning: " << w << "\n";
+    if (g.json) {
+      nlohmann::json files = nlohmann::json::array();
+      for (const auto& f : r.files) files.push_back(f.string());
+      emit_json({{"files", files}, {"not_finished", r.table.notes}, {"warnings", r.warnings}});
+    } else if (!g.quiet) {
+      std::cout << r.table.markdown();
+      std::cout << fmt::format("\nWrote {} files into {}.\n", r.files.size(), out.string());
+    }
+    return r.warnings.empty() ? kExitOk : kExitRuntime;
+  };
+}
+
+}  // namespace ppi::cli

@@ -1,0 +1,81 @@
+#include "report/learning_curves.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <map>
+
+#include "engine/experiment.hpp"
+#include "report/gnuplot.hpp"
+#include "report/results_table.hpp"
+
+namespace ppi::report {
+namespace {
+
+/// Okabe–Ito: distinguishable by colour-blind readers and in greyscale print.
+const std::vector<std::string> kColours = {"#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000"};
+
+std::string num(double v) { return std::isfinite(v) ? fmt::format("{}", v) : std::string(); }
+
+}  // namespace
+
+CurveSeries aggregate_curve(const std::string& approach, const std::vector<const RunRecord*>& runs) {
+  CurveSeries s;
+  s.approach = approach;
+  std::map<int, std::vector<double>> xs, ys;
+  for (const RunRecord* r : runs)
+    for (const CurvePoint& p : r->curves) {
+      if (!std::isfinite(p.test_return)) continue;
+      xs[p.update].push_back(static_cast<double>(p.n));
+      ys[p.update].push_back(p.test_return);
+    }
+  for (const auto& [u, y] : ys) {
+    const MeanCi m = MeanCi::of(y);
+    const MeanCi x = MeanCi::of(xs[u]);
+    s.x.push_back(x.mean);
+    s.mean.push_back(m.mean);
+    s.low.push_back(m.mean - (m.n > 1 ? m.ci95 : 0));
+    s.high.push_back(m.mean + (m.n > 1 ? m.ci95 : 0));
+    s.trials.push_back(m.n);
+  }
+  return s;
+}
+
+PlotJob curves_plot(const std::string& problem, const std::vector<CurveSeries>& series, const CurveReferences& refs) {
+  PlotJob job;
+  std::string cmd = "set datafile separator ','\n";
+  cmd += fmt::format("set title {}\n", gnuplot_quote(problem + ": test return during learning"));
+  cmd += "set xlabel 'interactions with the environment (agent steps)'\n";
+  cmd += "set ylabel 'test return per episode (undiscounted)'\n";
+  cmd += "set grid lc rgb '#dddddd'\nset key bottom right opaque box\n";
+  cmd += "set style fill transparent solid 0.18 noborder\n";
+  if (refs.iterations > 0) cmd += fmt::format("set xrange [0:{}]\n", refs.iterations);
+  if (refs.expert_until >= 0 && (refs.iterations <= 0 || refs.expert_until < static_cast<double>(refs.iterations))) {
+    cmd += fmt::format("set arrow 1 from {0}, graph 0 to {0}, graph 1 nohead dt 2 lc rgb '#555555'\n", refs.expert_until);
+    cmd += fmt::format("set label 1 'expert demonstrations stop' at {}, graph 0.96 offset -0.5,0 right tc rgb '#555555'\n",
+                       refs.expert_until);
+  }
+  std::vector<std::string> plots;
+  for (std::size_t i = 0; i < series.size(); ++i) {
+    const CurveSeries& s = series[i];
+    const std::string file = fmt::format("c{}.csv", i);
+    std::string data;
+    for (std::size_t k = 0; k < s.x.size(); ++k)
+      data += fmt::format("{},{},{},{},{}\n", num(s.x[k]), num(s.mean[k]), num(s.low[k]), num(s.high[k]), s.trials[k]);
+    job.data.emplace_back(file, data);
+    const std::string colour = kColours[i % kColours.size()];
+    plots.push_back(fmt::format("'{}' using 1:3:4 with filledcurves lc rgb '{}' notitle", file, colour));
+    plots.push_back(fmt::format("'{}' using 1:2 with linespoints pt 7 ps 0.5 lc rgb '{}' title {}", file, colour,
+                                gnuplot_quote(ResultsTable::heading(s.approach))));
+  }
+  if (refs.has_random) plots.push_back(fmt::format("{} with lines dt 3 lc rgb '#888888' title 'random policy'", refs.random_final));
+  if (refs.has_true) plots.push_back(fmt::format("{} with lines dt 4 lc rgb '#222222' title 'true model plan'", refs.true_final));
+  if (plots.empty()) plots.push_back("NaN notitle");
+  cmd += "plot ";
+  for (std::size_t i = 0; i < plots.size(); ++i) cmd += (i ? ", \\\n     " : "") + plots[i];
+  cmd += "\n";
+  job.commands = std::move(cmd);
+  return job;
+}
+
+}  // namespace ppi::report

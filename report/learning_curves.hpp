@@ -1,0 +1,37 @@
+#pragma once
+// Learning curves: test return against interactions, one line per approach with a shaded 95%
+// confidence band over trials, the reference policies as horizontal lines and the iteration where
+// the expert's demonstrations stop marked (the paper's Figure 3 layout).
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "report/gnuplot.hpp"
+#include "report/run_reader.hpp"
+
+namespace ppi::report {
+
+/// One approach's curve on one problem, pooled over the trials of every run given.
+struct CurveSeries {
+  std::string approach;
+  std::vector<double> x;     ///< the mean interaction count of the trials at this update
+  std::vector<double> mean;  ///< the mean over trials of the update's mean test return
+  std::vector<double> low, high;  ///< the 95% band over trials (= mean with one trial)
+  std::vector<int> trials;
+};
+
+/// Aggregates the curves.csv rows of `runs` (one problem and approach) by update index.
+CurveSeries aggregate_curve(const std::string& approach, const std::vector<const RunRecord*>& runs);
+
+/// What else goes on a problem's picture.
+struct CurveReferences {
+  long long iterations = 0;      ///< the x range
+  double expert_until = -1;      ///< < 0: no expert cutoff to mark
+  bool has_random = false, has_true = false;
+  double random_final = 0, true_final = 0;  ///< the references' mean final test return
+};
+
+/// The gnuplot job of one problem's picture (data files c0.csv, c1.csv, …).
+PlotJob curves_plot(const std::string& problem, const std::vector<CurveSeries>& series, const CurveReferences& refs);
+
+}  // namespace ppi::report

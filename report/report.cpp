@@ -1,0 +1,165 @@
+#include "report/report.hpp"
+
+#include <fmt/format.h>
+
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "report/gnuplot.hpp"
+#include "report/learning_curves.hpp"
+#include "runtime/build_info.hpp"
+#include "runtime/output.hpp"
+
+namespace ppi::report {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// An SVG file's <svg> element, for inlining (the XML prolog and doctype dropped).
+std::string inline_svg(const fs::path& p) {
+  const std::string s = slurp(p);
+  const auto at = s.find("<svg");
+  return at == std::string::npos ? std::string() : s.substr(at);
+}
+
+std::string file_safe(const std::string& s) {
+  std::string out;
+  for (char c : s) out += std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' ? c : '_';
+  return out;
+}
+
+const char* kStyle =
+    "body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}"
+    "table{border-collapse:collapse;margin:1em 0;font-size:0.95em}"
+    "th,td{padding:0.3em 0.7em;text-align:right;border-bottom:1px solid #ddd}"
+    "th:nth-child(-n+3),td:nth-child(-n+3){text-align:left}tr.first td{border-top:2px solid #999}"
+    "figure{margin:1.5em 0}figure svg{max-width:100%;height:auto}"
+    "pre{background:#f6f6f6;padding:0.8em;overflow-x:auto;font-size:0.85em}"
+    "details{margin:0.6em 0}summary{cursor:pointer}.note{color:#a33}";
+
+}  // namespace
+
+std::string curves_stem(const std::string& problem, const std::vector<std::string>& problems) {
+  return problems.size() == 1 ? "curves" : "curves-" + file_safe(problem);
+}
+
+ReportOutput write_report(const std::vector<fs::path>& dirs, const fs::path& out, const ReportOptions& options) {
+  std::vector<RunRecord> runs;
+  for (const fs::path& d : dirs) runs.push_back(read_run(d));
+  ReportOutput r;
+  r.table = build_table(runs);
+  fs::create_directories(out);
+  const auto put = [&](const std::string& name, const std::string& text) {
+    write_file_atomic(out / name, text);
+    r.files.push_back(out / name);
+  };
+  put("table.md", "# Results\n\n" + r.table.markdown());
+  put("table.csv", r.table.csv());
+  if (options.latex) put("table.tex", r.table.latex());
+
+  // One picture per problem.
+  std::map<std::string, fs::path> pictures;
+  if (options.plots) {
+    for (const std::string& problem : r.table.problems) {
+      std::vector<CurveSeries> series;
+      CurveReferences refs;
+      for (const std::string& column : r.table.columns) {
+        if (ResultsTable::reference(column)) continue;
+        std::vector<const RunRecord*> group;
+        for (const RunRecord& run : runs)
+          if (run.problem() == problem && run.approach == column) group.push_back(&run);
+        if (group.empty()) continue;
+        series.push_back(aggregate_curve(column, group));
+        for (const RunRecord* run : group) {
+          refs.iterations = std::max(refs.iterations, run->iterations);
+          if (run->has_expert) refs.expert_until = std::max(refs.expert_until, run->expert_until);
+        }
+      }
+      const auto& fin = r.table.final_reward[problem];
+      if (const auto it = fin.find("random"); it != fin.end() && it->second.present)
+        refs.has_random = true, refs.random_final = it->second.stat.mean;
+      if (const auto it = fin.find("true_model"); it != fin.end() && it->second.present)
+        refs.has_true = true, refs.true_final = it->second.stat.mean;
+      const fs::path stem = out / curves_stem(problem, r.table.problems);
+      try {
+        draw(curves_plot(problem, series, refs), stem);
+        r.files.push_back(fs::path(stem.string() + ".png"));
+        r.files.push_back(fs::path(stem.string() + ".svg"));
+        pictures[problem] = fs::path(stem.string() + ".svg");
+      } catch (const PlotError& e) {
+        r.warnings.push_back(fmt::format("the learning curves were not drawn: {}", e.what()));
+        break;
+      }
+    }
+  }
+
+  // report.html: self-contained (inline SVG, inline style), readable offline.
+  std::string html = fmt::format("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>ppi report</title>"
+                                 "<style>{}</style></head><body>\n<h1>ppi report</h1>\n",
+                                 kStyle);
+  html += fmt::format("<p>{} run{} · written by ppi {} · Table 1 layout (Doshi-Velez, Wingate, Roy &amp; Tenenbaum 2010)</p>\n",
+                      runs.size(), runs.size() == 1 ? "" : "s", PPI_VERSION);
+  html += "<h2>Rewards</h2>\n" + r.table.html();
+  html += "<p>Mean ± 95% CI over trials (Student's t); the best approach of each line in bold (random and the true model's "
+          "plan are references). Cumulative reward: the agent's training rewards summed over a trial. Final reward: the mean "
+          "undiscounted test return after the last update.</p>\n";
+  if (!r.table.notes.empty()) {
+    html += "<p class=\"note\">Not finished:</p><ul>";
+    for (const auto& n : r.table.notes) html += "<li class=\"note\">" + escape(n) + "</li>";
+    html += "</ul>\n";
+  }
+  if (!pictures.empty()) {
+    html += "<h2>Learning curves</h2>\n";
+    for (const auto& [problem, svg] : pictures)
+      html += fmt::format("<figure>{}<figcaption>{}: mean test return over trials against interactions, shaded: 95% CI; "
+                          "files {}.png and .svg</figcaption></figure>\n",
+                          inline_svg(svg), escape(problem), escape(svg.stem().string()));
+  }
+  for (const auto& w : r.warnings) html += "<p class=\"note\">" + escape(w) + "</p>\n";
+  html += "<h2>Runs</h2>\n";
+  for (const RunRecord& run : runs) {
+    const nlohmann::json& j = run.run;
+    html += fmt::format("<details><summary>{} — {} on {}, seed {}, status {}, {} of {} trials</summary>\n", escape(run.dir.string()),
+                        escape(ResultsTable::heading(run.approach)), escape(run.problem()), run.seed, escape(run.status),
+                        run.complete.size(), run.trials_planned);
+    nlohmann::json settings = {{"command_line", j.value("command_line", "")},
+                               {"seed", run.seed},
+                               {"threads", j.value("threads", 0)},
+                               {"started", j.value("started", "")},
+                               {"finished", j.value("finished", "")},
+                               {"seconds", j.value("seconds", nlohmann::json::object())},
+                               {"protocol", j.value("protocol", nlohmann::json::object())},
+                               {"overrides", j.value("overrides", nlohmann::json::array())},
+                               {"ppi_version", j.value("ppi_version", "")},
+                               {"versions", j.value("versions", nlohmann::json::object())}};
+    html += "<pre>" + escape(settings.dump(2)) + "</pre>\n<p>The resolved spec:</p><pre>" + escape(j.value("spec", "")) +
+            "</pre></details>\n";
+  }
+  html += "</body></html>\n";
+  put("report.html", html);
+  return r;
+}
+
+}  // namespace ppi::report

@@ -1,0 +1,251 @@
+#include "report/results_table.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+namespace ppi::report {
+namespace {
+
+const std::vector<std::pair<std::string, std::string>> kPaperColumns = {
+    {"ipomdp", "iPOMDP"}, {"weighted_plan", "App. 1"}, {"weighted_policy", "App. 2"}, {"joint", "App. 3"}, {"em", "EM"}};
+
+/// Decimals that show three significant digits of v (none at or above 100).
+int decimals_for(double v) {
+  const double a = std::abs(v);
+  if (!(a > 0) || !std::isfinite(a)) return 2;
+  const int digits = static_cast<int>(std::floor(std::log10(a))) + 1;
+  return std::clamp(3 - digits, 0, 6);
+}
+
+std::string html_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+/// The trial counts of a problem's cells: "10" when all agree, else per column "iPOMDP 10, App. 3 4".
+std::string trial_counts(const std::map<std::string, TableCell>& line, const std::vector<std::string>& columns) {
+  std::set<int> counts;
+  for (const auto& c : columns)
+    if (const auto it = line.find(c); it != line.end() && it->second.present && !ResultsTable::reference(c)) counts.insert(it->second.stat.n);
+  if (counts.size() <= 1) return counts.empty() ? "0" : std::to_string(*counts.begin());
+  std::string s;
+  for (const auto& c : columns)
+    if (const auto it = line.find(c); it != line.end() && it->second.present && !ResultsTable::reference(c))
+      s += fmt::format("{}{} {}", s.empty() ? "" : ", ", ResultsTable::heading(c), it->second.stat.n);
+  return s;
+}
+
+}  // namespace
+
+std::string format_mean_ci(const MeanCi& m) {
+  const int d = decimals_for(m.n < 2 ? m.mean : std::max(std::abs(m.mean), m.ci95));
+  if (m.n < 2) return fmt::format("{:.{}f}", m.mean, d);
+  return fmt::format("{:.{}f} ± {:.{}f}", m.mean, d, m.ci95, d);
+}
+
+std::string ResultsTable::heading(const std::string& column) {
+  for (const auto& [key, name] : kPaperColumns)
+    if (key == column) return name;
+  if (column == "random") return "random";
+  if (column == "true_model") return "true model";
+  return column;
+}
+
+bool ResultsTable::reference(const std::string& column) { return column == "random" || column == "true_model"; }
+
+std::string ResultsTable::best(const std::map<std::string, TableCell>& line, const std::vector<std::string>& columns) {
+  std::string top;
+  double value = -INFINITY;
+  for (const auto& c : columns) {
+    if (reference(c)) continue;
+    const auto it = line.find(c);
+    if (it == line.end() || !it->second.present) continue;
+    if (it->second.stat.mean > value) value = it->second.stat.mean, top = c;
+  }
+  return top;
+}
+
+ResultsTable build_table(const std::vector<RunRecord>& runs) {
+  ResultsTable t;
+  std::map<std::string, std::map<std::string, std::vector<double>>> cum, fin;
+  // Reference trials keyed by (seed, trial) so runs sharing a seed count them once.
+  std::map<std::string, std::map<std::pair<std::uint64_t, int>, TrialOutcome>> refs;
+  std::set<std::string> approaches;
+  for (const RunRecord& r : runs) {
+    const std::string p = r.problem();
+    if (std::find(t.problems.begin(), t.problems.end(), p) == t.problems.end()) t.problems.push_back(p);
+    approaches.insert(r.approach);
+    for (const TrialOutcome& o : r.complete) {
+      cum[p][r.approach].push_back(o.cumulative);
+      fin[p][r.approach].push_back(o.final_reward);
+      refs[p][{r.seed, o.trial}] = o;
+    }
+    for (const std::string& m : r.missing()) t.notes.push_back(fmt::format("{} ({} on {}): {}", r.dir.string(), ResultsTable::heading(r.approach), p, m));
+  }
+  for (const auto& [key, name] : kPaperColumns)
+    if (approaches.count(key)) t.columns.push_back(key);
+  for (const std::string& a : approaches)
+    if (std::none_of(kPaperColumns.begin(), kPaperColumns.end(), [&](const auto& c) { return c.first == a; })) t.columns.push_back(a);
+  t.columns.push_back("random");
+  t.columns.push_back("true_model");
+  for (const std::string& p : t.problems) {
+    for (const auto& [a, v] : cum[p]) t.cumulative[p][a] = {MeanCi::of(v), true};
+    for (const auto& [a, v] : fin[p]) t.final_reward[p][a] = {MeanCi::of(v), true};
+    std::vector<double> rc, rf, tc, tf;
+    for (const auto& [k, o] : refs[p]) {
+      rc.push_back(o.random_cumulative);
+      rf.push_back(o.random_final);
+      tc.push_back(o.true_cumulative);
+      tf.push_back(o.true_final);
+    }
+    if (!rc.empty()) {
+      t.cumulative[p]["random"] = {MeanCi::of(rc), true};
+      t.final_reward[p]["random"] = {MeanCi::of(rf), true};
+      t.cumulative[p]["true_model"] = {MeanCi::of(tc), true};
+      t.final_reward[p]["true_model"] = {MeanCi::of(tf), true};
+    }
+  }
+  return t;
+}
+
+std::string ResultsTable::markdown() const {
+  std::string out = "| problem | trials | reward |";
+  std::string rule = "|---|---|---|";
+  for (const auto& c : columns) {
+    out += " " + heading(c) + " |";
+    rule += "---:|";
+  }
+  out += "\n" + rule + "\n";
+  for (const std::string& p : problems) {
+    for (const auto* metric : {&cumulative, &final_reward}) {
+      const bool first = metric == &cumulative;
+      const auto it = metric->find(p);
+      const std::map<std::string, TableCell> empty;
+      const auto& line = it == metric->end() ? empty : it->second;
+      const std::string top = best(line, columns);
+      out += first ? fmt::format("| {} | {} | cumulative |", p, trial_counts(line, columns)) : "| | | final |";
+      for (const auto& c : columns) {
+        const auto cell = line.find(c);
+        if (cell == line.end() || !cell->second.present) {
+          out += " — |";
+          continue;
+        }
+        const std::string text = format_mean_ci(cell->second.stat);
+        out += c == top ? " **" + text + "** |" : " " + text + " |";
+      }
+      out += "\n";
+    }
+  }
+  out += "\nMean ± 95% CI over trials (Student's t); the best approach of each line in bold (random and the true model's plan "
+         "are references, not ranked). Cumulative reward: the agent's training rewards summed over a trial (CHOICE C21). "
+         "Final reward: the mean undiscounted return of the test episodes after the last update (C20).\n";
+  if (!notes.empty()) {
+    out += "\nNot finished:\n\n";
+    for (const auto& n : notes) out += "- " + n + "\n";
+  }
+  return out;
+}
+
+std::string ResultsTable::csv() const {
+  std::string out = "problem,reward";
+  for (const auto& c : columns) out += fmt::format(",{0}_mean,{0}_ci95,{0}_trials", c);
+  out += "\n";
+  for (const std::string& p : problems)
+    for (const auto* metric : {&cumulative, &final_reward}) {
+      out += fmt::format("{},{}", p, metric == &cumulative ? "cumulative" : "final");
+      const auto it = metric->find(p);
+      for (const auto& c : columns) {
+        const TableCell* cell = nullptr;
+        if (it != metric->end())
+          if (const auto f = it->second.find(c); f != it->second.end() && f->second.present) cell = &f->second;
+        out += cell ? fmt::format(",{},{},{}", cell->stat.mean, cell->stat.ci95, cell->stat.n) : ",,,0";
+      }
+      out += "\n";
+    }
+  return out;
+}
+
+std::string ResultsTable::latex() const {
+  const auto tex = [](std::string s) {
+    std::string o;
+    for (char c : s) {
+      if (c == '_' || c == '&' || c == '%' || c == '#') o += '\\';
+      o += c;
+    }
+    return o;
+  };
+  std::string out = "% ppi report: Table 1 (needs \\usepackage{booktabs})\n\\begin{tabular}{llr";
+  for (std::size_t i = 0; i < columns.size(); ++i) out += "r";
+  out += "}\n\\toprule\nproblem & trials & reward";
+  for (const auto& c : columns) out += " & " + tex(heading(c));
+  out += " \\\\\n\\midrule\n";
+  for (const std::string& p : problems) {
+    for (const auto* metric : {&cumulative, &final_reward}) {
+      const bool first = metric == &cumulative;
+      const auto it = metric->find(p);
+      const std::map<std::string, TableCell> empty;
+      const auto& line = it == metric->end() ? empty : it->second;
+      const std::string top = best(line, columns);
+      out += first ? fmt::format("{} & {} & cumulative", tex(p), tex(trial_counts(line, columns))) : " & & final";
+      for (const auto& c : columns) {
+        const auto cell = line.find(c);
+        if (cell == line.end() || !cell->second.present) {
+          out += " & --";
+          continue;
+        }
+        const MeanCi& m = cell->second.stat;
+        const int d = decimals_for(m.n < 2 ? m.mean : std::max(std::abs(m.mean), m.ci95));
+        const std::string body =
+            m.n < 2 ? fmt::format("{:.{}f}", m.mean, d) : fmt::format("{:.{}f} \\pm {:.{}f}", m.mean, d, m.ci95, d);
+        out += c == top ? " & $\\mathbf{" + body + "}$" : " & $" + body + "$";
+      }
+      out += " \\\\\n";
+    }
+  }
+  out += "\\bottomrule\n\\end{tabular}\n";
+  return out;
+}
+
+std::string ResultsTable::html() const {
+  std::string out = "<table>\n<thead><tr><th>problem</th><th>trials</th><th>reward</th>";
+  for (const auto& c : columns) out += "<th>" + html_escape(heading(c)) + "</th>";
+  out += "</tr></thead>\n<tbody>\n";
+  for (const std::string& p : problems) {
+    for (const auto* metric : {&cumulative, &final_reward}) {
+      const bool first = metric == &cumulative;
+      const auto it = metric->find(p);
+      const std::map<std::string, TableCell> empty;
+      const auto& line = it == metric->end() ? empty : it->second;
+      const std::string top = best(line, columns);
+      out += first ? fmt::format("<tr class=\"first\"><td>{}</td><td>{}</td><td>cumulative</td>", html_escape(p),
+                                 html_escape(trial_counts(line, columns)))
+                   : "<tr><td></td><td></td><td>final</td>";
+      for (const auto& c : columns) {
+        const auto cell = line.find(c);
+        if (cell == line.end() || !cell->second.present) {
+          out += "<td>—</td>";
+          continue;
+        }
+        const std::string text = html_escape(format_mean_ci(cell->second.stat));
+        out += c == top ? "<td><b>" + text + "</b></td>" : "<td>" + text + "</td>";
+      }
+      out += "</tr>\n";
+    }
+  }
+  out += "</tbody>\n</table>\n";
+  return out;
+}
+
+}  // namespace ppi::report

@@ -1,0 +1,204 @@
+#include "report/run_reader.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "runtime/diagnostic.hpp"
+
+namespace ppi::report {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::optional<std::string> slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) return std::nullopt;
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+double number(const std::map<std::string, std::string>& row, const std::string& key, const std::string& where,
+              double missing = std::numeric_limits<double>::quiet_NaN()) {
+  const auto it = row.find(key);
+  if (it == row.end() || it->second.empty()) return missing;
+  try {
+    std::size_t used = 0;
+    const double v = std::stod(it->second, &used);
+    if (used != it->second.size()) throw std::invalid_argument("trailing text");
+    return v;
+  } catch (const std::exception&) {
+    throw std::runtime_error(fmt::format("{}: column {} holds '{}', not a number", where, key, it->second));
+  }
+}
+
+}  // namespace
+
+std::vector<std::map<std::string, std::string>> read_csv_rows(const std::string& text, const std::string& name) {
+  std::vector<std::map<std::string, std::string>> rows;
+  std::vector<std::string> header;
+  std::size_t pos = 0;
+  int line_no = 0;
+  const auto split = [](const std::string& line) {
+    std::vector<std::string> f;
+    std::size_t a = 0;
+    while (true) {
+      const std::size_t b = line.find(',', a);
+      f.push_back(line.substr(a, b == std::string::npos ? std::string::npos : b - a));
+      if (b == std::string::npos) break;
+      a = b + 1;
+    }
+    return f;
+  };
+  while (pos < text.size()) {
+    const std::size_t end = text.find('\n', pos);
+    if (end == std::string::npos) break;  // torn last line
+    const std::string line = text.substr(pos, end - pos);
+    pos = end + 1;
+    ++line_no;
+    if (line.empty()) continue;
+    std::vector<std::string> f = split(line);
+    if (header.empty()) {
+      header = std::move(f);
+      continue;
+    }
+    if (f.size() != header.size())
+      throw std::runtime_error(fmt::format("{}:{}: {} fields where the header has {}", name, line_no, f.size(), header.size()));
+    std::map<std::string, std::string> row;
+    for (std::size_t i = 0; i < f.size(); ++i) row[header[i]] = std::move(f[i]);
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+std::string RunRecord::problem() const {
+  if (environment.size() > 2 && environment.ends_with("()")) return environment.substr(0, environment.size() - 2);
+  return environment;
+}
+
+long long RunRecord::planned_updates() const { return update_every > 0 ? iterations / update_every : 0; }
+
+std::vector<std::string> RunRecord::missing() const {
+  std::vector<std::string> out;
+  const int done = static_cast<int>(complete.size());
+  if (status == "complete" && done == trials_planned) return out;
+  out.push_back(fmt::format("{} of {} trials complete (status {})", done, trials_planned, status));
+  std::map<int, int> updates;
+  for (const CurvePoint& p : curves) updates[p.trial] = std::max(updates[p.trial], p.update);
+  for (const auto& [trial, u] : updates) {
+    const bool whole = std::any_of(complete.begin(), complete.end(), [&](const TrialOutcome& t) { return t.trial == trial; });
+    if (!whole) out.push_back(fmt::format("trial {} stopped after {} of at most {} updates", trial, u, planned_updates()));
+  }
+  const int started = static_cast<int>(updates.size()) + static_cast<int>(std::count_if(
+                          complete.begin(), complete.end(), [&](const TrialOutcome& t) { return !updates.count(t.trial); }));
+  if (started < trials_planned) out.push_back(fmt::format("{} trials did not start", trials_planned - started));
+  return out;
+}
+
+RunRecord read_run(const fs::path& dir) {
+  RunRecord r;
+  r.dir = dir;
+  const fs::path run_json = dir / "run.json";
+  const auto text = slurp(run_json);
+  if (!text)
+    throw UsageError(fmt::format("'{}' is not a run directory: it has no run.json (give directories written by ppi infer)", dir.string()));
+  try {
+    r.run = nlohmann::json::parse(*text);
+  } catch (const nlohmann::json::exception& e) {
+    throw UsageError(fmt::format("{}: not valid JSON: {}", run_json.string(), e.what()));
+  }
+  if (!r.run.is_object() || r.run.value("format", "") != "ppi-run")
+    throw UsageError(fmt::format("{}: not a ppi run (no \"format\": \"ppi-run\")", run_json.string()));
+  try {
+    r.approach = r.run.at("approach").get<std::string>();
+    r.environment = r.run.at("environment").get<std::string>();
+    r.status = r.run.at("status").get<std::string>();
+    r.seed = r.run.at("seed").get<std::uint64_t>();
+    const nlohmann::json& p = r.run.at("protocol");
+    r.trials_planned = p.at("trials").get<int>();
+    r.iterations = p.at("iterations").get<long long>();
+    r.update_every = p.at("update_every").get<long long>();
+    r.expert_until = p.at("expert_until").get<double>();
+    r.has_expert = p.at("expert").get<bool>();
+    const nlohmann::json settings = r.run.at("program").value("settings", nlohmann::json::object());
+    if (settings.contains("burnin")) r.burnin = std::stoi(settings.at("burnin").get<std::string>());
+  } catch (const std::exception& e) {
+    throw UsageError(fmt::format("{}: a field is missing or has the wrong type ({}); was it written by an older ppi?",
+                                 run_json.string(), e.what()));
+  }
+  if (const auto curves = slurp(dir / "curves.csv")) {
+    const std::string name = (dir / "curves.csv").string();
+    int line = 1;
+    for (const auto& row : read_csv_rows(*curves, name)) {
+      const std::string where = fmt::format("{}:{}", name, ++line);
+      CurvePoint c;
+      c.trial = static_cast<int>(number(row, "trial", where, 0));
+      c.update = static_cast<int>(number(row, "update", where, 0));
+      c.n = static_cast<long long>(number(row, "n", where, 0));
+      c.expert_steps = static_cast<long long>(number(row, "expert_steps", where, 0));
+      c.test_return = number(row, "test_return_mean", where);
+      c.test_return_ci95 = number(row, "test_return_ci95", where, 0);
+      c.cumulative_reward = number(row, "cumulative_reward", where);
+      c.samples = static_cast<int>(number(row, "samples", where, 0));
+      c.ess = number(row, "ess", where);
+      c.world_states = number(row, "world_states", where, -1);
+      c.policy_nodes = number(row, "policy_nodes", where, -1);
+      r.curves.push_back(c);
+    }
+    std::sort(r.curves.begin(), r.curves.end(),
+              [](const CurvePoint& a, const CurvePoint& b) { return std::pair(a.trial, a.update) < std::pair(b.trial, b.update); });
+  }
+  if (const auto summary = slurp(dir / "summary.json")) {
+    const fs::path name = dir / "summary.json";
+    try {
+      const nlohmann::json s = nlohmann::json::parse(*summary);
+      for (const nlohmann::json& t : s.at("per_trial")) {
+        TrialOutcome o;
+        o.trial = t.at("trial").get<int>();
+        o.cumulative = t.at("cumulative_reward").get<double>();
+        o.final_reward = t.at("final_reward").get<double>();
+        o.random_cumulative = t.at("random").at("cumulative_reward").get<double>();
+        o.random_final = t.at("random").at("final_reward").get<double>();
+        o.true_cumulative = t.at("true_model").at("cumulative_reward").get<double>();
+        o.true_final = t.at("true_model").at("final_reward").get<double>();
+        r.complete.push_back(o);
+      }
+    } catch (const std::exception& e) {
+      throw UsageError(fmt::format("{}: cannot read the per-trial results ({})", name.string(), e.what()));
+    }
+  }
+  return r;
+}
+
+std::vector<SweepPoint> read_trace(const RunRecord& run, int trial) {
+  const fs::path path = run.dir / "trace" / fmt::format("trial-{}.csv", trial);
+  const auto text = slurp(path);
+  if (!text) throw UsageError(fmt::format("{} has no trace of trial {} ({} is missing)", run.dir.string(), trial, path.string()));
+  std::vector<SweepPoint> out;
+  int line = 1;
+  for (const auto& row : read_csv_rows(*text, path.string())) {
+    const std::string where = fmt::format("{}:{}", path.string(), ++line);
+    SweepPoint p;
+    p.update = static_cast<int>(number(row, "update", where, 0));
+    p.chain = static_cast<int>(number(row, "chain", where, 0));
+    p.phase = row.count("phase") ? row.at("phase") : "";
+    p.sweep = static_cast<long long>(number(row, "sweep", where, 0));
+    p.world_states = static_cast<int>(number(row, "world_states", where, -1));
+    p.policy_nodes = static_cast<int>(number(row, "policy_nodes", where, -1));
+    p.world_log_joint = number(row, "world_log_joint", where);
+    p.policy_log_joint = number(row, "policy_log_joint", where);
+    p.world_alpha = number(row, "world_alpha", where);
+    p.world_gamma = number(row, "world_gamma", where);
+    p.policy_alpha = number(row, "policy_alpha", where);
+    p.policy_gamma = number(row, "policy_gamma", where);
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+}  // namespace ppi::report

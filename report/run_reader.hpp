@@ -1,0 +1,78 @@
+#pragma once
+// Reading a `ppi infer` run directory back (engine/run_directory.hpp writes it): run.json,
+// summary.json (complete trials), curves.csv (one row per trial × update) and the per-trial
+// traces. A run that was interrupted reads as what it finished; a torn last line of a trace
+// (a process killed mid-append) is skipped.
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace ppi::report {
+
+/// One row of curves.csv.
+struct CurvePoint {
+  int trial = 0, update = 0;
+  long long n = 0, expert_steps = 0;
+  double test_return = 0, test_return_ci95 = 0;
+  double cumulative_reward = 0;
+  int samples = 0;
+  double ess = 0;
+  double world_states = -1, policy_nodes = -1;  ///< -1: not sampled
+};
+
+/// A complete trial's two numbers of Table 1, and its reference policies'.
+struct TrialOutcome {
+  int trial = 0;
+  double cumulative = 0, final_reward = 0;
+  double random_cumulative = 0, random_final = 0;
+  double true_cumulative = 0, true_final = 0;
+};
+
+/// Everything a report needs from one run directory.
+struct RunRecord {
+  std::filesystem::path dir;
+  nlohmann::json run;  ///< run.json as written
+  std::string approach, environment, status;
+  std::uint64_t seed = 0;
+  int trials_planned = 0;
+  long long iterations = 0, update_every = 0;
+  double expert_until = 0;
+  bool has_expert = false;
+  int burnin = 0;  ///< the program's burn-in sweeps (0 when it has none)
+  std::vector<CurvePoint> curves;       ///< in (trial, update) order
+  std::vector<TrialOutcome> complete;   ///< the trials summary.json holds, in trial order
+
+  /// "tiger" for "tiger()"; other environments as written.
+  std::string problem() const;
+  /// The updates a complete trial makes at most: iterations / update_every.
+  long long planned_updates() const;
+  /// Sentences on what did not finish ("3 of 10 trials complete (interrupted); trial 4 stopped after
+  /// 5 of at most 25 updates"); empty for a complete run.
+  std::vector<std::string> missing() const;
+};
+
+/// Reads DIR. Throws ppi::UsageError naming the file when run.json is missing or is not a ppi
+/// run, and std::runtime_error naming file:line for a malformed curves.csv row.
+RunRecord read_run(const std::filesystem::path& dir);
+
+/// One sweep of trace/trial-T.csv (the columns a report draws).
+struct SweepPoint {
+  int update = 0, chain = 0;
+  std::string phase;
+  long long sweep = 0;
+  int world_states = -1, policy_nodes = -1;
+  double world_log_joint = 0, policy_log_joint = 0;
+  double world_alpha = 0, world_gamma = 0, policy_alpha = 0, policy_gamma = 0;  ///< NaN: not set
+};
+
+/// trace/trial-T.csv of `run`; throws ppi::UsageError when the trial has no trace.
+std::vector<SweepPoint> read_trace(const RunRecord& run, int trial);
+
+/// Splits a header-led CSV text into rows of fields keyed by the header's names (our files have
+/// no quoted fields). A last line without its newline is dropped (a torn append).
+std::vector<std::map<std::string, std::string>> read_csv_rows(const std::string& text, const std::string& name);
+
+}  // namespace ppi::report
