@@ -74,18 +74,22 @@ PlotJob posterior_plot(const RunRecord& run, const std::vector<SweepPoint>& trac
     cmd += "plot " + fmt::format("{}", fmt::join(p, ", ")) + "\n";
   }
   // (2) log joint per chain
-  cmd += "set title 'log joint, every sweep of the update'\nset xlabel 'sweep'\nset ylabel 'log joint'\n";
+  cmd += "set title 'log joint, every sweep of the update'\nset xlabel 'sweep'\nset ylabel 'log joint of M'\n";
+  if (any_policy && any_world) cmd += "set y2label 'log joint of pi'\nset y2tics\nset ytics nomirror\n";
   {
     std::vector<std::string> p;
     for (const auto& [c, rows] : chains) {
       const std::string colour = kColours[static_cast<std::size_t>(c) % kColours.size()];
       if (any_world) p.push_back(fmt::format("'chain{}.csv' using 1:2 with lines lc rgb '{}' title 'M, chain {}'", c, colour, c));
-      if (any_policy) p.push_back(fmt::format("'chain{}.csv' using 1:3 with lines dt 2 lc rgb '{}' title 'pi, chain {}'", c, colour, c));
+      if (any_policy)
+        p.push_back(fmt::format("'chain{}.csv' using 1:3 axes x1y{} with lines dt 2 lc rgb '{}' title 'pi, chain {}'", c,
+                                any_world ? 2 : 1, colour, c));
     }
     if (p.empty()) p.push_back("NaN notitle");
     cmd += "plot " + fmt::format("{}", fmt::join(p, ", ")) + "\n";
   }
   // (3) α0 and γ per chain
+  cmd += "unset y2label\nunset y2tics\nset ytics mirror\n";
   cmd += "set title 'concentrations alpha0 and gamma'\nset xlabel 'sweep'\nset ylabel 'value (log scale)'\nset logscale y\n";
   {
     std::vector<std::string> p;
@@ -107,10 +111,10 @@ PlotJob posterior_plot(const RunRecord& run, const std::vector<SweepPoint>& trac
   cmd += "unset logscale y\n";
   // (4) ESS over updates
   cmd += fmt::format("set title 'effective sample size of the weights, trial {}'\nset xlabel 'update'\nset ylabel 'samples'\n", trial);
-  cmd += "set yrange [0:*]\n";
+  cmd += "set yrange [0:*]\nset offsets 0, 0, graph 0.12, 0\n";
   cmd += "plot 'ess.csv' using 1:2 with linespoints pt 7 lc rgb '#0072B2' title 'ESS', "
          "'ess.csv' using 1:3 with lines dt 2 lc rgb '#555555' title 'samples acted with'\n";
-  cmd += "set yrange [*:*]\nunset multiplot\n";
+  cmd += "set yrange [*:*]\nset offsets 0, 0, 0, 0\nunset multiplot\n";
   job.commands = std::move(cmd);
   return job;
 }

@@ -96,7 +96,8 @@ std::vector<std::string> RunRecord::missing() const {
   }
   const int started = static_cast<int>(updates.size()) + static_cast<int>(std::count_if(
                           complete.begin(), complete.end(), [&](const TrialOutcome& t) { return !updates.count(t.trial); }));
-  if (started < trials_planned) out.push_back(fmt::format("{} trials did not start", trials_planned - started));
+  if (started < trials_planned)
+    out.push_back(fmt::format("{} trial{} did not start", trials_planned - started, trials_planned - started == 1 ? "" : "s"));
   return out;
 }
 

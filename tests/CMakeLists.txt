@@ -3,7 +3,8 @@ include(Catch)
 
 file(GLOB_RECURSE PPI_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(ppi_tests ${PPI_TEST_SOURCES})
-target_link_libraries(ppi_tests PRIVATE ppi_lib Catch2::Catch2 ppi_warnings)
+find_package(PNG REQUIRED)  # decodes the report's pictures (tests/report/gnuplot_test.cpp)
+target_link_libraries(ppi_tests PRIVATE ppi_lib Catch2::Catch2 PNG::PNG ppi_warnings)
 # The command line's own pieces that are tested as units (the rest through the executable).
 target_sources(ppi_tests PRIVATE ${PROJECT_SOURCE_DIR}/app/progress.cpp)
 target_include_directories(ppi_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

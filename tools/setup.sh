@@ -11,7 +11,7 @@ root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$root"
 
 packages=(g++ cmake ninja-build ccache pkg-config libeigen3-dev libboost-dev libboost-random-dev
-          catch2 libfmt-dev libcli11-dev nlohmann-json3-dev coinor-libclp-dev)
+          catch2 libfmt-dev libcli11-dev nlohmann-json3-dev coinor-libclp-dev gnuplot-nox libpng-dev)
 [ "$mode" = fuzz ] && packages+=(clang libclang-rt-14-dev)
 missing=()
 for p in "${packages[@]}"; do

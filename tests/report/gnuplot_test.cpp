@@ -1,0 +1,104 @@
+// Drawing with gnuplot (report/gnuplot.hpp, report/learning_curves.hpp): the files are valid PNG
+// and SVG pictures of the documented sizes with something drawn on them.
+#include <catch2/catch.hpp>
+#include <png.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "report/gnuplot.hpp"
+#include "report/learning_curves.hpp"
+
+using namespace ppi::report;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Picture {
+  unsigned width = 0, height = 0;
+  long long coloured = 0;  ///< pixels that are neither white nor grey (the curves and bands)
+  long long non_white = 0;
+};
+
+/// Decodes a PNG with libpng's simplified API.
+Picture read_png(const fs::path& p) {
+  png_image image{};
+  image.version = PNG_IMAGE_VERSION;
+  REQUIRE(png_image_begin_read_from_file(&image, p.c_str()) != 0);
+  image.format = PNG_FORMAT_RGB;
+  std::vector<png_byte> pixels(PNG_IMAGE_SIZE(image));
+  REQUIRE(png_image_finish_read(&image, nullptr, pixels.data(), 0, nullptr) != 0);
+  Picture out{image.width, image.height, 0, 0};
+  for (std::size_t i = 0; i + 2 < pixels.size(); i += 3) {
+    const int r = pixels[i], g = pixels[i + 1], b = pixels[i + 2];
+    if (r < 250 || g < 250 || b < 250) ++out.non_white;
+    if (std::max({r, g, b}) - std::min({r, g, b}) > 40) ++out.coloured;
+  }
+  return out;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+CurveSeries series(const std::string& approach, double level) {
+  CurveSeries s;
+  s.approach = approach;
+  for (int u = 1; u <= 10; ++u) {
+    s.x.push_back(100.0 * u);
+    s.mean.push_back(level + u);
+    s.low.push_back(level + u - 3);
+    s.high.push_back(level + u + 3);
+    s.trials.push_back(4);
+  }
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("learning curves render as a PNG and an SVG of the documented sizes", "[report]") {
+  const fs::path d = fs::temp_directory_path() / ("ppi_plot_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  CurveReferences refs;
+  refs.iterations = 1000;
+  refs.expert_until = 750;
+  refs.has_random = true;
+  refs.random_final = -40;
+  refs.has_true = true;
+  refs.true_final = 12;
+  draw(curves_plot("tiger", {series("joint", -20), series("ipomdp", -30)}, refs), d / "curves");
+  const Picture png = read_png(d / "curves.png");
+  CHECK(png.width == static_cast<unsigned>(kPngWidth));
+  CHECK(png.height == static_cast<unsigned>(kPngHeight));
+  const long long total = static_cast<long long>(png.width) * png.height;
+  CHECK(png.non_white > total / 100);   // axes, text, curves
+  CHECK(png.coloured > total / 200);    // the two bands and lines are in colour
+  CHECK(png.non_white < total * 3 / 4);  // and the background is still white
+  const std::string svg = slurp(d / "curves.svg");
+  CHECK_THAT(svg, Catch::Contains("<svg") && Catch::Contains("width=\"640\"") && Catch::Contains("height=\"420\"") &&
+                      Catch::Contains("</svg>") && Catch::Contains("App. 3") && Catch::Contains("iPOMDP") &&
+                      Catch::Contains("expert demonstrations stop") && Catch::Contains("interactions with the environment"));
+  CHECK(svg.find("<path") != std::string::npos);
+  // No scratch files left beside the pictures.
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(d)) files += e.is_regular_file() || e.is_directory() ? 1 : 0;
+  CHECK(files == 2);
+  fs::remove_all(d);
+}
+
+TEST_CASE("a missing gnuplot is an error that says what to install", "[report]") {
+  const fs::path d = fs::temp_directory_path() / ("ppi_plot_missing_" + std::to_string(::getpid()));
+  ::setenv("PPI_GNUPLOT", "/nonexistent/gnuplot", 1);
+  CHECK_FALSE(gnuplot_available());
+  CHECK_THROWS_WITH(draw(curves_plot("tiger", {}, {}), d / "curves"), Catch::Contains("apt-get install gnuplot-nox"));
+  ::unsetenv("PPI_GNUPLOT");
+  CHECK_FALSE(fs::exists(d / "curves.png"));
+  CHECK(gnuplot_available());
+  fs::remove_all(d);
+}

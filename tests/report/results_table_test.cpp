@@ -1,0 +1,102 @@
+// Table 1 from run records (report/results_table.hpp): pooling, ranking, references, formats.
+#include <catch2/catch.hpp>
+
+#include "report/results_table.hpp"
+
+using namespace ppi;
+using namespace ppi::report;
+
+namespace {
+
+RunRecord run(const std::string& approach, const std::string& env, std::uint64_t seed, std::vector<double> cumulative,
+              std::vector<double> finals, int planned = -1) {
+  RunRecord r;
+  r.dir = "runs/" + approach;
+  r.approach = approach;
+  r.environment = env;
+  r.status = "complete";
+  r.seed = seed;
+  r.iterations = 2500;
+  r.update_every = 100;
+  for (std::size_t i = 0; i < cumulative.size(); ++i) {
+    TrialOutcome o;
+    o.trial = static_cast<int>(i) + 1;
+    o.cumulative = cumulative[i];
+    o.final_reward = finals[i];
+    o.random_cumulative = -100.0 * (i + 1);
+    o.random_final = -50;
+    o.true_cumulative = 500;
+    o.true_final = 8 + static_cast<double>(i);
+    r.complete.push_back(o);
+  }
+  r.trials_planned = planned < 0 ? static_cast<int>(cumulative.size()) : planned;
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("Table 1: a row per problem, the paper's column order, the best approach in bold", "[report]") {
+  const std::vector<RunRecord> runs = {run("joint", "tiger()", 1, {-200, -100}, {3, 4}), run("ipomdp", "tiger()", 1, {-3000, -3500}, {3.5, 3.0}),
+                                       run("em", "network()", 1, {10, 20}, {1, 2})};
+  const ResultsTable t = build_table(runs);
+  CHECK(t.problems == std::vector<std::string>{"tiger", "network"});
+  CHECK(t.columns == std::vector<std::string>{"ipomdp", "joint", "em", "random", "true_model"});
+  const std::string md = t.markdown();
+  CHECK_THAT(md, Catch::StartsWith("| problem | trials | reward | iPOMDP | App. 3 | EM | random | true model |\n"));
+  // tiger: App. 3 best on cumulative, iPOMDP and App. 3 tie-free on final (3.25 vs 3.5): App. 3 bold.
+  CHECK_THAT(md, Catch::Contains("| tiger | 2 | cumulative | -3250 ± 3177 | **-150 ± 635** | — | -150 ± 635 | 500 ± 0 |"));
+  CHECK_THAT(md, Catch::Contains("| | | final | 3.25 ± 3.18 | **3.50 ± 6.35** | — |"));
+  CHECK_THAT(md, Catch::Contains("| network | 2 | cumulative | — | — | **15.0 ± 63.5** |"));
+  CHECK(ResultsTable::best(t.final_reward.at("tiger"), t.columns) == "joint");
+  CHECK(t.notes.empty());
+}
+
+TEST_CASE("Table 1 pools runs of one problem and approach and counts shared reference trials once", "[report]") {
+  const std::vector<RunRecord> runs = {run("joint", "tiger()", 1, {-200, -100}, {3, 4}), run("joint", "tiger()", 2, {-300}, {5}),
+                                       run("ipomdp", "tiger()", 1, {-3000, -3500}, {3.5, 3.0})};
+  const ResultsTable t = build_table(runs);
+  CHECK(t.cumulative.at("tiger").at("joint").stat.n == 3);
+  CHECK(t.cumulative.at("tiger").at("joint").stat.mean == Approx(-200));
+  // Seed 1's two trials (shared by both seed-1 runs) + seed 2's one trial.
+  CHECK(t.cumulative.at("tiger").at("random").stat.n == 3);
+  CHECK_THAT(t.markdown(), Catch::Contains("| tiger | iPOMDP 2, App. 3 3 | cumulative |"));
+}
+
+TEST_CASE("Table 1 says what did not finish", "[report]") {
+  RunRecord r = run("joint", "tiger()", 1, {-200}, {3}, 3);
+  r.status = "interrupted";
+  CurvePoint p;
+  p.trial = 2;
+  p.update = 4;
+  r.curves = {p};
+  const ResultsTable t = build_table({r});
+  REQUIRE(t.notes.size() == 3);
+  CHECK_THAT(t.notes[0], Catch::Contains("1 of 3 trials complete (status interrupted)"));
+  CHECK_THAT(t.notes[1], Catch::Contains("trial 2 stopped after 4 of at most 25 updates"));
+  CHECK_THAT(t.notes[2], Catch::Contains("1 trial did not start"));
+  CHECK_THAT(t.markdown(), Catch::Contains("Not finished:"));
+  // No complete trial at all: dashes, not zeros.
+  RunRecord none = run("joint", "tiger()", 1, {}, {}, 2);
+  none.status = "interrupted";
+  CHECK_THAT(build_table({none}).markdown(), Catch::Contains("| tiger | 0 | cumulative | — | — | — |"));
+}
+
+TEST_CASE("Table 1 as CSV and LaTeX", "[report]") {
+  const ResultsTable t = build_table({run("weighted_plan", "tiger()", 1, {-200, -100}, {3, 4})});
+  const std::string csv = t.csv();
+  CHECK_THAT(csv, Catch::StartsWith("problem,reward,weighted_plan_mean,weighted_plan_ci95,weighted_plan_trials,random_mean,"));
+  CHECK_THAT(csv, Catch::Contains("\ntiger,cumulative,-150,635.3102"));
+  CHECK_THAT(csv, Catch::Contains("\ntiger,final,3.5,6.35"));
+  const std::string tex = t.latex();
+  CHECK_THAT(tex, Catch::Contains("\\begin{tabular}{llrrrr}") && Catch::Contains("App. 1 & random & true model") &&
+                      Catch::Contains("$\\mathbf{-150 \\pm 635}$") && Catch::Contains("\\bottomrule"));
+  CHECK_THAT(t.html(), Catch::Contains("<td><b>-150 ± 635</b></td>"));
+}
+
+TEST_CASE("mean ± CI shows three significant digits", "[report]") {
+  CHECK(format_mean_ci({-3291.4, 738.2, 10}) == "-3291 ± 738");
+  CHECK(format_mean_ci({3.456, 1.851, 10}) == "3.46 ± 1.85");
+  CHECK(format_mean_ci({97.5, 2026.6, 2}) == "98 ± 2027");
+  CHECK(format_mean_ci({0.123456, 0.01, 5}) == "0.123 ± 0.010");
+  CHECK(format_mean_ci({7.25, 0, 1}) == "7.25");
+}
