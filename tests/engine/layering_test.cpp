@@ -17,6 +17,7 @@ const std::map<std::string, std::set<std::string>> kMayInclude = {
     {"inference", {"inference", "runtime"}},
     {"engine", {"engine", "inference", "stdlib", "runtime"}},
     {"lang", {"lang", "engine", "inference", "stdlib", "runtime"}},
+    {"report", {"report", "engine", "inference", "stdlib", "runtime"}},
 };
 
 }  // namespace
