@@ -56,6 +56,7 @@ Action add_infer_command(CLI::App& app, const GlobalOptions& g) {
 
   return [o, &g]() -> int {
     const auto t0 = std::chrono::steady_clock::now();
+    install_stop_signals();  // first: a signal at any later point is a clean stop
     const auto registry = load_registry(o->spec);
     lang::Compilation c = compile_spec(o->spec, *registry, g.quiet);
     if (!c.ok()) {
@@ -92,6 +93,10 @@ Action add_infer_command(CLI::App& app, const GlobalOptions& g) {
       info.episode_end = w.episode_end.describe(w.pomdp);
     }
     const std::filesystem::path dir = g.out_dir.empty() ? default_run_directory(o->spec.spec) : std::filesystem::path(g.out_dir);
+    if (const int sig = stop_signal(); sig != 0) {  // before anything was written: nothing to keep
+      std::cerr << "ppi infer: interrupted before the run started; nothing was written\n";
+      return 128 + sig;
+    }
     RunDirectory run(dir, info, o->force);
 
     const bool progress = !g.quiet && !g.json;
@@ -100,7 +105,6 @@ Action add_infer_command(CLI::App& app, const GlobalOptions& g) {
                                protocol.trials, protocol.trials == 1 ? "" : "s", protocol.iterations, dir.string());
     std::optional<Progress> shown;
     if (progress) shown.emplace(std::cerr, ::isatty(STDERR_FILENO) == 1, protocol.trials, protocol.iterations);
-    install_stop_signals();
     std::atomic<bool> told = false;  // the stop has been announced (polled from the trials' threads)
     const auto announce = [&](const std::string& what) {
       if (!progress || told.exchange(true)) return;

@@ -5,8 +5,6 @@
 #include <unistd.h>
 
 #include <cstdlib>
-#include <fstream>
-#include <sstream>
 
 #include "runtime/output.hpp"
 
@@ -26,13 +24,6 @@ std::string shell_quote(const std::string& s) {
   return out + "'";
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 /// Runs gnuplot on `script` inside `dir`; throws PlotError with its stderr on failure.
 void run_gnuplot(const fs::path& dir, const std::string& script) {
   const fs::path file = dir / "plot.gp", err = dir / "gnuplot.err";
@@ -44,7 +35,7 @@ void run_gnuplot(const fs::path& dir, const std::string& script) {
   if (status == 127)
     throw PlotError(fmt::format("cannot run '{}': gnuplot is not installed (Debian: apt-get install gnuplot-nox, or set PPI_GNUPLOT)",
                                 executable()));
-  if (status != 0) throw PlotError(fmt::format("gnuplot failed (exit {}): {}", status, slurp(err)));
+  if (status != 0) throw PlotError(fmt::format("gnuplot failed (exit {}): {}", status, read_file(err).value_or("")));
 }
 
 }  // namespace

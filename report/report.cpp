@@ -2,44 +2,24 @@
 
 #include <fmt/format.h>
 
-#include <fstream>
 #include <map>
-#include <sstream>
 
 #include "report/gnuplot.hpp"
 #include "report/learning_curves.hpp"
 #include "runtime/build_info.hpp"
 #include "runtime/output.hpp"
+#include "runtime/text.hpp"
 
 namespace ppi::report {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string escape(const std::string& s) { return text::html_escaped(s); }
 
 /// An SVG file's <svg> element, for inlining (the XML prolog and doctype dropped).
 std::string inline_svg(const fs::path& p) {
-  const std::string s = slurp(p);
+  const std::string s = read_file(p).value_or("");
   const auto at = s.find("<svg");
   return at == std::string::npos ? std::string() : s.substr(at);
 }

@@ -4,7 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <set>
+
+#include "runtime/text.hpp"
 
 namespace ppi::report {
 namespace {
@@ -20,19 +23,7 @@ int decimals_for(double v) {
   return std::clamp(3 - digits, 0, 6);
 }
 
-std::string html_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
+std::string html_escape(const std::string& s) { return text::html_escaped(s); }
 
 /// The trial counts of a problem's cells: "10" when all agree, else per column "iPOMDP 10, App. 3 4".
 std::string trial_counts(const std::map<std::string, TableCell>& line, const std::vector<std::string>& columns) {
@@ -120,6 +111,34 @@ ResultsTable build_table(const std::vector<RunRecord>& runs) {
   return t;
 }
 
+/// How one output format writes the table's lines: the start of a problem's first line (name, trial
+/// counts) and of its second, a cell (the statistic, whether it is the line's best), a missing
+/// cell, the end of a line.
+struct LineFormat {
+  std::function<std::string(const std::string& problem, const std::string& trials)> first;
+  std::function<std::string(const std::string& problem)> second;
+  std::function<std::string(const MeanCi& m, bool best)> cell;
+  std::string missing, end;
+};
+
+std::string ResultsTable::lines(const LineFormat& f) const {
+  std::string out;
+  const std::map<std::string, TableCell> none;
+  for (const std::string& p : problems)
+    for (const auto* metric : {&cumulative, &final_reward}) {
+      const auto it = metric->find(p);
+      const auto& line = it == metric->end() ? none : it->second;
+      const std::string top = best(line, columns);
+      out += metric == &cumulative ? f.first(p, trial_counts(line, columns)) : f.second(p);
+      for (const auto& c : columns) {
+        const auto cell = line.find(c);
+        out += cell == line.end() || !cell->second.present ? f.missing : f.cell(cell->second.stat, c == top);
+      }
+      out += f.end;
+    }
+  return out;
+}
+
 std::string ResultsTable::markdown() const {
   std::string out = "| problem | trials | reward |";
   std::string rule = "|---|---|---|";
@@ -128,26 +147,10 @@ std::string ResultsTable::markdown() const {
     rule += "---:|";
   }
   out += "\n" + rule + "\n";
-  for (const std::string& p : problems) {
-    for (const auto* metric : {&cumulative, &final_reward}) {
-      const bool first = metric == &cumulative;
-      const auto it = metric->find(p);
-      const std::map<std::string, TableCell> empty;
-      const auto& line = it == metric->end() ? empty : it->second;
-      const std::string top = best(line, columns);
-      out += first ? fmt::format("| {} | {} | cumulative |", p, trial_counts(line, columns)) : "| | | final |";
-      for (const auto& c : columns) {
-        const auto cell = line.find(c);
-        if (cell == line.end() || !cell->second.present) {
-          out += " — |";
-          continue;
-        }
-        const std::string text = format_mean_ci(cell->second.stat);
-        out += c == top ? " **" + text + "** |" : " " + text + " |";
-      }
-      out += "\n";
-    }
-  }
+  out += lines({[](const std::string& p, const std::string& n) { return fmt::format("| {} | {} | cumulative |", p, n); },
+                [](const std::string&) { return std::string("| | | final |"); },
+                [](const MeanCi& m, bool top) { return top ? " **" + format_mean_ci(m) + "** |" : " " + format_mean_ci(m) + " |"; },
+                " — |", "\n"});
   out += "\nMean ± 95% CI over trials (Student's t); the best approach of each line in bold (random and the true model's plan "
          "are references, not ranked). Cumulative reward: the agent's training rewards summed over a trial (CHOICE C21). "
          "Final reward: the mean undiscounted return of the test episodes after the last update (C20).\n";
@@ -162,18 +165,9 @@ std::string ResultsTable::csv() const {
   std::string out = "problem,reward";
   for (const auto& c : columns) out += fmt::format(",{0}_mean,{0}_ci95,{0}_trials", c);
   out += "\n";
-  for (const std::string& p : problems)
-    for (const auto* metric : {&cumulative, &final_reward}) {
-      out += fmt::format("{},{}", p, metric == &cumulative ? "cumulative" : "final");
-      const auto it = metric->find(p);
-      for (const auto& c : columns) {
-        const TableCell* cell = nullptr;
-        if (it != metric->end())
-          if (const auto f = it->second.find(c); f != it->second.end() && f->second.present) cell = &f->second;
-        out += cell ? fmt::format(",{},{},{}", cell->stat.mean, cell->stat.ci95, cell->stat.n) : ",,,0";
-      }
-      out += "\n";
-    }
+  out += lines({[](const std::string& p, const std::string&) { return p + ",cumulative"; },
+                [](const std::string& p) { return p + ",final"; },
+                [](const MeanCi& m, bool) { return fmt::format(",{},{},{}", m.mean, m.ci95, m.n); }, ",,,0", "\n"});
   return out;
 }
 
@@ -191,29 +185,15 @@ std::string ResultsTable::latex() const {
   out += "}\n\\toprule\nproblem & trials & reward";
   for (const auto& c : columns) out += " & " + tex(heading(c));
   out += " \\\\\n\\midrule\n";
-  for (const std::string& p : problems) {
-    for (const auto* metric : {&cumulative, &final_reward}) {
-      const bool first = metric == &cumulative;
-      const auto it = metric->find(p);
-      const std::map<std::string, TableCell> empty;
-      const auto& line = it == metric->end() ? empty : it->second;
-      const std::string top = best(line, columns);
-      out += first ? fmt::format("{} & {} & cumulative", tex(p), tex(trial_counts(line, columns))) : " & & final";
-      for (const auto& c : columns) {
-        const auto cell = line.find(c);
-        if (cell == line.end() || !cell->second.present) {
-          out += " & --";
-          continue;
-        }
-        const MeanCi& m = cell->second.stat;
-        const int d = decimals_for(m.n < 2 ? m.mean : std::max(std::abs(m.mean), m.ci95));
-        const std::string body =
-            m.n < 2 ? fmt::format("{:.{}f}", m.mean, d) : fmt::format("{:.{}f} \\pm {:.{}f}", m.mean, d, m.ci95, d);
-        out += c == top ? " & $\\mathbf{" + body + "}$" : " & $" + body + "$";
-      }
-      out += " \\\\\n";
-    }
-  }
+  out += lines({[&](const std::string& p, const std::string& n) { return fmt::format("{} & {} & cumulative", tex(p), tex(n)); },
+                [](const std::string&) { return std::string(" & & final"); },
+                [](const MeanCi& m, bool top) {
+                  const int d = decimals_for(m.n < 2 ? m.mean : std::max(std::abs(m.mean), m.ci95));
+                  const std::string body =
+                      m.n < 2 ? fmt::format("{:.{}f}", m.mean, d) : fmt::format("{:.{}f} \\pm {:.{}f}", m.mean, d, m.ci95, d);
+                  return top ? " & $\\mathbf{" + body + "}$" : " & $" + body + "$";
+                },
+                " & --", " \\\\\n"});
   out += "\\bottomrule\n\\end{tabular}\n";
   return out;
 }
@@ -222,28 +202,15 @@ std::string ResultsTable::html() const {
   std::string out = "<table>\n<thead><tr><th>problem</th><th>trials</th><th>reward</th>";
   for (const auto& c : columns) out += "<th>" + html_escape(heading(c)) + "</th>";
   out += "</tr></thead>\n<tbody>\n";
-  for (const std::string& p : problems) {
-    for (const auto* metric : {&cumulative, &final_reward}) {
-      const bool first = metric == &cumulative;
-      const auto it = metric->find(p);
-      const std::map<std::string, TableCell> empty;
-      const auto& line = it == metric->end() ? empty : it->second;
-      const std::string top = best(line, columns);
-      out += first ? fmt::format("<tr class=\"first\"><td>{}</td><td>{}</td><td>cumulative</td>", html_escape(p),
-                                 html_escape(trial_counts(line, columns)))
-                   : "<tr><td></td><td></td><td>final</td>";
-      for (const auto& c : columns) {
-        const auto cell = line.find(c);
-        if (cell == line.end() || !cell->second.present) {
-          out += "<td>—</td>";
-          continue;
-        }
-        const std::string text = html_escape(format_mean_ci(cell->second.stat));
-        out += c == top ? "<td><b>" + text + "</b></td>" : "<td>" + text + "</td>";
-      }
-      out += "</tr>\n";
-    }
-  }
+  out += lines({[](const std::string& p, const std::string& n) {
+                  return fmt::format("<tr class=\"first\"><td>{}</td><td>{}</td><td>cumulative</td>", html_escape(p), html_escape(n));
+                },
+                [](const std::string&) { return std::string("<tr><td></td><td></td><td>final</td>"); },
+                [](const MeanCi& m, bool top) {
+                  const std::string text = html_escape(format_mean_ci(m));
+                  return top ? "<td><b>" + text + "</b></td>" : "<td>" + text + "</td>";
+                },
+                "<td>—</td>", "</tr>\n"});
   out += "</tbody>\n</table>\n";
   return out;
 }

@@ -38,6 +38,9 @@ struct ResultsTable {
   std::string csv() const;
   std::string latex() const;
   std::string html() const;
+
+ private:
+  std::string lines(const struct LineFormat& format) const;
 };
 
 ResultsTable build_table(const std::vector<RunRecord>& runs);

@@ -4,24 +4,17 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <limits>
-#include <sstream>
 
 #include "runtime/diagnostic.hpp"
+#include "runtime/output.hpp"
 
 namespace ppi::report {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::optional<std::string> slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) return std::nullopt;
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::optional<std::string> slurp(const fs::path& p) { return read_file(p); }
 
 double number(const std::map<std::string, std::string>& row, const std::string& key, const std::string& where,
               double missing = std::numeric_limits<double>::quiet_NaN()) {

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "runtime/diagnostic.hpp"
+#include "runtime/output.hpp"
 
 namespace ppi {
 namespace {
@@ -311,11 +312,9 @@ Fsc Fsc::read_json(std::string_view text, const std::string& name) {
 }
 
 Fsc Fsc::read_json_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw UsageError(fmt::format("cannot open FSC file '{}'", path));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return read_json(ss.str(), path);
+  const auto text = read_file(path);
+  if (!text) throw UsageError(fmt::format("cannot open FSC file '{}'", path));
+  return read_json(*text, path);
 }
 
 bool Fsc::operator==(const Fsc& other) const {

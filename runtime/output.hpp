@@ -2,6 +2,8 @@
 // Result files are written atomically (temp file + rename) so an interrupted run never
 // leaves a torn file and nothing already written is lost.
 #include <filesystem>
+#include <optional>
+#include <string>
 #include <string_view>
 
 namespace ppi {
@@ -9,5 +11,8 @@ namespace ppi {
 /// Writes `content` to `path` via a temporary file in the same directory and a rename.
 /// Creates missing parent directories. Throws std::runtime_error with the path on failure.
 void write_file_atomic(const std::filesystem::path& path, std::string_view content);
+
+/// The whole content of `path` (bytes as they are), or nothing when it cannot be opened or read.
+std::optional<std::string> read_file(const std::filesystem::path& path);
 
 }  // namespace ppi

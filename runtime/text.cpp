@@ -17,6 +17,20 @@ std::string quoted(std::string_view value) {
   return out + "\"";
 }
 
+std::string html_escaped(std::string_view value) {
+  std::string out;
+  for (char c : value) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
 std::size_t display_width(std::string_view s) {
   std::size_t n = 0;
   for (char c : s)

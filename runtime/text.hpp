@@ -8,6 +8,9 @@ namespace ppi::text {
 /// `value` as a double-quoted string literal with \" \\ \n \t \r escaped (the spec language's form).
 std::string quoted(std::string_view value);
 
+/// `value` with & < > " written as HTML character references.
+std::string html_escaped(std::string_view value);
+
 /// Display width of UTF-8 text: one column per code point.
 std::size_t display_width(std::string_view s);
 

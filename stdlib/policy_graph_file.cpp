@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "runtime/diagnostic.hpp"
+#include "runtime/output.hpp"
 
 namespace ppi {
 namespace {
@@ -193,11 +194,9 @@ Fsc read_policy_graph(std::string_view text, const std::string& name, int action
 }
 
 Fsc read_policy_graph_file(const std::string& path, int actions, int observations, int start_node) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw UsageError(fmt::format("cannot open policy graph file '{}'", path));
-  std::ostringstream text;
-  text << in.rdbuf();
-  return read_policy_graph(text.str(), path, actions, observations, start_node);
+  const auto text = read_file(path);
+  if (!text) throw UsageError(fmt::format("cannot open policy graph file '{}'", path));
+  return read_policy_graph(*text, path, actions, observations, start_node);
 }
 
 }  // namespace ppi

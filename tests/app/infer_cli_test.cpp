@@ -211,6 +211,11 @@ TEST_CASE("ppi infer: SIGINT and SIGTERM stop cleanly at any point, every file p
     const fs::path dir = fresh("signal" + std::to_string(i++));
     const int status = run_and_signal("infer " + example("tiger.ppl") + " --out " + dir.string() + kSlow, signal, seconds);
     CAPTURE(signal, seconds, status);
+    if (!fs::exists(dir / "run.json")) {  // stopped before the run directory was made (a slow start)
+      CHECK(status == (std::string(signal) == "INT" ? 130 : 143));
+      CHECK_FALSE(fs::exists(dir));
+      continue;
+    }
     const auto run = nlohmann::json::parse(slurp(dir / "run.json"));
     if (status == 0) {  // the run finished first
       CHECK(run["status"] == "complete");

@@ -842,6 +842,25 @@ Config weak_limit_config() {
   return c;
 }
 
+struct Agreement {
+  double tv = 0, z = 0;
+};
+
+/// Runs `step` 100 times, then n times recording the chain's states (K = 2); their frequencies
+/// against `exact`: total variation and the largest batch-means |z|.
+Agreement against_enumeration(const FiniteGibbsChain& chain, const std::function<void()>& step,
+                              const std::vector<double>& exact, int n) {
+  for (int i = 0; i < 100; ++i) step();
+  std::vector<std::size_t> cells;
+  std::vector<double> freq(exact.size(), 0.0);
+  for (int i = 0; i < n; ++i) {
+    step();
+    cells.push_back(code_of(chain.states(), 2));
+    freq[cells.back()] += 1.0 / n;
+  }
+  return {total_variation(freq, exact), max_batch_z(cells, exact)};
+}
+
 }  // namespace
 
 TEST_CASE("weak-limit mode matches exact enumeration over labelled state sequences", "[finite_gibbs]") {
@@ -849,16 +868,7 @@ TEST_CASE("weak-limit mode matches exact enumeration over labelled state sequenc
   const auto exact = exact_weak_limit_posterior(cfg.data, cfg.options);
   Rng rng = make_rng(21);
   FiniteGibbsChain chain(cfg.data, cfg.options, rng);
-  for (int i = 0; i < 100; ++i) chain.sweep(rng);
-  const int n = 40000;
-  std::vector<std::size_t> cells;
-  std::vector<double> freq(exact.size(), 0.0);
-  for (int i = 0; i < n; ++i) {
-    chain.sweep(rng);
-    cells.push_back(code_of(chain.states(), 2));
-    freq[cells.back()] += 1.0 / n;
-  }
-  const double tv = total_variation(freq, exact), z = max_batch_z(cells, exact);
+  const auto [tv, z] = against_enumeration(chain, [&] { chain.sweep(rng); }, exact, 40000);
   CAPTURE(tv, z);
   CHECK(tv < 0.05);
   CHECK(z < 4.5);
@@ -890,23 +900,16 @@ TEST_CASE("split-merge moves keep the weak-limit posterior: exact enumeration, s
   Rng rng = make_rng(23);
   FiniteGibbsChain chain(cfg.data, cfg.options, rng);
   int accepted = 0;
-  const auto step = [&] {
-    for (int i = 0; i < 2; ++i) accepted += chain.split_merge(rng) ? 1 : 0;
-    chain.sample_hyper(rng);
-  };
-  for (int i = 0; i < 100; ++i) step();
   const int n = 40000;
-  std::vector<std::size_t> cells;
-  std::vector<double> freq(exact.size(), 0.0);
-  accepted = 0;
-  for (int i = 0; i < n; ++i) {
-    step();
-    cells.push_back(code_of(chain.states(), 2));
-    freq[cells.back()] += 1.0 / n;
-  }
-  const double tv = total_variation(freq, exact), z = max_batch_z(cells, exact);
+  const auto [tv, z] = against_enumeration(
+      chain,
+      [&] {
+        for (int i = 0; i < 2; ++i) accepted += chain.split_merge(rng) ? 1 : 0;
+        chain.sample_hyper(rng);
+      },
+      exact, n);
   CAPTURE(tv, z, accepted);
-  CHECK(accepted > n / 10);  // the moves do move
+  CHECK(accepted > n / 10);  // the moves do move (counted over the burn-in too)
   CHECK(tv < 0.05);
   CHECK(z < 4.5);
 }
