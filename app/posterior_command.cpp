@@ -35,6 +35,7 @@ struct PosteriorOptions {
   bool kernel_given = false;
   int truncation = IpomdpOptions{}.truncation;
   int split_merge = IpomdpOptions{}.split_merge;
+  TemperingOptions tempering = IpomdpOptions{}.tempering;
 };
 
 Dataset read_data(const std::string& path) {
@@ -124,6 +125,12 @@ Action add_posterior_command(CLI::App& app, const GlobalOptions& g) {
   app.add_option("--split-merge", o->split_merge, "model, --sampler weak_limit: split-merge proposals per sweep")
       ->check(CLI::Range(0, 100000))
       ->capture_default_str();
+  app.add_option("--replicas", o->tempering.replicas, "model, --sampler weak_limit: parallel-tempering replicas per chain (1: none)")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
+  app.add_option("--hottest", o->tempering.hottest, "model, --replicas > 1: the hottest replica's likelihood power, in (0, 1]")
+      ->check(CLI::Range(1e-6, 1.0))
+      ->capture_default_str();
 
   return [o, &g] {
     const auto t0 = std::chrono::steady_clock::now();
@@ -155,11 +162,19 @@ Action add_posterior_command(CLI::App& app, const GlobalOptions& g) {
       opt.kernel = o->kernel;
       opt.truncation = o->truncation;
       opt.split_merge = o->split_merge;
-      if (opt.kernel != WorldKernel::weak_limit && opt.split_merge > 0)
-        throw UsageError("--split-merge is a move of the weak-limit sampler: give --sampler weak_limit");
+      opt.tempering = o->tempering;
+      if (opt.kernel != WorldKernel::weak_limit && (opt.split_merge > 0 || opt.tempering.replicas > 1))
+        throw UsageError("--split-merge and --replicas are moves of the weak-limit sampler: give --sampler weak_limit");
+      if (opt.split_merge > 0 && opt.tempering.replicas > 1)
+        throw UsageError("--split-merge does not combine with --replicas (the split-merge scans assume the untempered posterior)");
       options = sampler_json(opt.sampler);
       options["kernel"] = to_string(opt.kernel);
-      if (opt.kernel == WorldKernel::weak_limit) options["truncation"] = opt.truncation, options["split_merge"] = opt.split_merge;
+      if (opt.kernel == WorldKernel::weak_limit) {
+        options["truncation"] = opt.truncation;
+        options["split_merge"] = opt.split_merge;
+        options["replicas"] = opt.tempering.replicas;
+        if (opt.tempering.replicas > 1) options["hottest"] = opt.tempering.hottest;
+      }
       options["reward_values"] = problem.rewards.values();
       used_steps = data.num_steps();
       const auto chains = run_ipomdp_chains(data, problem, opt, o->chains, g.threads, g.seed);

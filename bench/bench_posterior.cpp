@@ -219,6 +219,8 @@ const std::vector<Variant>& variants() {
       {"wl60", "weak limit, K = 60", sampler([](IpomdpOptions& o) { o.kernel = WorldKernel::weak_limit, o.truncation = 60; }), false},
       {"wl30-sm5", "weak limit, K = 30, 5 split-merge/sweep",
        sampler([](IpomdpOptions& o) { o.kernel = WorldKernel::weak_limit, o.truncation = 30, o.split_merge = 5; })},
+      {"wl30-pt4", "weak limit, K = 30, 4 tempered replicas",
+       sampler([](IpomdpOptions& o) { o.kernel = WorldKernel::weak_limit, o.truncation = 30, o.tempering.replicas = 4; })},
       {"wl30-sm25", "weak limit, K = 30, 25 split-merge/sweep",
        sampler([](IpomdpOptions& o) { o.kernel = WorldKernel::weak_limit, o.truncation = 30, o.split_merge = 25; }), false},
       {"warm100", "weak limit, K = 30, warm start, 100 burn-in", warm_started(100)},

@@ -89,10 +89,14 @@ std::unique_ptr<PriorKernel> make_sample_world(const ResolvedCall& prior) {
   o.emission_prior[kRewardChannel] = to_dirichlet(prior.at("rewards"));
   o.initial_states = static_cast<int>(prior.integer("initial_states"));
   o.max_states = static_cast<int>(prior.integer("max_states"));
-  if (parse_world_kernel(prior.word("sampler")) == WorldKernel::weak_limit)
-    return std::make_unique<FiniteGibbsKernel>(weak_limit_options(o, static_cast<int>(prior.integer("truncation")),
-                                                                  static_cast<int>(prior.integer("split_merge"))));
-  return std::make_unique<BeamKernel>(o);
+  IpomdpOptions w;
+  w.sampler = o;
+  w.kernel = parse_world_kernel(prior.word("sampler"));
+  w.truncation = static_cast<int>(prior.integer("truncation"));
+  w.split_merge = static_cast<int>(prior.integer("split_merge"));
+  w.tempering.replicas = static_cast<int>(prior.integer("replicas"));
+  w.tempering.hottest = prior.number("hottest");
+  return world_kernel(w);
 }
 
 std::unique_ptr<PriorKernel> make_beam_policy(const ResolvedCall& prior) {
@@ -243,7 +247,13 @@ void register_priors(Registry& r) {
            .defaults_to(IpomdpOptions{}.truncation),
        Param::integer("split_merge", "sampler = weak_limit: split–merge proposals per sweep (Jain & Neal's restricted Gibbs launch)")
            .range(0, 100000)
-           .defaults_to(IpomdpOptions{}.split_merge)},
+           .defaults_to(IpomdpOptions{}.split_merge),
+       Param::integer("replicas", "sampler = weak_limit: parallel-tempering replicas (1: none); each costs a chain's sweeps")
+           .range(1, 64)
+           .defaults_to(IpomdpOptions{}.tempering.replicas),
+       Param::real("hottest", "sampler = weak_limit, replicas > 1: the hottest replica's likelihood power (the ladder is geometric from 1)")
+           .range(1e-6, 1.0)
+           .defaults_to(IpomdpOptions{}.tempering.hottest)},
       "world M ~ ipomdp(alpha ~ gamma(1, 1), gamma ~ gamma(1, 1), observations ~ dirichlet(0.1), rewards ~ dirichlet(0.1));");
   ipomdp.kernels = {{"posterior", "sample_world"}};
   r.register_world_prior(std::move(ipomdp));

@@ -129,6 +129,7 @@ struct IterationStats {
   bool hit_max_states = false;      ///< the K_max guard fired
   int skipped_episodes = 0;         ///< forward pass normalised to 0 (bug or underflow)
   int split_merge_accepted = 0;     ///< weak limit: split–merge proposals accepted this sweep
+  int swaps_accepted = 0;           ///< tempering: replica swaps accepted so far
 };
 
 /// One posterior draw of the parameters, with its diagnostics and an importance log-weight that

@@ -246,7 +246,7 @@ void FiniteGibbsChain::sample_rows(Rng& rng) {
       const RowMatrix* pc = pseudo_.emissions.empty() ? nullptr : &pseudo_.emissions[c][r];
       for (int k = 0; k < K; ++k) {
         for (int y = 0; y < Y; ++y) {
-          double a = H + n.emis[c][(static_cast<size_t>(r) * static_cast<size_t>(K) + static_cast<size_t>(k)) * static_cast<size_t>(Y) + static_cast<size_t>(y)];
+          double a = H + power_ * n.emis[c][(static_cast<size_t>(r) * static_cast<size_t>(K) + static_cast<size_t>(k)) * static_cast<size_t>(Y) + static_cast<size_t>(y)];
           if (pc) a += (*pc)(k, y);
           ay[static_cast<size_t>(y)] = a;
         }
@@ -299,7 +299,10 @@ void FiniteGibbsChain::transpose_rows() {
   emis_t_.resize(emis_.size());
   for (size_t c = 0; c < emis_.size(); ++c) {
     emis_t_[c].resize(emis_[c].size());
-    for (size_t r = 0; r < emis_[c].size(); ++r) emis_t_[c][r] = emis_[c][r].transpose();
+    for (size_t r = 0; r < emis_[c].size(); ++r) {
+      emis_t_[c][r] = emis_[c][r].transpose();
+      if (power_ != 1) emis_t_[c][r] = emis_t_[c][r].array().pow(power_).matrix();
+    }
   }
 }
 
@@ -416,6 +419,7 @@ double FiniteGibbsChain::log_beta_prior(const Eigen::VectorXd& beta) const {
 
 bool FiniteGibbsChain::split_merge(Rng& rng) {
   if (!options_.weak_limit) throw std::logic_error("gibbs_finite: split_merge needs the weak-limit prior");
+  if (power_ != 1) throw std::logic_error("gibbs_finite: split_merge needs the untempered posterior (likelihood power 1)");
   const IohmmSpec& spec = data_.spec;
   const int K = K_, E = static_cast<int>(s_.size());
   std::vector<int> off(static_cast<size_t>(E) + 1, 0);  // flat position index of each episode's first
@@ -590,6 +594,24 @@ bool FiniteGibbsChain::split_merge(Rng& rng) {
   }
   beta_ = beta_old;
   return false;
+}
+
+void FiniteGibbsChain::set_likelihood_power(double power) {
+  if (!options_.weak_limit) throw std::invalid_argument("gibbs_finite: tempering needs the weak-limit prior");
+  if (!(std::isfinite(power) && power > 0 && power <= 1))
+    throw std::invalid_argument("gibbs_finite: the likelihood power must be in (0, 1] (got " + std::to_string(power) + ")");
+  power_ = power;
+}
+
+double FiniteGibbsChain::emission_log_likelihood() const {
+  double ll = 0;
+  for (size_t e = 0; e < s_.size(); ++e)
+    for (int q = 0; q < static_cast<int>(s_[e].size()); ++q)
+      for (int i = emit_off_[e][static_cast<size_t>(q)]; i < emit_off_[e][static_cast<size_t>(q + 1)]; ++i) {
+        const Emission& em = emit_[static_cast<size_t>(i)];
+        ll += std::log(emis_[static_cast<size_t>(em.channel)][static_cast<size_t>(em.row)](s_[e][static_cast<size_t>(q)], em.symbol));
+      }
+  return ll;
 }
 
 void FiniteGibbsChain::set_hyper(const Eigen::VectorXd& beta, double alpha0, double gamma) {

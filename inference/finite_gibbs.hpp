@@ -134,6 +134,14 @@ class FiniteGibbsChain : public PriorChain {
   /// (sweep() then sets the log joint of the whole new point). Throws std::runtime_error if an episode has probability zero (the
   /// episodes before it already hold their new states).
   void sample_states(Rng& rng);
+  /// Tempering (weak-limit mode): the target becomes prior × p(S | rows) × p(Y | S, rows)^power
+  /// (inference/tempering.hpp); power in (0, 1], 1 = the posterior. Emission rows are drawn from
+  /// Dir(H + power · counts), the forward pass uses their power-th powers; the transitions and
+  /// hyperparameters are unchanged. Split–merge needs power 1. Throws std::invalid_argument.
+  void set_likelihood_power(double power);
+  double likelihood_power() const { return power_; }
+  /// log p(Y | S, emission rows) along the current states (untempered): the tempering swaps' ratio.
+  double emission_log_likelihood() const;
   /// The state sequences, [episode][position].
   const std::vector<std::vector<int>>& states() const { return s_; }
   /// Replaces the states and rows (params in the layout parameters() returns; checked).
@@ -172,6 +180,7 @@ class FiniteGibbsChain : public PriorChain {
   PseudoCounts pseudo_;
   Eigen::VectorXd beta_;  ///< weak-limit mode: K top-level weights
   double alpha0_ = 0, gamma_ = 1;
+  double power_ = 1;  ///< the emission likelihood's power (tempering)
   IterationStats stats_;
 
   // Flat layout: for every episode and position q, the (channel, row, symbol) emissions.

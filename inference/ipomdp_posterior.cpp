@@ -111,14 +111,19 @@ WorldKernel parse_world_kernel(std::string_view name) {
   throw UsageError(fmt::format("unknown world-model sampler '{}' (choose beam or weak_limit)", name));
 }
 
+std::unique_ptr<PriorKernel> world_kernel(const IpomdpOptions& options) {
+  if (options.kernel == WorldKernel::beam) return std::make_unique<BeamKernel>(options.sampler);
+  FiniteGibbsOptions o = weak_limit_options(options.sampler, options.truncation, options.split_merge);
+  if (options.tempering.replicas > 1) return std::make_unique<TemperedGibbsKernel>(std::move(o), options.tempering);
+  return std::make_unique<FiniteGibbsKernel>(std::move(o));
+}
+
 IpomdpPosterior sample_ipomdp_posterior(const Dataset& data, const IpomdpProblem& problem, const IpomdpOptions& options,
                                         Rng& rng, const RunCallbacks& callbacks) {
   IohmmData iohmm = world_model_data(data, problem.num_actions, problem.num_observations, problem.rewards);
   const auto convert = [&](const HdpSample& s) { return to_ipomdp_sample(s, problem, options.sampler); };
   if (options.kernel == WorldKernel::weak_limit)
-    return convert_run<IpomdpSample>(
-        FiniteGibbsKernel(weak_limit_options(options.sampler, options.truncation, options.split_merge)).sample_posterior(iohmm, options.schedule, rng, callbacks),
-        convert);
+    return convert_run<IpomdpSample>(world_kernel(options)->sample_posterior(iohmm, options.schedule, rng, callbacks), convert);
   BeamSampler sampler(std::move(iohmm), options.sampler);
   return convert_run<IpomdpSample>(run_beam_sampler(sampler, options.schedule, rng, callbacks), convert);
 }

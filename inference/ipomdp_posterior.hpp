@@ -13,6 +13,7 @@
 #include <string_view>
 #include <vector>
 
+#include "inference/tempering.hpp"
 #include "inference/beam_sampler.hpp"
 #include "inference/posterior_run.hpp"
 #include "inference/iohmm_data.hpp"
@@ -59,8 +60,13 @@ struct IpomdpOptions {
   WorldKernel kernel = WorldKernel::weak_limit;
   int truncation = 30;  ///< weak_limit: the number of states K of the truncation (≥ 2× the states the chains use)
   int split_merge = 0;  ///< weak_limit: split–merge proposals per sweep (finite_gibbs.hpp)
+  TemperingOptions tempering;  ///< weak_limit: replicas > 1 runs parallel tempering (tempering.hpp)
   RunSchedule schedule;  ///< burn-in 500, 50 samples, thin 10
 };
+
+/// The world model's posterior kernel for `options` (the beam sampler, the weak limit, or the
+/// weak limit with parallel tempering).
+std::unique_ptr<PriorKernel> world_kernel(const IpomdpOptions& options);
 
 /// One posterior sample as a finite model.
 struct IpomdpSample : SampleInfo {

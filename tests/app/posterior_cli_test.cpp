@@ -106,7 +106,10 @@ TEST_CASE("ppi posterior model: samples, trace, summary, identical across --thre
   CHECK(summary["split_merge_accepted"] == 0);
   const RunResult sm_beam = run_ppi(common + "--sampler beam --split-merge 3");
   CHECK(sm_beam.status == 2);
-  CHECK_THAT(sm_beam.err, Catch::Contains("--split-merge is a move of the weak-limit sampler"));
+  CHECK_THAT(sm_beam.err, Catch::Contains("moves of the weak-limit sampler"));
+  const RunResult pt = run_ppi(common + "--replicas 3 --hottest 0.3");
+  CHECK(pt.status == 0);
+  CHECK(run_ppi(common + "--replicas 3 --split-merge 2").status == 2);
 }
 
 TEST_CASE("ppi posterior policy on expert data from a saved BPI policy", "[cli]") {

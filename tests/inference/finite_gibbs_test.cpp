@@ -23,6 +23,7 @@
 #include "beam_test_support.hpp"
 #include "inference/distributions.hpp"
 #include "inference/finite_gibbs.hpp"
+#include "inference/tempering.hpp"
 
 using namespace ppi;
 using namespace ppi::testing;
@@ -48,7 +49,7 @@ double log_dm(const std::vector<double>& alpha, const std::vector<int>& n) {
 /// `row_alpha` (K entries), when given, is the Dirichlet parameter of every start and transition
 /// row in place of the symmetric o.start and o.transitions (the weak limit given β: α0·β).
 double exact_log_joint(const IohmmData& d, const Sequences& S, const FiniteGibbsOptions& o, const PseudoCounts& pc = {},
-                       const std::vector<double>* row_alpha = nullptr) {
+                       const std::vector<double>* row_alpha = nullptr, double emission_power = 1) {
   const int K = o.states, X = d.spec.num_inputs;
   double lp = 0;
   std::vector<int> n0(static_cast<std::size_t>(K), 0);
@@ -80,7 +81,17 @@ double exact_log_joint(const IohmmData& d, const Sequences& S, const FiniteGibbs
         std::vector<double> a(static_cast<std::size_t>(ch.num_symbols), o.channel_prior(c));
         if (!pc.emissions.empty() && !pc.emissions[c].empty())
           for (int y = 0; y < ch.num_symbols; ++y) a[static_cast<std::size_t>(y)] += pc.emissions[c][static_cast<std::size_t>(r)](k, y);
-        lp += log_dm(a, n);
+        if (emission_power == 1) {
+          lp += log_dm(a, n);
+        } else {  // ∫ Dir(E; a) Π_y E_y^{p n_y} dE: the tempered likelihood's marginal
+          double sa = 0, sn = 0;
+          for (std::size_t y = 0; y < a.size(); ++y) {
+            sa += a[y];
+            sn += emission_power * n[y];
+            lp += std::lgamma(a[y] + emission_power * n[y]) - std::lgamma(a[y]);
+          }
+          lp += std::lgamma(sa) - std::lgamma(sa + sn);
+        }
       }
   }
   return lp;
@@ -810,7 +821,7 @@ namespace {
 
 /// Weak limit with K = 2 and fixed α0, γ: p(S, Y) = p(Y | S) ∫ p(S | α0 β) Beta(β_0; γ/2, γ/2) dβ_0,
 /// the integral by the midpoint rule on 4000 points (γ/2 = 2: a smooth integrand).
-std::vector<double> exact_weak_limit_posterior(const IohmmData& d, const FiniteGibbsOptions& o) {
+std::vector<double> exact_weak_limit_posterior(const IohmmData& d, const FiniteGibbsOptions& o, double emission_power = 1) {
   const double a0 = o.weak_limit->alpha0.value, g = o.weak_limit->gamma.value;
   const int grid = 4000;
   std::vector<double> lp;
@@ -820,7 +831,7 @@ std::vector<double> exact_weak_limit_posterior(const IohmmData& d, const FiniteG
       const double b = (i + 0.5) / grid;
       const std::vector<double> alpha = {a0 * b, a0 * (1 - b)};
       const double log_beta_density = (g / 2 - 1) * (std::log(b) + std::log(1 - b)) - (2 * std::lgamma(g / 2) - std::lgamma(g));
-      terms.push_back(exact_log_joint(d, S, o, {}, &alpha) + log_beta_density);
+      terms.push_back(exact_log_joint(d, S, o, {}, &alpha, emission_power) + log_beta_density);
     }
     const double top = *std::max_element(terms.begin(), terms.end());
     double s = 0;
@@ -949,4 +960,66 @@ TEST_CASE("split-merge proposals are validated and counted in the stats", "[fini
   CHECK(accepted > 0);
   FiniteGibbsChain finite(cfg.data, world_config().options, rng);
   CHECK_THROWS_AS(finite.split_merge(rng), std::logic_error);
+}
+
+// ---- parallel tempering (weak limit) ----------------------------------------------------------------
+
+TEST_CASE("a tempered replica targets the tempered posterior: exact enumeration at power 0.4", "[finite_gibbs]") {
+  const Config cfg = weak_limit_config();
+  const auto tempered = exact_weak_limit_posterior(cfg.data, cfg.options, 0.4);
+  const auto posterior = exact_weak_limit_posterior(cfg.data, cfg.options);
+  CHECK(total_variation(tempered, posterior) > 0.1);  // the two targets differ measurably
+  Rng rng = make_rng(25);
+  FiniteGibbsChain chain(cfg.data, cfg.options, rng);
+  chain.set_likelihood_power(0.4);
+  CHECK(chain.likelihood_power() == 0.4);
+  const auto [tv, z] = against_enumeration(chain, [&] { chain.sweep(rng); }, tempered, 40000);
+  CAPTURE(tv, z);
+  CHECK(tv < 0.05);
+  CHECK(z < 4.5);
+  CHECK_THROWS_AS(chain.split_merge(rng), std::logic_error);
+  CHECK_THROWS_AS(chain.set_likelihood_power(0), std::invalid_argument);
+  CHECK_THROWS_AS(chain.set_likelihood_power(1.5), std::invalid_argument);
+}
+
+// One-off check of the test's power (the bug not kept): the swap ratio with its sign flipped gives
+// TV 0.15 and |z| 28.
+TEST_CASE("parallel tempering keeps the posterior at its cold level: exact enumeration", "[finite_gibbs]") {
+  const Config cfg = weak_limit_config();
+  const auto exact = exact_weak_limit_posterior(cfg.data, cfg.options);
+  Rng rng = make_rng(27);
+  TemperedGibbsChain chain(cfg.data, cfg.options, {3, 0.2}, rng);
+  for (int i = 0; i < 100; ++i) chain.sweep(rng);
+  const int n = 40000;
+  std::vector<std::size_t> cells;
+  std::vector<double> freq(exact.size(), 0.0);
+  for (int i = 0; i < n; ++i) {
+    chain.sweep(rng);
+    cells.push_back(code_of(chain.cold().states(), 2));
+    freq[cells.back()] += 1.0 / n;
+  }
+  const double tv = total_variation(freq, exact), z = max_batch_z(cells, exact);
+  CAPTURE(tv, z, chain.swaps_accepted()[0], chain.swaps_accepted()[1]);
+  CHECK(tv < 0.05);
+  CHECK(z < 4.5);
+  for (std::size_t k = 0; k < 2; ++k) {  // both pairs swap, neither always
+    CHECK(chain.swaps_accepted()[k] > chain.swaps_proposed()[k] / 20);
+    CHECK(chain.swaps_accepted()[k] < chain.swaps_proposed()[k]);
+  }
+  CHECK(chain.cold().likelihood_power() == 1.0);
+  CHECK(chain.stats().swaps_accepted == chain.swaps_accepted()[0] + chain.swaps_accepted()[1]);
+  CHECK(chain.stats().iteration == n + 100);
+}
+
+TEST_CASE("tempering settings are validated", "[finite_gibbs]") {
+  CHECK((TemperingOptions{4, 0.125}.powers() == std::vector<double>{1.0, 0.5, 0.25, 0.125}));
+  CHECK((TemperingOptions{1, 0.5}.powers() == std::vector<double>{1.0}));
+  CHECK_THROWS_AS((TemperingOptions{0, 0.5}.powers()), std::invalid_argument);
+  CHECK_THROWS_AS((TemperingOptions{2, 0}.powers()), std::invalid_argument);
+  const Config cfg = weak_limit_config();
+  Rng rng = make_rng(29);
+  FiniteGibbsOptions sm = cfg.options;
+  sm.weak_limit->split_merge = 2;
+  CHECK_THROWS_AS(TemperedGibbsChain(cfg.data, sm, {2, 0.5}, rng), std::invalid_argument);
+  CHECK_THROWS_AS(TemperedGibbsChain(cfg.data, world_config().options, {2, 0.5}, rng), std::invalid_argument);
 }
