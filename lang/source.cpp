@@ -6,6 +6,8 @@
 #include <sstream>
 #include <system_error>
 
+#include "runtime/text.hpp"
+
 namespace ppi::lang {
 
 namespace fs = std::filesystem;
@@ -64,7 +66,7 @@ std::optional<FileId> SourceManager::load(const fs::path& path, std::string* err
   if (!in) return fail("cannot be opened for reading");
   std::ostringstream ss;
   ss << in.rdbuf();
-  std::string text = std::move(ss).str();
+  std::string text(text::without_bom(ss.view()));  // a leading byte-order mark is not part of the spec
   if (text.size() >= 0xFFFFFFF0u) return fail("larger than 4 GiB");
   return add(display_name ? std::move(*display_name) : path.string(), path, std::move(key), std::move(text));
 }

@@ -31,6 +31,10 @@ std::string html_escaped(std::string_view value) {
   return out;
 }
 
+std::string_view without_bom(std::string_view text) {
+  return text.starts_with("\xEF\xBB\xBF") ? text.substr(3) : text;
+}
+
 std::size_t display_width(std::string_view s) {
   std::size_t n = 0;
   for (char c : s)

@@ -11,6 +11,10 @@ std::string quoted(std::string_view value);
 /// `value` with & < > " written as HTML character references.
 std::string html_escaped(std::string_view value);
 
+/// `text` without a leading UTF-8 byte-order mark (EF BB BF), which editors on Windows write;
+/// any other byte is kept.
+std::string_view without_bom(std::string_view text);
+
 /// Display width of UTF-8 text: one column per code point.
 std::size_t display_width(std::string_view s);
 

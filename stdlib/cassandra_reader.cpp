@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "runtime/diagnostic.hpp"
+#include "runtime/text.hpp"
 #include "stdlib/cassandra.hpp"
 #include "stdlib/cassandra_detail.hpp"
 
@@ -822,7 +823,7 @@ class Reader {
 
 }  // namespace
 
-Pomdp read_cassandra(std::string_view text, const std::string& name) { return Reader(text, name).run(); }
+Pomdp read_cassandra(std::string_view text, const std::string& name) { return Reader(text::without_bom(text), name).run(); }
 
 Pomdp read_cassandra_file(const std::string& path) {
   std::error_code ec;

@@ -107,6 +107,19 @@ TEST_CASE("paths resolve relative to the spec, then along the search path", "[la
   CHECK(sm.name(*inc) == "problems/tiger.95.POMDP");
 }
 
+TEST_CASE("a spec file's leading UTF-8 byte-order mark is dropped; positions count from after it", "[lang][source]") {
+  TempDir t;
+  t.write("bom.ppl", "\xEF\xBB\xBF" "environment tiger;\n");
+  SourceManager sm;
+  const auto f = sm.load(t.path / "bom.ppl");
+  REQUIRE(f);
+  CHECK(sm.text(*f) == "environment tiger;\n");
+  t.write("mid.ppl", "environment \xEF\xBB\xBFtiger;\n");  // not leading: kept, and the parser refuses it
+  const auto g = sm.load(t.path / "mid.ppl");
+  REQUIRE(g);
+  CHECK(sm.text(*g).size() == 22);
+}
+
 TEST_CASE("the problem search path is the flags, then the environment variable", "[lang][source]") {
   const char* old = std::getenv(kProblemPathVariable);
   const std::string saved = old ? old : "";

@@ -70,6 +70,14 @@ TEST_CASE("the unmodified error-test base text is valid", "[cassandra]") {
   CHECK_NOTHROW(read_cassandra(join(kTiger), "ok.POMDP"));
 }
 
+TEST_CASE("a leading UTF-8 byte-order mark is accepted, a second one or another control byte is not", "[cassandra]") {
+  const std::string bom = "\xEF\xBB\xBF";
+  CHECK(to_cassandra(read_cassandra(bom + join(kTiger), "bom.POMDP")) == to_cassandra(read_cassandra(join(kTiger), "ok.POMDP")));
+  check_error(bom + bom + join(kTiger), 1, 1, "unexpected token");
+  check_error(bom + "\x01" + join(kTiger), 1, 1, "unexpected control character (byte 0x01)");
+  check_error(bom, 1, 1, "file is empty");
+}
+
 TEST_CASE("error: empty file", "[cassandra]") {
   check_error("", 1, 1, "file is empty");
   check_error("  # only a comment\n\n\t\n", 1, 1, "file is empty");
