@@ -14,3 +14,18 @@ target_link_libraries(ppi_parser_fuzzer PRIVATE Boost::headers fmt::fmt ppi_warn
 target_compile_options(ppi_parser_fuzzer PRIVATE -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
                        -fno-omit-frame-pointer)
 target_link_options(ppi_parser_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
+
+# The readers of the files users hand to ppi: .POMDP (Cassandra), histories (JSON Lines) and
+# controllers (FSC JSON). They live in runtime/ and stdlib/, which need nothing above them (the
+# layering rule), so those two folders are compiled once here, instrumented for the fuzzers.
+file(GLOB_RECURSE PPI_FUZZ_BASE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/runtime/*.cpp ${PROJECT_SOURCE_DIR}/stdlib/*.cpp)
+add_library(ppi_fuzz_base STATIC ${PPI_FUZZ_BASE_SOURCES})
+target_link_libraries(ppi_fuzz_base PUBLIC ppi_headers PRIVATE ppi_warnings)
+target_compile_options(ppi_fuzz_base PUBLIC -g -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                       -fno-omit-frame-pointer)
+foreach(target cassandra history fsc)
+  add_executable(ppi_${target}_fuzzer ${target}_fuzzer.cpp)
+  target_link_libraries(ppi_${target}_fuzzer PRIVATE ppi_fuzz_base ppi_warnings)
+  target_compile_options(ppi_${target}_fuzzer PRIVATE -fsanitize=fuzzer)
+  target_link_options(ppi_${target}_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
+endforeach()

@@ -303,10 +303,14 @@ Fsc Fsc::read_json(std::string_view text, const std::string& name) {
         ++col;
     }
     throw InputError({name, line, col}, std::string("malformed FSC JSON: ") + e.what(), source_line_of(text, line));
+  } catch (const Json::exception& e) {  // e.g. a number too large for a double (nlohmann gives no position)
+    throw InputError({name, 1, 1}, std::string("malformed FSC JSON: ") + e.what(), source_line_of(text, 1));
   }
   try {
     return from_json(j);
   } catch (const std::invalid_argument& e) {
+    throw UsageError(fmt::format("{}: error: {}", name, e.what()));
+  } catch (const Json::exception& e) {  // a field of the wrong JSON type
     throw UsageError(fmt::format("{}: error: {}", name, e.what()));
   }
 }

@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include <istream>
+#include <limits>
 #include <ostream>
 
 #include "runtime/diagnostic.hpp"
@@ -60,9 +61,12 @@ Dataset Dataset::read_jsonl(std::istream& in, const std::string& name) {
       j = nlohmann::json::parse(line);
     } catch (const nlohmann::json::parse_error& e) {
       fail(std::string("malformed JSON: ") + e.what(), static_cast<int>(e.byte));
+    } catch (const nlohmann::json::exception& e) {  // e.g. a number too large for a double (no position)
+      fail(std::string("malformed JSON: ") + e.what());
     }
     if (!j.is_object()) fail("a history must be a JSON object");
     History h;
+    if (j.contains("source") && !j["source"].is_string()) fail("source must be a string: \"agent\" or \"expert\"");
     const std::string src = j.value("source", "agent");
     if (src == "agent") h.source = Source::agent;
     else if (src == "expert") h.source = Source::expert;
@@ -74,7 +78,11 @@ Dataset Dataset::read_jsonl(std::istream& in, const std::string& name) {
     for (std::size_t t = 0; t < a.size(); ++t) {
       if (!a[t].is_number_integer() || !o[t].is_number_integer() || !r[t].is_number())
         fail("step " + std::to_string(t) + " is not (integer, integer, number)");
-      if (a[t].get<int>() < 0 || o[t].get<int>() < 0) fail("step " + std::to_string(t) + " has a negative index");
+      const auto in_range = [](const nlohmann::json& v) {  // an index that fits an int (no silent wrap-around)
+        return v.is_number_unsigned() ? v.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<int>::max())
+                                      : v.get<std::int64_t>() >= 0 && v.get<std::int64_t>() <= std::numeric_limits<int>::max();
+      };
+      if (!in_range(a[t]) || !in_range(o[t])) fail("step " + std::to_string(t) + " has a negative or too large index");
       h.steps.push_back({a[t].get<int>(), o[t].get<int>(), r[t].get<double>()});
     }
     d.histories.push_back(std::move(h));

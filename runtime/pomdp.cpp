@@ -63,7 +63,7 @@ double max_difference(const Pomdp& a, const Pomdp& b) {
     return inf;
   double d = std::abs(a.discount - b.discount);
   auto sparse_diff = [](const auto& x, const auto& y) {
-    if (x.rows() != y.rows() || x.cols() != y.cols()) return inf;
+    if (x.rows() != y.rows() || x.cols() != y.cols()) return std::numeric_limits<double>::infinity();
     auto diff = (x - y).eval();  // sparse: never densify S×S (image-search has 16k states)
     return diff.nonZeros() == 0 ? 0.0 : diff.coeffs().cwiseAbs().maxCoeff();
   };

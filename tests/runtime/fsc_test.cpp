@@ -193,6 +193,17 @@ TEST_CASE("malformed FSC JSON is reported with a position or the offending key",
   j["pi"][0][0] = "half";
   CHECK(throws_with([&] { Fsc::read_json(j.dump(), "x.json"); }, "pi[0][0] must be a number"));
   CHECK_THROWS_AS(Fsc::read_json_file("/nonexistent/fsc.json"), UsageError);
+  // Found by fuzz/fsc_fuzzer.cpp: uncaught nlohmann exceptions before.
+  try {
+    Fsc::read_json("{\"nodes\": 1e999999}", "big.json");
+    FAIL("no error");
+  } catch (const InputError& e) {
+    CHECK(e.pos().line == 1);
+    CHECK_THAT(std::string(e.what()), Catch::Contains("malformed FSC JSON") && Catch::Contains("number overflow"));
+  }
+  j = nlohmann::json::parse(good);
+  j["nodes"] = nlohmann::json::array({1});
+  CHECK_THROWS_AS(Fsc::read_json(j.dump(), "x.json"), UsageError);
 }
 
 TEST_CASE("action log-likelihood equals brute-force enumeration over node paths", "[fsc]") {

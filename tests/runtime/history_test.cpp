@@ -33,5 +33,11 @@ TEST_CASE("malformed history lines name the line", "[history]") {
                     Catch::StartsWith("h.jsonl:3:1: error: actions, observations and rewards differ in length"));
   CHECK_THROWS_WITH(parse("{\"actions\": [0"), Catch::StartsWith("h.jsonl:1:"));
   CHECK_THROWS_AS(parse("[1,2]"), InputError);
-  CHECK_THROWS_WITH(parse(R"({"actions":[-1],"observations":[1],"rewards":[0]})"), Catch::Contains("negative index"));
+  CHECK_THROWS_WITH(parse(R"({"actions":[-1],"observations":[1],"rewards":[0]})"), Catch::Contains("negative or too large index"));
+  // Found by fuzz/history_fuzzer.cpp: each was an uncaught exception or a silent wrap-around.
+  CHECK_THROWS_WITH(parse(good + "\n2e999999"), Catch::StartsWith("h.jsonl:2:1: error: malformed JSON") && Catch::Contains("number overflow"));
+  CHECK_THROWS_WITH(parse(R"({"source":[1],"actions":[],"observations":[],"rewards":[]})"),
+                    Catch::StartsWith("h.jsonl:1:1: error: source must be a string"));
+  CHECK_THROWS_WITH(parse(R"({"actions":[4294967296],"observations":[1],"rewards":[0]})"), Catch::Contains("too large index"));
+  CHECK_THROWS_WITH(parse(R"({"actions":[0],"observations":[18446744073709551615],"rewards":[0]})"), Catch::Contains("too large index"));
 }
