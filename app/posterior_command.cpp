@@ -120,7 +120,7 @@ Action add_posterior_command(CLI::App& app, const GlobalOptions& g) {
       ->check(CLI::IsMember(world_kernel_names()))
       ->default_str(to_string(IpomdpOptions{}.kernel));
   app.add_option("--truncation", o->truncation, "model, --sampler weak_limit: the number of states of the truncation")
-      ->check(CLI::Range(1, 100000))
+      ->check(CLI::Range(1, 2000))  // as ipomdp(truncation): K × K rows, 32 MB per action at 2000
       ->capture_default_str();
   app.add_option("--split-merge", o->split_merge, "model, --sampler weak_limit: split-merge proposals per sweep")
       ->check(CLI::Range(0, 100000))

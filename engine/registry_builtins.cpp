@@ -80,6 +80,10 @@ double to_dirichlet(const Value& v) {
 
 // ---- the beam-sampler kernels (world model and iFSC) ------------------------------------------
 
+/// The most states a sampler may hold in dense K × K rows from the start: 2000² doubles are 32 MB
+/// per input; more is refused by the checker instead of by running out of memory.
+constexpr int kMaxDenseStates = 2000;
+
 std::unique_ptr<PriorKernel> make_sample_world(const ResolvedCall& prior) {
   BeamSamplerOptions o = ipomdp_default_options();
   o.alpha0 = to_concentration(prior.at("alpha"));
@@ -237,13 +241,14 @@ void register_priors(Registry& r) {
        dirichlet_param("observations", "H_o, symmetric Dirichlet of the observation rows (CHOICE C2)",
                        w.channel_prior(kObservationChannel)),
        dirichlet_param("rewards", "H_r, symmetric Dirichlet of the reward-symbol rows (CHOICE C2)", w.channel_prior(kRewardChannel)),
-       Param::integer("initial_states", "K0 of the random initialisation").range(1, 10000).defaults_to(w.initial_states),
+       Param::integer("initial_states", "K0 of the random initialisation").range(1, kMaxDenseStates).defaults_to(w.initial_states),
        Param::integer("max_states", "K_max guard of the beam sampler's extension step").range(1, 1000000).defaults_to(w.max_states),
        Param::word("sampler", world_kernel_names(),
                    "the posterior's MCMC kernel: the beam sampler, or blocked Gibbs on the weak-limit truncation of the same prior (issue 10)")
            .defaults_to(Value::of_word(to_string(IpomdpOptions{}.kernel))),
-       Param::integer("truncation", "sampler = weak_limit: the number of states of the truncation (≥ 2× the states expected)")
-           .range(1, 100000)
+       Param::integer("truncation", "sampler = weak_limit: the number of states of the truncation (≥ 2× the states expected; "
+                                    "memory grows as K²: 32 MB per action at the largest)")
+           .range(1, kMaxDenseStates)
            .defaults_to(IpomdpOptions{}.truncation),
        Param::integer("split_merge", "sampler = weak_limit: split–merge proposals per sweep (Jain & Neal's restricted Gibbs launch)")
            .range(0, 100000)
@@ -260,7 +265,7 @@ void register_priors(Registry& r) {
 
   Entry finite = entry("finite", "a world model with a fixed number of states and Dirichlet rows",
                        {Param::integer("states", "K, the number of states; 0: min(25, |S|) of the environment (the paper's EM baseline)")
-                            .range(0, 10000)
+                            .range(0, kMaxDenseStates)
                             .defaults_to(0)
                             .sized_by_environment(25),
                         dirichlet_param("transitions", "symmetric Dirichlet of the transition rows", 1.0),

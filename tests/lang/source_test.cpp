@@ -107,7 +107,7 @@ TEST_CASE("paths resolve relative to the spec, then along the search path", "[la
   CHECK(sm.name(*inc) == "problems/tiger.95.POMDP");
 }
 
-TEST_CASE("a spec file's leading UTF-8 byte-order mark is dropped; positions count from after it", "[lang][source]") {
+TEST_CASE("a spec file's leading UTF-8 byte-order mark is dropped, positions count from after it", "[lang][source]") {
   TempDir t;
   t.write("bom.ppl", "\xEF\xBB\xBF" "environment tiger;\n");
   SourceManager sm;
