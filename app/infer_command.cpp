@@ -21,6 +21,7 @@
 #include "lang/ast_printer.hpp"
 #include "lang/lower.hpp"
 #include "runtime/diagnostic.hpp"
+#include "runtime/output.hpp"
 
 namespace ppi::cli {
 namespace {
@@ -33,6 +34,7 @@ struct InferOptions {
   std::vector<std::string> sets;
   std::string command_line;
   double time_limit = 0;  ///< seconds; 0: none
+  std::string resume;     ///< a run directory to continue
 };
 
 }  // namespace
@@ -49,6 +51,10 @@ Action add_infer_command(CLI::App& app, const GlobalOptions& g) {
                  "(e.g. --set experiment.iterations=300 --set infer.burnin=50 --set pbvi.beliefs=100); repeatable")
       ->type_name("KEY=VALUE")
       ->allow_extra_args(false);
+  app.add_option("--resume", o->resume,
+                 "Continue the run in DIR (killed, interrupted or stopped at its time limit) from its checkpoints; the same "
+                 "spec, --set overrides and --seed are required, and the results are those of a run never stopped")
+      ->type_name("DIR");
   app.add_option("--time-limit", o->time_limit,
                  "Stop at the first update boundary after this many seconds (run.json status \"time_limit\")")
       ->check(CLI::PositiveNumber)
@@ -92,12 +98,34 @@ Action add_infer_command(CLI::App& app, const GlobalOptions& g) {
       const World w = make_world(graph, *registry, protocol.domain_episode_end);
       info.episode_end = w.episode_end.describe(w.pomdp);
     }
-    const std::filesystem::path dir = g.out_dir.empty() ? default_run_directory(o->spec.spec) : std::filesystem::path(g.out_dir);
+    if (!o->resume.empty() && (!g.out_dir.empty() || o->force))
+      throw UsageError("--resume DIR continues the run in DIR: it does not take --out or --force");
+    const Argument* warm = c.program->settings.find("warm_start");
+    if (!o->resume.empty() && warm && warm->value.text == "on")
+      throw UsageError("--resume does not support infer { warm_start = on; } yet (the chains' states are not checkpointed)");
+    const std::filesystem::path dir = !o->resume.empty() ? std::filesystem::path(o->resume)
+                                      : g.out_dir.empty() ? default_run_directory(o->spec.spec)
+                                                          : std::filesystem::path(g.out_dir);
     if (const int sig = stop_signal(); sig != 0) {  // before anything was written: nothing to keep
       std::cerr << "ppi infer: interrupted before the run started; nothing was written\n";
       return 128 + sig;
     }
-    RunDirectory run(dir, info, o->force);
+    if (!o->resume.empty()) {  // a run that completed (perhaps killed while writing its report): only the report
+      const auto old = read_file(dir / "run.json");
+      const nlohmann::json j = old ? nlohmann::json::parse(*old, nullptr, false) : nlohmann::json();
+      if (j.is_object() && j.value("status", "") == "complete") {
+        const report::ReportOutput rep = report::write_report({dir}, dir, {});
+        if (!g.quiet) std::cerr << fmt::format("ppi infer: {} holds a complete run; its report is rewritten\n", dir.string());
+        if (!g.quiet && !g.json) std::cout << rep.table.markdown();
+        return kExitOk;
+      }
+    }
+    std::optional<RunDirectory> opened;
+    if (o->resume.empty())
+      opened.emplace(dir, info, o->force);
+    else
+      opened.emplace(dir, info, RunDirectory::Resume{});
+    RunDirectory& run = *opened;
 
     const bool progress = !g.quiet && !g.json;
     if (progress)
@@ -145,11 +173,21 @@ Action add_infer_command(CLI::App& app, const GlobalOptions& g) {
       if (shown) shown->trial_done(t.trial);
     };
     observer.on_samples = [&](int trial, int update, const InferenceResult& res) { run.samples(trial, update, res); };
+    observer.on_checkpoint = [&](const TrialCheckpoint& cp) { run.checkpoint(cp); };
 
     ExperimentOptions options;
     options.seed = g.seed;
     options.threads = g.threads;
     options.keep_samples = o->save_samples;
+    if (!o->resume.empty()) {
+      options.resume = &run.checkpoints();
+      if (progress) {
+        int done = 0;
+        for (const auto& [t, cp] : run.checkpoints()) done += cp.complete ? 1 : 0;
+        shown->note(fmt::format("ppi infer: resuming {}: {} of {} trials complete, {} with updates done", dir.string(), done,
+                                protocol.trials, run.checkpoints().size() - static_cast<std::size_t>(done)));
+      }
+    }
     ExperimentResult result;
     try {
       result = run_experiment(graph, *c.program, *registry, options, observer);

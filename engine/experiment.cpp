@@ -1,5 +1,7 @@
 #include "engine/experiment.hpp"
 
+#include "engine/checkpoint.hpp"
+
 #include <fmt/format.h>
 
 #include <boost/math/distributions/students_t.hpp>
@@ -269,6 +271,66 @@ ExperimentResult run_experiment(const FactorGraph& graph, const InferenceProgram
       int fallbacks_before = 0;
       std::vector<WarmStart> warm;  // where the last update's chains stopped (warm_start = on)
       SampleAgent agent = random_agent;
+      // Inference, planning and the agent of update u on `data` (its own seed: the same result
+      // whenever it runs, which is what lets a resume rebuild the agent instead of saving it).
+      const auto infer_update = [&](int u) {
+        auto inputs = std::make_shared<InferenceInputs>();
+        inputs->data = data;
+        inputs->problem = problem;
+        inputs->true_states = world.pomdp.num_states();
+        inputs->planners = planners;
+        ExecutorOptions eo;
+        eo.threads = inner;
+        eo.seed = derive_seed(seed, {t, kUpdateStream, static_cast<std::uint64_t>(u)});
+        eo.plan_samples = !acts_with_policies(program);
+        eo.interrupted = stop;
+        if (warm_start) eo.warm_start = &warm;
+        return run_inference(program, graph, registry, inputs, eo);
+      };
+      const auto checkpoint = [&](bool complete) {
+        if (!observer.on_checkpoint) return;
+        TrialCheckpoint c;
+        c.trial = trial;
+        c.complete = complete;
+        c.record = rec;
+        c.data = data;
+        c.n = n;
+        c.last_update = last_update;
+        c.update = update;
+        c.fallbacks_before = fallbacks_before;
+        c.world_rng = rng_state(world_rng);
+        c.expert_rng = rng_state(expert_rng);
+        c.act_rng = rng_state(act_rng);
+        observer.on_checkpoint(c);
+      };
+      if (options.resume) {
+        if (const auto it = options.resume->find(trial); it != options.resume->end()) {
+          const TrialCheckpoint& c = it->second;
+          if (c.complete) {
+            std::lock_guard<std::mutex> g(lock);
+            trials[static_cast<std::size_t>(index)] = c.record;
+            return;
+          }
+          rec = c.record;
+          data = c.data;
+          n = c.n;
+          last_update = c.last_update;
+          update = c.update;
+          world_rng = rng_from_state(c.world_rng);
+          expert_rng = rng_from_state(c.expert_rng);
+          act_rng = rng_from_state(c.act_rng);
+          if (update > 0) {
+            const InferenceResult res = infer_update(update);
+            if (res.interrupted) {
+              std::lock_guard<std::mutex> g(lock);
+              interrupted = true;
+              return;
+            }
+            agent = agent_of(res, program, problem);
+          }
+          fallbacks_before = c.fallbacks_before;
+        }
+      }
       while (n < protocol.iterations) {
         if (stop()) {
           std::lock_guard<std::mutex> g(lock);
@@ -307,18 +369,7 @@ ExperimentResult run_experiment(const FactorGraph& graph, const InferenceProgram
         row.expert_episodes = rec.expert_episodes;
         row.cumulative_reward = rec.cumulative_reward;
         row.fallbacks = agent.fallbacks() - fallbacks_before;
-        auto inputs = std::make_shared<InferenceInputs>();
-        inputs->data = data;
-        inputs->problem = problem;
-        inputs->true_states = world.pomdp.num_states();
-        inputs->planners = planners;
-        ExecutorOptions eo;
-        eo.threads = inner;
-        eo.seed = derive_seed(seed, {t, kUpdateStream, static_cast<std::uint64_t>(update)});
-        eo.plan_samples = !acts_with_policies(program);
-        eo.interrupted = stop;
-        if (warm_start) eo.warm_start = &warm;
-        const InferenceResult res = run_inference(program, graph, registry, inputs, eo);
+        const InferenceResult res = infer_update(update);
         if (res.interrupted) {
           std::lock_guard<std::mutex> g(lock);
           interrupted = true;
@@ -353,6 +404,7 @@ ExperimentResult run_experiment(const FactorGraph& graph, const InferenceProgram
         std::lock_guard<std::mutex> g(lock);
         if (observer.on_update) observer.on_update(row, trace);
         if (options.keep_samples && observer.on_samples) observer.on_samples(trial, update, res);
+        checkpoint(false);
         if (observer.stop_after_update && observer.stop_after_update() && n < protocol.iterations) {
           interrupted = true;
           return;
@@ -364,6 +416,7 @@ ExperimentResult run_experiment(const FactorGraph& graph, const InferenceProgram
       std::lock_guard<std::mutex> g(lock);
       trials[static_cast<std::size_t>(index)] = rec;
       if (observer.on_trial) observer.on_trial(rec);
+      checkpoint(true);
     } catch (const ExperimentFailure&) {
       throw;
     } catch (const std::exception& e) {

@@ -16,6 +16,7 @@
 // Trials run in parallel on `threads`; nothing depends on the thread count.
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -30,6 +31,8 @@
 #include "runtime/pomdp.hpp"
 
 namespace ppi {
+
+struct TrialCheckpoint;
 
 /// The `experiment` settings, evaluated.
 struct Protocol {
@@ -121,12 +124,19 @@ struct ExperimentObserver {
   /// Polled after every update and before a trial starts: true ends every trial at that update
   /// boundary (a time limit). Either way the result is marked interrupted.
   std::function<bool()> stop_after_update;
+  /// After every update (after on_update) and at the end of every trial (after on_trial): the
+  /// trial's state, for `ppi infer --resume` (engine/checkpoint.hpp).
+  std::function<void(const struct TrialCheckpoint&)> on_checkpoint;
 };
 
 struct ExperimentOptions {
   std::uint64_t seed = 1;
   int threads = 1;
   bool keep_samples = false;  ///< call on_samples
+  /// Resume: the last checkpoint of every trial that has one (by trial number). A complete trial is
+  /// taken as it is; a partial one continues from its update boundary, its agent rebuilt by
+  /// re-running that update's inference with the update's own seed. Not with warm_start = on.
+  const std::map<int, TrialCheckpoint>* resume = nullptr;
 };
 
 /// The environment and expert of a graph, built once per run.

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <ctime>
 #include <fstream>
 #include <sstream>
@@ -115,11 +116,98 @@ RunDirectory::RunDirectory(fs::path dir, RunInfo info, bool force) : dir_(std::m
                           "curves.svg"})
       fs::remove(dir_ / f, ec);
     fs::remove_all(dir_ / "trace", ec);
+    fs::remove_all(dir_ / "checkpoint", ec);
     fs::remove_all(dir_ / "samples", ec);
   }
   fs::create_directories(dir_ / "trace", ec);
   started_ = now_iso();
   write_run_json("running", "");
+}
+
+RunDirectory::RunDirectory(fs::path dir, RunInfo info, Resume) : dir_(std::move(dir)), info_(std::move(info)) {
+  const fs::path run_json = dir_ / "run.json";
+  const auto text = read_file(run_json);
+  if (!text) throw UsageError(fmt::format("cannot resume '{}': it holds no run (no run.json)", dir_.string()));
+  nlohmann::json old;
+  try {
+    old = nlohmann::json::parse(*text);
+  } catch (const nlohmann::json::exception& e) {
+    throw UsageError(fmt::format("cannot resume '{}': run.json is not valid JSON ({})", dir_.string(), e.what()));
+  }
+  const auto differs = [&](const char* key, const nlohmann::json& now) { return !old.contains(key) || old[key] != now; };
+  if (differs("ppi_version", PPI_VERSION))
+    throw UsageError(fmt::format("cannot resume '{}': it was written by ppi {}, this is ppi {}", dir_.string(),
+                                 old.value("ppi_version", "?"), PPI_VERSION));
+  if (differs("seed", info_.seed))
+    throw UsageError(fmt::format("cannot resume '{}': it was run with --seed {}, not {}", dir_.string(),
+                                 old.value("seed", nlohmann::json()).dump(), info_.seed));
+  if (differs("spec", info_.spec_text))
+    throw UsageError(fmt::format("cannot resume '{}': it was run with a different spec (or --set overrides); "
+                                 "`ppi explain` of both shows the difference",
+                                 dir_.string()));
+  if (old.value("status", "") == "complete")
+    throw UsageError(fmt::format("'{}' holds a complete run: there is nothing to resume", dir_.string()));
+  started_ = old.value("started", now_iso());
+  resumes_ = old.value("resumes", 0) + 1;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir_ / "checkpoint", ec)) {
+    if (entry.path().extension() != ".json") continue;
+    const auto c = read_file(entry.path());
+    try {
+      TrialCheckpoint cp = TrialCheckpoint::from_json(nlohmann::json::parse(c.value_or("")));
+      checkpoints_[cp.trial] = std::move(cp);
+    } catch (const std::exception& e) {
+      throw UsageError(fmt::format("cannot resume '{}': {}: {}", dir_.string(), entry.path().string(), e.what()));
+    }
+  }
+  // The traces hold exactly what the checkpoints saw: later appends (an update that did not reach
+  // its checkpoint) are cut, trials without a checkpoint start their traces afresh.
+  for (const auto& entry : fs::directory_iterator(dir_ / "trace", ec)) {
+    const std::string name = entry.path().filename().string();
+    int trial = 0;
+    bool weights = false;
+    if (std::sscanf(name.c_str(), "trial-%d", &trial) != 1) continue;
+    weights = name.find("-weights") != std::string::npos;
+    const auto it = checkpoints_.find(trial);
+    if (it == checkpoints_.end()) {
+      fs::remove(entry.path(), ec);
+      continue;
+    }
+    fs::resize_file(entry.path(), weights ? it->second.weights_bytes : it->second.trace_bytes, ec);
+  }
+  fs::create_directories(dir_ / "trace", ec);
+  for (const auto& [trial, c] : checkpoints_) {
+    for (const UpdateRecord& u : c.record.updates) {
+      rows_[{u.trial, u.update}] = u;
+      seconds_inference_ += u.seconds_inference;
+      seconds_planning_ += u.seconds_planning;
+      seconds_test_ += u.seconds_test;
+    }
+    if (c.complete) trials_[trial] = c.record;
+  }
+  std::vector<UpdateRecord> rows;
+  for (const auto& [k, r] : rows_) rows.push_back(r);
+  write_file_atomic(dir_ / "curves.csv", curves_csv(rows));
+  std::vector<TrialRecord> done;
+  for (const auto& [k, v] : trials_) done.push_back(v);
+  if (done.empty())
+    fs::remove(dir_ / "summary.json", ec);
+  else
+    write_file_atomic(dir_ / "summary.json", summary_json(info_, done).dump(2) + "\n");
+  write_run_json("running", "");
+}
+
+void RunDirectory::checkpoint(TrialCheckpoint c) {
+  std::lock_guard<std::mutex> g(lock_);
+  std::error_code ec;
+  const auto size = [&](const fs::path& p) {
+    const auto s = fs::file_size(p, ec);
+    return ec ? std::uintmax_t{0} : s;
+  };
+  c.trace_bytes = size(dir_ / "trace" / fmt::format("trial-{}.csv", c.trial));
+  c.weights_bytes = size(dir_ / "trace" / fmt::format("trial-{}-weights.csv", c.trial));
+  write_file_atomic(dir_ / "checkpoint" / fmt::format("trial-{}.json", c.trial), c.to_json().dump() + "\n");
+  checkpoints_[c.trial] = std::move(c);
 }
 
 void RunDirectory::write_run_json(const std::string& status, const std::string& message) {
@@ -145,6 +233,7 @@ void RunDirectory::write_run_json(const std::string& status, const std::string& 
                                     {"expert", info_.has_expert}}},
                       {"time_limit", info_.time_limit},
                       {"started", started_},
+                      {"resumes", resumes_},
                       {"updates_done", rows_.size()},
                       {"trials_done", trials_.size()},
                       {"seconds", {{"total", seconds_total_},

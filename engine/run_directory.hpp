@@ -9,6 +9,7 @@
 //   written by ppi infer when the run ends)
 //   trace/trial-T.csv          every sweep of every update of trial T (kernels' figures)
 //   trace/trial-T-weights.csv  the samples' weights at every update of trial T
+//   checkpoint/trial-T.json    the trial's state after its last update (engine/checkpoint.hpp)
 //   samples/trial-T/update-U/  with --save-samples: the sampled models (.POMDP) and their plans,
 //                              the sampled controllers (FSC JSON), loadable by `ppi evaluate`
 // Every file except the per-trial traces is rewritten whole through a temporary file and a rename
@@ -21,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/checkpoint.hpp"
 #include "engine/experiment.hpp"
 
 namespace ppi {
@@ -56,6 +58,15 @@ class RunDirectory {
   /// Creates `dir` (it must not hold a run already unless `force`), writes run.json with status
   /// "running". Throws ppi::UsageError when the directory holds another run and !force.
   RunDirectory(std::filesystem::path dir, RunInfo info, bool force);
+  /// Resume: `dir` must hold a run of the same resolved spec, seed and ppi version (ppi::UsageError
+  /// saying which differs otherwise). Its checkpoints are loaded, the appended traces are cut back
+  /// to what the checkpoints saw, and curves.csv and summary.json are rebuilt from them.
+  struct Resume {};
+  RunDirectory(std::filesystem::path dir, RunInfo info, Resume);
+  /// The last checkpoint of every trial that has one (after the resume constructor).
+  const std::map<int, TrialCheckpoint>& checkpoints() const { return checkpoints_; }
+  /// After every update and every trial: checkpoint/trial-T.json (with the traces' sizes).
+  void checkpoint(TrialCheckpoint c);
 
   const std::filesystem::path& path() const { return dir_; }
   /// After every update: curves.csv, the trial's trace files, run.json.
@@ -82,6 +93,8 @@ class RunDirectory {
   std::mutex lock_;
   std::map<std::pair<int, int>, UpdateRecord> rows_;
   std::map<int, TrialRecord> trials_;
+  std::map<int, TrialCheckpoint> checkpoints_;
+  int resumes_ = 0;
   double seconds_inference_ = 0, seconds_planning_ = 0, seconds_test_ = 0;
   std::string finished_;
   double seconds_total_ = 0;

@@ -248,3 +248,83 @@ TEST_CASE("ppi infer --time-limit stops at an update boundary with status time_l
   CHECK(run_ppi("infer " + example("tiger.ppl") + " --time-limit 0").status == 2);
   fs::remove_all(dir);
 }
+
+// ---- checkpoint and resume --------------------------------------------------------------------------
+
+namespace {
+
+const std::string kResumeRun = " --set experiment.trials=2 --set experiment.iterations=600 --set experiment.update_every=50"
+                               " --set experiment.episode_cap=20 --set experiment.test_episodes=4 --set infer.burnin=30"
+                               " --set infer.samples=4 --set infer.thin=2 --set pbvi.beliefs=30 --set pbvi.backups=5 --threads 2 -q";
+
+/// Runs `ppi ARGS` and SIGKILLs it after `seconds` (no chance to clean up); the exit status.
+int run_and_kill(const std::string& args, double seconds) {
+  const std::string cmd = "timeout -s KILL " + std::to_string(seconds) + " " + std::string(PPI_EXE) + " " + args +
+                          " </dev/null >/dev/null 2>&1";
+  const int raw = std::system(cmd.c_str());
+  return WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
+}
+
+}  // namespace
+
+TEST_CASE("ppi infer --resume after 20 SIGKILLs at random points gives the files of a run never stopped", "[cli][infer]") {
+  const fs::path ref = fresh("resume_ref"), dir = fresh("resume_killed");
+  const std::string spec = example("tiger.ppl");
+  REQUIRE(run_ppi("infer " + spec + " --out " + ref.string() + kResumeRun).status == 0);
+  // Kill points drawn once from a fixed seed: 20 in 0.05–0.9 s, each followed by a resume.
+  std::uint64_t state = 12345;
+  const auto next = [&] {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(state >> 11) * 0x1.0p-53;
+  };
+  int kills = 0, runs = 0;
+  while (kills < 20) {
+    const bool started = fs::exists(dir / "run.json");
+    const std::string args = "infer " + spec + (started ? " --resume " : " --out ") + dir.string() + kResumeRun;
+    const int status = run_and_kill(args, 0.05 + 0.85 * next());
+    ++runs;
+    if (status == 128 + SIGKILL) {
+      ++kills;
+      if (fs::exists(dir / "run.json")) check_run_files(dir);  // nothing torn at any moment
+      continue;
+    }
+    INFO("run " << runs << " exited " << status);
+    REQUIRE(status == 0);  // it finished before its kill: start the same sequence again
+    fs::remove_all(dir);
+  }
+  const auto last = run_ppi("infer " + spec + (fs::exists(dir / "run.json") ? " --resume " : " --out ") + dir.string() + kResumeRun);
+  INFO(last.err);
+  REQUIRE(last.status == 0);
+  for (const char* f : {"curves.csv", "summary.json", "table.md", "table.csv", "trace/trial-1.csv", "trace/trial-2.csv",
+                        "trace/trial-1-weights.csv", "trace/trial-2-weights.csv"}) {
+    INFO(f);
+    CHECK(slurp(dir / f) == slurp(ref / f));
+  }
+  const auto run = nlohmann::json::parse(slurp(dir / "run.json"));
+  CHECK(run["status"] == "complete");
+  CHECK(run["resumes"].get<int>() >= 1);
+  fs::remove_all(ref);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("ppi infer --resume refuses another spec, seed or a complete run's second pass is only its report", "[cli][infer]") {
+  const fs::path dir = fresh("resume_refuse");
+  const std::string spec = example("tiger.ppl");
+  REQUIRE(run_and_kill("infer " + spec + " --out " + dir.string() + kResumeRun, 1.0) == 128 + SIGKILL);
+  REQUIRE(fs::exists(dir / "run.json"));
+  const auto seed = run_ppi("infer " + spec + " --resume " + dir.string() + kResumeRun + " --seed 7");
+  CHECK(seed.status == 2);
+  CHECK_THAT(seed.err, Catch::Contains("it was run with --seed 1, not 7"));
+  const auto other = run_ppi("infer " + spec + " --resume " + dir.string() + kResumeRun + " --set experiment.test_episodes=5");
+  CHECK(other.status == 2);
+  CHECK_THAT(other.err, Catch::Contains("a different spec"));
+  const auto both = run_ppi("infer " + spec + " --resume " + dir.string() + " --out x" + kResumeRun);
+  CHECK(both.status == 2);
+  REQUIRE(run_ppi("infer " + spec + " --resume " + dir.string() + kResumeRun).status == 0);
+  const auto again = run_ppi("infer " + spec + " --resume " + dir.string() + kResumeRun);
+  CHECK(again.status == 0);
+  const auto missing = run_ppi("infer " + spec + " --resume " + (dir / "nothing").string() + kResumeRun);
+  CHECK(missing.status == 2);
+  CHECK_THAT(missing.err, Catch::Contains("it holds no run"));
+  fs::remove_all(dir);
+}
