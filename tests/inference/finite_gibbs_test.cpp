@@ -857,16 +857,16 @@ struct Agreement {
   double tv = 0, z = 0;
 };
 
-/// Runs `step` 100 times, then n times recording the chain's states (K = 2); their frequencies
-/// against `exact`: total variation and the largest batch-means |z|.
-Agreement against_enumeration(const FiniteGibbsChain& chain, const std::function<void()>& step,
+/// Runs `step` 100 times, then n times recording `states()` (K = 2); their frequencies against
+/// `exact`: total variation and the largest batch-means |z|.
+Agreement against_enumeration(const std::function<const Sequences&()>& states, const std::function<void()>& step,
                               const std::vector<double>& exact, int n) {
   for (int i = 0; i < 100; ++i) step();
   std::vector<std::size_t> cells;
   std::vector<double> freq(exact.size(), 0.0);
   for (int i = 0; i < n; ++i) {
     step();
-    cells.push_back(code_of(chain.states(), 2));
+    cells.push_back(code_of(states(), 2));
     freq[cells.back()] += 1.0 / n;
   }
   return {total_variation(freq, exact), max_batch_z(cells, exact)};
@@ -879,7 +879,7 @@ TEST_CASE("weak-limit mode matches exact enumeration over labelled state sequenc
   const auto exact = exact_weak_limit_posterior(cfg.data, cfg.options);
   Rng rng = make_rng(21);
   FiniteGibbsChain chain(cfg.data, cfg.options, rng);
-  const auto [tv, z] = against_enumeration(chain, [&] { chain.sweep(rng); }, exact, 40000);
+  const auto [tv, z] = against_enumeration([&]() -> const Sequences& { return chain.states(); }, [&] { chain.sweep(rng); }, exact, 40000);
   CAPTURE(tv, z);
   CHECK(tv < 0.05);
   CHECK(z < 4.5);
@@ -913,7 +913,7 @@ TEST_CASE("split-merge moves keep the weak-limit posterior: exact enumeration, s
   int accepted = 0;
   const int n = 40000;
   const auto [tv, z] = against_enumeration(
-      chain,
+      [&]() -> const Sequences& { return chain.states(); },
       [&] {
         for (int i = 0; i < 2; ++i) accepted += chain.split_merge(rng) ? 1 : 0;
         chain.sample_hyper(rng);
@@ -973,7 +973,7 @@ TEST_CASE("a tempered replica targets the tempered posterior: exact enumeration 
   FiniteGibbsChain chain(cfg.data, cfg.options, rng);
   chain.set_likelihood_power(0.4);
   CHECK(chain.likelihood_power() == 0.4);
-  const auto [tv, z] = against_enumeration(chain, [&] { chain.sweep(rng); }, tempered, 40000);
+  const auto [tv, z] = against_enumeration([&]() -> const Sequences& { return chain.states(); }, [&] { chain.sweep(rng); }, tempered, 40000);
   CAPTURE(tv, z);
   CHECK(tv < 0.05);
   CHECK(z < 4.5);
@@ -989,16 +989,9 @@ TEST_CASE("parallel tempering keeps the posterior at its cold level: exact enume
   const auto exact = exact_weak_limit_posterior(cfg.data, cfg.options);
   Rng rng = make_rng(27);
   TemperedGibbsChain chain(cfg.data, cfg.options, {3, 0.2}, rng);
-  for (int i = 0; i < 100; ++i) chain.sweep(rng);
   const int n = 40000;
-  std::vector<std::size_t> cells;
-  std::vector<double> freq(exact.size(), 0.0);
-  for (int i = 0; i < n; ++i) {
-    chain.sweep(rng);
-    cells.push_back(code_of(chain.cold().states(), 2));
-    freq[cells.back()] += 1.0 / n;
-  }
-  const double tv = total_variation(freq, exact), z = max_batch_z(cells, exact);
+  const auto [tv, z] =
+      against_enumeration([&]() -> const Sequences& { return chain.cold().states(); }, [&] { chain.sweep(rng); }, exact, n);
   CAPTURE(tv, z, chain.swaps_accepted()[0], chain.swaps_accepted()[1]);
   CHECK(tv < 0.05);
   CHECK(z < 4.5);
