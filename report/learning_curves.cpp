@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 
@@ -50,6 +51,23 @@ PlotJob curves_plot(const std::string& problem, const std::vector<CurveSeries>& 
   cmd += "set grid lc rgb '#dddddd'\nset key bottom right opaque box\n";
   cmd += "set style fill transparent solid 0.18 noborder\n";
   if (refs.iterations > 0) cmd += fmt::format("set xrange [0:{}]\n", refs.iterations);
+  // The y range follows the curves and the references, not the bands: with few trials Student's t
+  // makes the bands many times wider than the differences a reader looks for. Bands are clipped at
+  // the frame, so a band that touches it is known to go further.
+  {
+    double lo = INFINITY, hi = -INFINITY;
+    const auto take = [&](double v) {
+      if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+    };
+    for (const CurveSeries& c : series)
+      for (std::size_t k = 0; k < c.mean.size(); ++k) take(c.mean[k]);
+    if (refs.has_random) take(refs.random_final);
+    if (refs.has_true) take(refs.true_final);
+    if (std::isfinite(lo)) {
+      const double pad = std::max(0.35 * (hi - lo), 1.0);
+      cmd += fmt::format("set yrange [{}:{}]\n", lo - pad, hi + pad);
+    }
+  }
   if (refs.expert_until >= 0 && (refs.iterations <= 0 || refs.expert_until < static_cast<double>(refs.iterations))) {
     cmd += fmt::format("set arrow 1 from {0}, graph 0 to {0}, graph 1 nohead dt 2 lc rgb '#555555'\n", refs.expert_until);
     cmd += fmt::format("set label 1 'expert demonstrations stop' at {}, graph 0.96 offset -0.5,0 right tc rgb '#555555'\n",
