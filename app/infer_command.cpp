@@ -183,7 +183,10 @@ Action add_infer_command(CLI::App& app, const GlobalOptions& g) {
       options.resume = &run.checkpoints();
       if (progress) {
         int done = 0;
-        for (const auto& [t, cp] : run.checkpoints()) done += cp.complete ? 1 : 0;
+        for (const auto& [t, cp] : run.checkpoints()) {
+          done += cp.complete ? 1 : 0;
+          shown->restore(t, cp.n, cp.complete);
+        }
         shown->note(fmt::format("ppi infer: resuming {}: {} of {} trials complete, {} with updates done", dir.string(), done,
                                 protocol.trials, run.checkpoints().size() - static_cast<std::size_t>(done)));
       }

@@ -70,6 +70,12 @@ void Progress::update(const UpdateRecord& row) {
     out_ << update_line(row) << '\n' << std::flush;
 }
 
+void Progress::restore(int trial, long long n, bool complete) {
+  std::lock_guard<std::mutex> g(lock_);
+  progress_[trial] = complete ? iterations_ : n;
+  trials_done_ += complete ? 1 : 0;
+}
+
 void Progress::trial_done(int trial) {
   std::lock_guard<std::mutex> g(lock_);
   progress_[trial] = iterations_;

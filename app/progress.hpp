@@ -25,6 +25,8 @@ class Progress {
   Progress& operator=(const Progress&) = delete;
 
   void update(const UpdateRecord& row);
+  /// A resumed trial's progress so far (n interactions, or complete), counted without a line.
+  void restore(int trial, long long n, bool complete);
   void trial_done(int trial);
   /// A one-off message on its own line (the progress line, if any, is redrawn below it).
   void note(const std::string& text);

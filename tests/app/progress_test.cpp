@@ -58,6 +58,14 @@ TEST_CASE("progress: on a terminal, one line redrawn in place with the time left
                        Catch::Contains("~3m00s left"));
   p.trial_done(1);
   CHECK_THAT(p.status_line(60), Catch::Contains("trials done 1/2") && Catch::Contains("~36s left"));  // 1250 of 2000 in 60 s
+  // A resumed run counts what its checkpoints hold, and prints nothing for it.
+  Progress resumed(out, false, 2, 1000);
+  const auto before = out.str().size();
+  resumed.restore(1, 1000, true);
+  resumed.restore(2, 500, false);
+  CHECK_THAT(resumed.status_line(30), Catch::Contains("trials done 1/2") && Catch::Contains("~10s left"));
+  CHECK(out.str().size() == before);
+  resumed.finish();
   p.finish();
   const std::string s = out.str();
   CHECK(s.find('\r') != std::string::npos);
