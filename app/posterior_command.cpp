@@ -163,10 +163,11 @@ Action add_posterior_command(CLI::App& app, const GlobalOptions& g) {
       opt.truncation = o->truncation;
       opt.split_merge = o->split_merge;
       opt.tempering = o->tempering;
-      if (opt.kernel != WorldKernel::weak_limit && (opt.split_merge > 0 || opt.tempering.replicas > 1))
-        throw UsageError("--split-merge and --replicas are moves of the weak-limit sampler: give --sampler weak_limit");
-      if (opt.split_merge > 0 && opt.tempering.replicas > 1)
-        throw UsageError("--split-merge does not combine with --replicas (the split-merge scans assume the untempered posterior)");
+      try {
+        opt.validate();
+      } catch (const std::invalid_argument& e) {
+        throw UsageError(e.what());
+      }
       options = sampler_json(opt.sampler);
       options["kernel"] = to_string(opt.kernel);
       if (opt.kernel == WorldKernel::weak_limit) {

@@ -8,7 +8,6 @@ namespace {
 
 using nlohmann::json;
 
-json mean_ci(const MeanCi& m) { return {{"mean", m.mean}, {"ci95", m.ci95}, {"n", m.n}}; }
 MeanCi mean_ci_from(const json& j) { return {j.at("mean").get<double>(), j.at("ci95").get<double>(), j.at("n").get<int>()}; }
 
 json update_json(const UpdateRecord& r) {
@@ -17,8 +16,8 @@ json update_json(const UpdateRecord& r) {
           {"n", r.n},
           {"expert_steps", r.expert_steps},
           {"expert_episodes", r.expert_episodes},
-          {"test_return", mean_ci(r.test_return)},
-          {"test_discounted", mean_ci(r.test_discounted)},
+          {"test_return", ppi::to_json(r.test_return)},
+          {"test_discounted", ppi::to_json(r.test_discounted)},
           {"cumulative_reward", r.cumulative_reward},
           {"samples", r.samples},
           {"ess", r.ess},
@@ -53,8 +52,8 @@ UpdateRecord update_from(const json& j) {
 }
 
 json reference_json(const ReferenceRecord& r) {
-  return {{"trial", r.trial}, {"cumulative_reward", r.cumulative_reward}, {"test_return", mean_ci(r.test_return)},
-          {"test_discounted", mean_ci(r.test_discounted)}};
+  return {{"trial", r.trial}, {"cumulative_reward", r.cumulative_reward}, {"test_return", ppi::to_json(r.test_return)},
+          {"test_discounted", ppi::to_json(r.test_discounted)}};
 }
 
 ReferenceRecord reference_from(const json& j) {
@@ -67,6 +66,8 @@ ReferenceRecord reference_from(const json& j) {
 }
 
 }  // namespace
+
+json to_json(const MeanCi& m) { return {{"mean", m.mean}, {"ci95", m.ci95}, {"n", m.n}}; }
 
 json to_json(const TrialRecord& r) {
   json updates = json::array();

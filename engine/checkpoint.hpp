@@ -33,6 +33,8 @@ struct TrialCheckpoint {
   static TrialCheckpoint from_json(const nlohmann::json& j);
 };
 
+/// {"mean", "ci95", "n"} (summary.json and the checkpoints).
+nlohmann::json to_json(const MeanCi& m);
 nlohmann::json to_json(const TrialRecord& r);
 TrialRecord trial_record_from_json(const nlohmann::json& j);
 

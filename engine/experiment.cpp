@@ -254,11 +254,6 @@ ExperimentResult run_experiment(const FactorGraph& graph, const InferenceProgram
   parallel_for(protocol.trials, outer, [&](int index) {
     const int trial = index + 1;
     int update = 0;
-    if (observer.stop_after_update && observer.stop_after_update()) {
-      std::lock_guard<std::mutex> g(lock);
-      interrupted = true;
-      return;
-    }
     try {
       TrialRecord rec;
       rec.trial = trial;
@@ -303,33 +298,38 @@ ExperimentResult run_experiment(const FactorGraph& graph, const InferenceProgram
         c.act_rng = rng_state(act_rng);
         observer.on_checkpoint(c);
       };
-      if (options.resume) {
-        if (const auto it = options.resume->find(trial); it != options.resume->end()) {
-          const TrialCheckpoint& c = it->second;
-          if (c.complete) {
+      const auto resumed = options.resume ? options.resume->find(trial) : std::map<int, TrialCheckpoint>::const_iterator{};
+      const bool has_checkpoint = options.resume && resumed != options.resume->end();
+      if (has_checkpoint && resumed->second.complete) {  // a resumed run's finished trial, as it was
+        std::lock_guard<std::mutex> g(lock);
+        trials[static_cast<std::size_t>(index)] = resumed->second.record;
+        return;
+      }
+      if (observer.stop_after_update && observer.stop_after_update()) {  // stopping: do not start this trial
+        std::lock_guard<std::mutex> g(lock);
+        interrupted = true;
+        return;
+      }
+      if (has_checkpoint) {  // continue from the update boundary, the agent rebuilt from its update
+        const TrialCheckpoint& c = resumed->second;
+        rec = c.record;
+        data = c.data;
+        n = c.n;
+        last_update = c.last_update;
+        update = c.update;
+        world_rng = rng_from_state(c.world_rng);
+        expert_rng = rng_from_state(c.expert_rng);
+        act_rng = rng_from_state(c.act_rng);
+        if (update > 0) {
+          const InferenceResult res = infer_update(update);
+          if (res.interrupted) {
             std::lock_guard<std::mutex> g(lock);
-            trials[static_cast<std::size_t>(index)] = c.record;
+            interrupted = true;
             return;
           }
-          rec = c.record;
-          data = c.data;
-          n = c.n;
-          last_update = c.last_update;
-          update = c.update;
-          world_rng = rng_from_state(c.world_rng);
-          expert_rng = rng_from_state(c.expert_rng);
-          act_rng = rng_from_state(c.act_rng);
-          if (update > 0) {
-            const InferenceResult res = infer_update(update);
-            if (res.interrupted) {
-              std::lock_guard<std::mutex> g(lock);
-              interrupted = true;
-              return;
-            }
-            agent = agent_of(res, program, problem);
-          }
-          fallbacks_before = c.fallbacks_before;
+          agent = agent_of(res, program, problem);
         }
+        fallbacks_before = c.fallbacks_before;
       }
       while (n < protocol.iterations) {
         if (stop()) {

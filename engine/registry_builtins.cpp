@@ -84,7 +84,8 @@ double to_dirichlet(const Value& v) {
 /// per input; more is refused by the checker instead of by running out of memory.
 constexpr int kMaxDenseStates = 2000;
 
-std::unique_ptr<PriorKernel> make_sample_world(const ResolvedCall& prior) {
+/// The world-model posterior's settings from an `ipomdp(...)` call.
+IpomdpOptions ipomdp_options_of(const ResolvedCall& prior) {
   BeamSamplerOptions o = ipomdp_default_options();
   o.alpha0 = to_concentration(prior.at("alpha"));
   o.gamma = to_concentration(prior.at("gamma"));
@@ -100,8 +101,10 @@ std::unique_ptr<PriorKernel> make_sample_world(const ResolvedCall& prior) {
   w.split_merge = static_cast<int>(prior.integer("split_merge"));
   w.tempering.replicas = static_cast<int>(prior.integer("replicas"));
   w.tempering.hottest = prior.number("hottest");
-  return world_kernel(w);
+  return w;
 }
+
+std::unique_ptr<PriorKernel> make_sample_world(const ResolvedCall& prior) { return world_kernel(ipomdp_options_of(prior)); }
 
 std::unique_ptr<PriorKernel> make_beam_policy(const ResolvedCall& prior) {
   BeamSamplerOptions o = ifsc_default_options();
@@ -261,6 +264,15 @@ void register_priors(Registry& r) {
            .defaults_to(IpomdpOptions{}.tempering.hottest)},
       "world M ~ ipomdp(alpha ~ gamma(1, 1), gamma ~ gamma(1, 1), observations ~ dirichlet(0.1), rewards ~ dirichlet(0.1));");
   ipomdp.kernels = {{"posterior", "sample_world"}};
+  ipomdp.validate = [](const ResolvedCall& c) {  // the sampler's moves must fit together (IpomdpOptions::validate)
+    std::vector<Problem> out;
+    try {
+      ipomdp_options_of(c).validate();
+    } catch (const std::invalid_argument& e) {
+      out.push_back({c.integer("split_merge") > 0 ? "split_merge" : "replicas", e.what()});
+    }
+    return out;
+  };
   r.register_world_prior(std::move(ipomdp));
 
   Entry finite = entry("finite", "a world model with a fixed number of states and Dirichlet rows",

@@ -35,8 +35,6 @@ std::string num(double v) {
   return fmt::format("{}", v);
 }
 
-nlohmann::json mean_ci_json(const MeanCi& m) { return {{"mean", m.mean}, {"ci95", m.ci95}, {"n", m.n}}; }
-
 /// The notes every built-in kernel may write; others go to the `extra` column.
 const std::vector<std::string> kNoteColumns = {"mh_accept", "log_f", "policy_value", "improved_value", "em_iterations",
                                                "em_log_likelihood"};
@@ -197,6 +195,7 @@ RunDirectory::RunDirectory(fs::path dir, RunInfo info, Resume) : dir_(std::move(
   write_run_json("running", "");
 }
 
+// Not kept in memory: checkpoints() is what a resume started from, and a trial's histories are large.
 void RunDirectory::checkpoint(TrialCheckpoint c) {
   std::lock_guard<std::mutex> g(lock_);
   std::error_code ec;
@@ -207,7 +206,6 @@ void RunDirectory::checkpoint(TrialCheckpoint c) {
   c.trace_bytes = size(dir_ / "trace" / fmt::format("trial-{}.csv", c.trial));
   c.weights_bytes = size(dir_ / "trace" / fmt::format("trial-{}-weights.csv", c.trial));
   write_file_atomic(dir_ / "checkpoint" / fmt::format("trial-{}.json", c.trial), c.to_json().dump() + "\n");
-  checkpoints_[c.trial] = std::move(c);
 }
 
 void RunDirectory::write_run_json(const std::string& status, const std::string& message) {
@@ -301,7 +299,7 @@ nlohmann::json RunDirectory::summary_json(const RunInfo& info, const std::vector
                     {{"cumulative_reward", t.true_model.cumulative_reward}, {"final_reward", t.true_model.test_return.mean}}}});
   }
   const auto pair = [](const std::vector<double>& c, const std::vector<double>& f) {
-    return nlohmann::json{{"cumulative_reward", mean_ci_json(MeanCi::of(c))}, {"final_reward", mean_ci_json(MeanCi::of(f))}};
+    return nlohmann::json{{"cumulative_reward", to_json(MeanCi::of(c))}, {"final_reward", to_json(MeanCi::of(f))}};
   };
   nlohmann::json j = {{"format", "ppi-summary"},
                       {"version", 1},

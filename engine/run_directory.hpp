@@ -63,7 +63,7 @@ class RunDirectory {
   /// to what the checkpoints saw, and curves.csv and summary.json are rebuilt from them.
   struct Resume {};
   RunDirectory(std::filesystem::path dir, RunInfo info, Resume);
-  /// The last checkpoint of every trial that has one (after the resume constructor).
+  /// The last checkpoint of every trial that had one when the resume constructor read them.
   const std::map<int, TrialCheckpoint>& checkpoints() const { return checkpoints_; }
   /// After every update and every trial: checkpoint/trial-T.json (with the traces' sizes).
   void checkpoint(TrialCheckpoint c);

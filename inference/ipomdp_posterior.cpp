@@ -111,7 +111,17 @@ WorldKernel parse_world_kernel(std::string_view name) {
   throw UsageError(fmt::format("unknown world-model sampler '{}' (choose beam or weak_limit)", name));
 }
 
+void IpomdpOptions::validate() const {
+  if (kernel != WorldKernel::weak_limit && (split_merge > 0 || tempering.replicas > 1))
+    throw std::invalid_argument("split_merge and replicas (--split-merge, --replicas) are moves of the weak-limit sampler: "
+                                "choose sampler = weak_limit (--sampler weak_limit)");
+  if (split_merge > 0 && tempering.replicas > 1)
+    throw std::invalid_argument("split_merge does not combine with replicas > 1 (the split-merge scans assume the untempered "
+                                "posterior)");
+}
+
 std::unique_ptr<PriorKernel> world_kernel(const IpomdpOptions& options) {
+  options.validate();
   if (options.kernel == WorldKernel::beam) return std::make_unique<BeamKernel>(options.sampler);
   FiniteGibbsOptions o = weak_limit_options(options.sampler, options.truncation, options.split_merge);
   if (options.tempering.replicas > 1) return std::make_unique<TemperedGibbsKernel>(std::move(o), options.tempering);

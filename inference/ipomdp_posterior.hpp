@@ -62,6 +62,10 @@ struct IpomdpOptions {
   int split_merge = 0;  ///< weak_limit: split–merge proposals per sweep (finite_gibbs.hpp)
   TemperingOptions tempering;  ///< weak_limit: replicas > 1 runs parallel tempering (tempering.hpp)
   RunSchedule schedule;  ///< burn-in 500, 50 samples, thin 10
+
+  /// Throws std::invalid_argument when the settings do not fit together: split–merge or replicas
+  /// with the beam sampler, split–merge with replicas > 1.
+  void validate() const;
 };
 
 /// The world model's posterior kernel for `options` (the beam sampler, the weak limit, or the

@@ -66,9 +66,8 @@ void TemperedGibbsChain::set_pseudo_counts(PseudoCounts) {
 
 TemperedGibbsKernel::TemperedGibbsKernel(FiniteGibbsOptions options, TemperingOptions tempering)
     : options_(std::move(options)), tempering_(tempering) {
-  (void)tempering_.powers();  // validates
-  FiniteGibbsKernel check(options_);
-  (void)check;
+  (void)tempering_.powers();         // throws on a bad ladder
+  (void)FiniteGibbsKernel(options_);  // and the weak-limit options' own checks
 }
 
 std::unique_ptr<PriorChain> TemperedGibbsKernel::start(const IohmmData& data, Rng& rng) const {

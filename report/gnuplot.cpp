@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
 
 #include "runtime/output.hpp"
@@ -44,6 +45,13 @@ std::string gnuplot_quote(const std::string& s) {
   std::string out = "'";
   for (char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
   return out + "'";
+}
+
+std::string data_field(double v) { return std::isfinite(v) ? fmt::format("{}", v) : std::string(); }
+
+const std::string& line_colour(std::size_t i) {
+  static const std::vector<std::string> colours = {"#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000"};
+  return colours[i % colours.size()];
 }
 
 bool gnuplot_available() {

@@ -37,4 +37,10 @@ bool gnuplot_available();
 /// Quotes a string for a gnuplot script ('...' with '' for ').
 std::string gnuplot_quote(const std::string& s);
 
+/// A number for a data file: shortest round-trip text, empty (gnuplot: missing) when not finite.
+std::string data_field(double v);
+
+/// The i-th line colour (Okabe–Ito: distinguishable by colour-blind readers and in greyscale).
+const std::string& line_colour(std::size_t i);
+
 }  // namespace ppi::report

@@ -13,11 +13,6 @@
 namespace ppi::report {
 namespace {
 
-/// Okabe–Ito: distinguishable by colour-blind readers and in greyscale print.
-const std::vector<std::string> kColours = {"#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000"};
-
-std::string num(double v) { return std::isfinite(v) ? fmt::format("{}", v) : std::string(); }
-
 }  // namespace
 
 CurveSeries aggregate_curve(const std::string& approach, const std::vector<const RunRecord*>& runs) {
@@ -79,9 +74,9 @@ PlotJob curves_plot(const std::string& problem, const std::vector<CurveSeries>& 
     const std::string file = fmt::format("c{}.csv", i);
     std::string data;
     for (std::size_t k = 0; k < s.x.size(); ++k)
-      data += fmt::format("{},{},{},{},{}\n", num(s.x[k]), num(s.mean[k]), num(s.low[k]), num(s.high[k]), s.trials[k]);
+      data += fmt::format("{},{},{},{},{}\n", data_field(s.x[k]), data_field(s.mean[k]), data_field(s.low[k]), data_field(s.high[k]), s.trials[k]);
     job.data.emplace_back(file, data);
-    const std::string colour = kColours[i % kColours.size()];
+    const std::string& colour = line_colour(i);
     plots.push_back(fmt::format("'{}' using 1:3:4 with filledcurves lc rgb '{}' notitle", file, colour));
     plots.push_back(fmt::format("'{}' using 1:2 with linespoints pt 7 ps 0.5 lc rgb '{}' title {}", file, colour,
                                 gnuplot_quote(ResultsTable::heading(s.approach))));

@@ -11,10 +11,6 @@
 namespace ppi::report {
 namespace {
 
-std::string num(double v) { return std::isfinite(v) ? fmt::format("{}", v) : std::string(); }
-
-const std::vector<std::string> kColours = {"#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000"};
-
 }  // namespace
 
 int last_update(const std::vector<SweepPoint>& trace) {
@@ -47,16 +43,16 @@ PlotJob posterior_plot(const RunRecord& run, const std::vector<SweepPoint>& trac
     std::string d;
     int i = 0;
     for (const SweepPoint* p : rows) {
-      d += fmt::format("{},{},{},{},{},{},{}\n", ++i, p->world_states >= 0 ? num(p->world_log_joint) : "",
-                       p->policy_nodes >= 0 ? num(p->policy_log_joint) : "", num(p->world_alpha), num(p->world_gamma),
-                       num(p->policy_alpha), num(p->policy_gamma));
+      d += fmt::format("{},{},{},{},{},{},{}\n", ++i, p->world_states >= 0 ? data_field(p->world_log_joint) : "",
+                       p->policy_nodes >= 0 ? data_field(p->policy_log_joint) : "", data_field(p->world_alpha), data_field(p->world_gamma),
+                       data_field(p->policy_alpha), data_field(p->policy_gamma));
       any_hyper = any_hyper || std::isfinite(p->world_alpha) || std::isfinite(p->policy_alpha);
     }
     job.data.emplace_back(fmt::format("chain{}.csv", c), d);
   }
   std::string e;
   for (const CurvePoint& p : run.curves)
-    if (p.trial == trial) e += fmt::format("{},{},{}\n", p.update, num(p.ess), p.samples);
+    if (p.trial == trial) e += fmt::format("{},{},{}\n", p.update, data_field(p.ess), p.samples);
   job.data.emplace_back("ess.csv", e);
 
   std::string cmd = "set datafile separator ','\n";
@@ -79,7 +75,7 @@ PlotJob posterior_plot(const RunRecord& run, const std::vector<SweepPoint>& trac
   {
     std::vector<std::string> p;
     for (const auto& [c, rows] : chains) {
-      const std::string colour = kColours[static_cast<std::size_t>(c) % kColours.size()];
+      const std::string& colour = line_colour(static_cast<std::size_t>(c));
       if (any_world) p.push_back(fmt::format("'chain{}.csv' using 1:2 with lines lc rgb '{}' title 'M, chain {}'", c, colour, c));
       if (any_policy)
         p.push_back(fmt::format("'chain{}.csv' using 1:3 axes x1y{} with lines dt 2 lc rgb '{}' title 'pi, chain {}'", c,
@@ -95,7 +91,7 @@ PlotJob posterior_plot(const RunRecord& run, const std::vector<SweepPoint>& trac
     std::vector<std::string> p;
     if (any_hyper)
       for (const auto& [c, rows] : chains) {
-        const std::string colour = kColours[static_cast<std::size_t>(c) % kColours.size()];
+        const std::string& colour = line_colour(static_cast<std::size_t>(c));
         if (any_world) {
           p.push_back(fmt::format("'chain{}.csv' using 1:4 with lines lc rgb '{}' title 'M alpha0, chain {}'", c, colour, c));
           p.push_back(fmt::format("'chain{}.csv' using 1:5 with lines dt 3 lc rgb '{}' title 'M gamma, chain {}'", c, colour, c));

@@ -15,8 +15,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string escape(const std::string& s) { return text::html_escaped(s); }
-
 /// An SVG file's <svg> element, for inlining (the XML prolog and doctype dropped).
 std::string inline_svg(const fs::path& p) {
   const std::string s = read_file(p).value_or("");
@@ -107,7 +105,7 @@ ReportOutput write_report(const std::vector<fs::path>& dirs, const fs::path& out
           "undiscounted test return after the last update.</p>\n";
   if (!r.table.notes.empty()) {
     html += "<p class=\"note\">Not finished:</p><ul>";
-    for (const auto& n : r.table.notes) html += "<li class=\"note\">" + escape(n) + "</li>";
+    for (const auto& n : r.table.notes) html += "<li class=\"note\">" + text::html_escaped(n) + "</li>";
     html += "</ul>\n";
   }
   if (!pictures.empty()) {
@@ -115,15 +113,16 @@ ReportOutput write_report(const std::vector<fs::path>& dirs, const fs::path& out
     for (const auto& [problem, svg] : pictures)
       html += fmt::format("<figure>{}<figcaption>{}: mean test return over trials against interactions, shaded: 95% CI; "
                           "files {}.png and .svg</figcaption></figure>\n",
-                          inline_svg(svg), escape(problem), escape(svg.stem().string()));
+                          inline_svg(svg), text::html_escaped(problem), text::html_escaped(svg.stem().string()));
   }
-  for (const auto& w : r.warnings) html += "<p class=\"note\">" + escape(w) + "</p>\n";
+  for (const auto& w : r.warnings) html += "<p class=\"note\">" + text::html_escaped(w) + "</p>\n";
   html += "<h2>Runs</h2>\n";
   for (const RunRecord& run : runs) {
     const nlohmann::json& j = run.run;
-    html += fmt::format("<details><summary>{} — {} on {}, seed {}, status {}, {} of {} trials</summary>\n", escape(run.dir.string()),
-                        escape(ResultsTable::heading(run.approach)), escape(run.problem()), run.seed, escape(run.status),
-                        run.complete.size(), run.trials_planned);
+    html += fmt::format("<details><summary>{} — {} on {}, seed {}, status {}, {} of {} trials</summary>\n",
+                        text::html_escaped(run.dir.string()), text::html_escaped(ResultsTable::heading(run.approach)),
+                        text::html_escaped(run.problem()), run.seed, text::html_escaped(run.status), run.complete.size(),
+                        run.trials_planned);
     nlohmann::json settings = {{"command_line", j.value("command_line", "")},
                                {"seed", run.seed},
                                {"threads", j.value("threads", 0)},
@@ -134,8 +133,8 @@ ReportOutput write_report(const std::vector<fs::path>& dirs, const fs::path& out
                                {"overrides", j.value("overrides", nlohmann::json::array())},
                                {"ppi_version", j.value("ppi_version", "")},
                                {"versions", j.value("versions", nlohmann::json::object())}};
-    html += "<pre>" + escape(settings.dump(2)) + "</pre>\n<p>The resolved spec:</p><pre>" + escape(j.value("spec", "")) +
-            "</pre></details>\n";
+    html += "<pre>" + text::html_escaped(settings.dump(2)) + "</pre>\n<p>The resolved spec:</p><pre>" +
+            text::html_escaped(j.value("spec", "")) + "</pre></details>\n";
   }
   html += "</body></html>\n";
   put("report.html", html);

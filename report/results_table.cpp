@@ -23,8 +23,6 @@ int decimals_for(double v) {
   return std::clamp(3 - digits, 0, 6);
 }
 
-std::string html_escape(const std::string& s) { return text::html_escaped(s); }
-
 /// The trial counts of a problem's cells: "10" when all agree, else per column "iPOMDP 10, App. 3 4".
 std::string trial_counts(const std::map<std::string, TableCell>& line, const std::vector<std::string>& columns) {
   std::set<int> counts;
@@ -40,10 +38,10 @@ std::string trial_counts(const std::map<std::string, TableCell>& line, const std
 
 }  // namespace
 
-std::string format_mean_ci(const MeanCi& m) {
+std::string format_mean_ci(const MeanCi& m, std::string_view pm) {
   const int d = decimals_for(m.n < 2 ? m.mean : std::max(std::abs(m.mean), m.ci95));
   if (m.n < 2) return fmt::format("{:.{}f}", m.mean, d);
-  return fmt::format("{:.{}f} ± {:.{}f}", m.mean, d, m.ci95, d);
+  return fmt::format("{:.{}f}{}{:.{}f}", m.mean, d, pm, m.ci95, d);
 }
 
 std::string ResultsTable::heading(const std::string& column) {
@@ -188,9 +186,7 @@ std::string ResultsTable::latex() const {
   out += lines({[&](const std::string& p, const std::string& n) { return fmt::format("{} & {} & cumulative", tex(p), tex(n)); },
                 [](const std::string&) { return std::string(" & & final"); },
                 [](const MeanCi& m, bool top) {
-                  const int d = decimals_for(m.n < 2 ? m.mean : std::max(std::abs(m.mean), m.ci95));
-                  const std::string body =
-                      m.n < 2 ? fmt::format("{:.{}f}", m.mean, d) : fmt::format("{:.{}f} \\pm {:.{}f}", m.mean, d, m.ci95, d);
+                  const std::string body = format_mean_ci(m, " \\pm ");
                   return top ? " & $\\mathbf{" + body + "}$" : " & $" + body + "$";
                 },
                 " & --", " \\\\\n"});
@@ -200,15 +196,15 @@ std::string ResultsTable::latex() const {
 
 std::string ResultsTable::html() const {
   std::string out = "<table>\n<thead><tr><th>problem</th><th>trials</th><th>reward</th>";
-  for (const auto& c : columns) out += "<th>" + html_escape(heading(c)) + "</th>";
+  for (const auto& c : columns) out += "<th>" + text::html_escaped(heading(c)) + "</th>";
   out += "</tr></thead>\n<tbody>\n";
   out += lines({[](const std::string& p, const std::string& n) {
-                  return fmt::format("<tr class=\"first\"><td>{}</td><td>{}</td><td>cumulative</td>", html_escape(p), html_escape(n));
+                  return fmt::format("<tr class=\"first\"><td>{}</td><td>{}</td><td>cumulative</td>", text::html_escaped(p), text::html_escaped(n));
                 },
                 [](const std::string&) { return std::string("<tr><td></td><td></td><td>final</td>"); },
                 [](const MeanCi& m, bool top) {
-                  const std::string text = html_escape(format_mean_ci(m));
-                  return top ? "<td><b>" + text + "</b></td>" : "<td>" + text + "</td>";
+                  const std::string shown = text::html_escaped(format_mean_ci(m));
+                  return top ? "<td><b>" + shown + "</b></td>" : "<td>" + shown + "</td>";
                 },
                 "<td>—</td>", "</tr>\n"});
   out += "</tbody>\n</table>\n";

@@ -7,6 +7,7 @@
 // pooled by (seed, trial), so runs that share a seed do not count them twice.
 #include <map>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "engine/experiment.hpp"
@@ -45,7 +46,8 @@ struct ResultsTable {
 
 ResultsTable build_table(const std::vector<RunRecord>& runs);
 
-/// "-3291 ± 738", "3.46 ± 1.85": three significant digits of the mean, the CI to the same place.
-std::string format_mean_ci(const MeanCi& m);
+/// "-3291 ± 738", "3.46 ± 1.85": three significant digits of the larger of the mean and the CI,
+/// both to the same place (the mean alone with one trial); `pm` separates them.
+std::string format_mean_ci(const MeanCi& m, std::string_view pm = " ± ");
 
 }  // namespace ppi::report

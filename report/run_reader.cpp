@@ -14,8 +14,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::optional<std::string> slurp(const fs::path& p) { return read_file(p); }
-
 double number(const std::map<std::string, std::string>& row, const std::string& key, const std::string& where,
               double missing = std::numeric_limits<double>::quiet_NaN()) {
   const auto it = row.find(key);
@@ -98,7 +96,7 @@ RunRecord read_run(const fs::path& dir) {
   RunRecord r;
   r.dir = dir;
   const fs::path run_json = dir / "run.json";
-  const auto text = slurp(run_json);
+  const auto text = read_file(run_json);
   if (!text)
     throw UsageError(fmt::format("'{}' is not a run directory: it has no run.json (give directories written by ppi infer)", dir.string()));
   try {
@@ -125,7 +123,7 @@ RunRecord read_run(const fs::path& dir) {
     throw UsageError(fmt::format("{}: a field is missing or has the wrong type ({}); was it written by an older ppi?",
                                  run_json.string(), e.what()));
   }
-  if (const auto curves = slurp(dir / "curves.csv")) {
+  if (const auto curves = read_file(dir / "curves.csv")) {
     const std::string name = (dir / "curves.csv").string();
     int line = 1;
     for (const auto& row : read_csv_rows(*curves, name)) {
@@ -147,7 +145,7 @@ RunRecord read_run(const fs::path& dir) {
     std::sort(r.curves.begin(), r.curves.end(),
               [](const CurvePoint& a, const CurvePoint& b) { return std::pair(a.trial, a.update) < std::pair(b.trial, b.update); });
   }
-  if (const auto summary = slurp(dir / "summary.json")) {
+  if (const auto summary = read_file(dir / "summary.json")) {
     const fs::path name = dir / "summary.json";
     try {
       const nlohmann::json s = nlohmann::json::parse(*summary);
@@ -171,7 +169,7 @@ RunRecord read_run(const fs::path& dir) {
 
 std::vector<SweepPoint> read_trace(const RunRecord& run, int trial) {
   const fs::path path = run.dir / "trace" / fmt::format("trial-{}.csv", trial);
-  const auto text = slurp(path);
+  const auto text = read_file(path);
   if (!text) throw UsageError(fmt::format("{} has no trace of trial {} ({} is missing)", run.dir.string(), trial, path.string()));
   std::vector<SweepPoint> out;
   int line = 1;
