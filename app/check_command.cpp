@@ -30,8 +30,9 @@ std::unique_ptr<Registry> load_registry(const SpecFlags& flags) {
   return registry;
 }
 
-lang::Compilation compile_spec(const SpecFlags& flags, const Registry& registry, bool quiet_diagnostics) {
+lang::Compilation compile_spec(const SpecFlags& flags, const Registry& registry, bool quiet_diagnostics, bool sweep) {
   lang::CompileOptions options;
+  options.sweep = sweep;
   std::vector<std::filesystem::path> dirs(flags.problems.begin(), flags.problems.end());
   options.check.search_path = lang::problem_search_path(dirs);
   lang::Compilation c = lang::compile_file(flags.spec, registry, options);
@@ -67,20 +68,32 @@ Action add_check_command(CLI::App& app, const GlobalOptions& g) {
   add_spec_flags(app, *flags);
   return [flags, &g] {
     const auto registry = load_registry(*flags);
-    const lang::Compilation c = compile_spec(*flags, *registry, g.json);
+    const lang::Compilation c = compile_spec(*flags, *registry, g.json, /*sweep=*/true);
     const std::size_t errors = lang::error_count(c.diagnostics);
     const std::size_t warnings = c.diagnostics.size() - errors;
+    const bool ok = c.is_sweep ? c.sweep_ok() : c.ok();
     if (g.json) {
-      emit_json({{"spec", flags->spec},
-                 {"ok", c.ok()},
-                 {"errors", errors},
-                 {"warnings", warnings},
-                 {"diagnostics", diagnostics_json(c)}});
-      return c.ok() ? kExitOk : kExitBadInput;
+      nlohmann::json j = {{"spec", flags->spec}, {"ok", ok}, {"errors", errors}, {"warnings", warnings}, {"diagnostics", diagnostics_json(c)}};
+      if (c.is_sweep) {
+        j["cells"] = nlohmann::json::array();
+        for (const lang::CompiledCell& cell : c.cells)
+          j["cells"].push_back({{"name", cell.cell.name}, {"label", cell.cell.label()}, {"approach", cell.program.approach}});
+      }
+      emit_json(j);
+      return ok ? kExitOk : kExitBadInput;
     }
-    if (!c.ok()) {
+    if (!ok) {
       if (errors > 0) std::cerr << fmt::format("{}: {} error{}\n", flags->spec, errors, errors == 1 ? "" : "s");
       return kExitBadInput;
+    }
+    if (c.is_sweep) {  // a grid: its cells, one line each
+      std::string out = fmt::format("{}: OK (a sweep of {} cell{}{})\n", flags->spec, c.cells.size(), c.cells.size() == 1 ? "" : "s",
+                                    warnings ? fmt::format("; {} warning{}", warnings, warnings == 1 ? "" : "s") : "");
+      std::size_t width = 0;
+      for (const lang::CompiledCell& cell : c.cells) width = std::max(width, cell.cell.name.size());
+      for (const lang::CompiledCell& cell : c.cells) out += fmt::format("  {:<{}}  {}\n", cell.cell.name, width, cell.cell.label());
+      say(g, out);
+      return kExitOk;
     }
     std::size_t steps = 0;
     for (const auto& ph : c.program->phases) steps += ph.steps.size();

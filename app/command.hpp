@@ -58,8 +58,9 @@ void add_spec_flags(CLI::App& app, SpecFlags& flags, bool with_spec = true);
 /// The built-ins plus every --plugin, loaded in order (ppi::UsageError when one fails to load).
 std::unique_ptr<Registry> load_registry(const SpecFlags& flags);
 /// Runs the front end on flags.spec; prints the diagnostics (warnings too) on stderr unless
-/// `quiet_diagnostics`.
-lang::Compilation compile_spec(const SpecFlags& flags, const Registry& registry, bool quiet_diagnostics = false);
+/// `quiet_diagnostics`. `sweep`: compile a sweep's cells (lang::CompileOptions::sweep).
+lang::Compilation compile_spec(const SpecFlags& flags, const Registry& registry, bool quiet_diagnostics = false,
+                               bool sweep = false);
 
 Action add_evaluate_command(CLI::App& app, const GlobalOptions& g);
 Action add_solve_command(CLI::App& app, const GlobalOptions& g);
@@ -74,5 +75,6 @@ Action add_posterior_command(CLI::App& app, const GlobalOptions& g);
 Action add_infer_command(CLI::App& app, const GlobalOptions& g);
 Action add_score_command(CLI::App& app, const GlobalOptions& g);
 Action add_report_command(CLI::App& app, const GlobalOptions& g);
+Action add_sweep_command(CLI::App& app, const GlobalOptions& g);
 
 }  // namespace ppi::cli

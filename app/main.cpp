@@ -55,6 +55,8 @@ int main(int argc, char** argv) {
     actions[sub] = adder(*sub, g);
   };
   add("infer", "Run the spec's learning experiment (the paper's protocol) and write a run directory", cli::add_infer_command);
+  add("sweep", "Run a spec's sweep { ... }: a grid of experiments (problems x approaches x settings), one run directory per cell, one combined Table 1",
+      cli::add_sweep_command);
   add("solve", "Plan in a POMDP and evaluate the policy", cli::add_solve_command);
   add("evaluate", "Evaluate a saved policy in a POMDP (simulation, or exactly for controllers)", cli::add_evaluate_command);
   add("export", "Write a problem as canonical Cassandra .POMDP text to stdout", cli::add_export_command);

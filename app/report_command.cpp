@@ -26,7 +26,7 @@ struct ReportFlags {
 
 Action add_report_command(CLI::App& app, const GlobalOptions& g) {
   auto o = std::make_shared<ReportFlags>();
-  app.add_option("dirs", o->dirs, "Run directories written by ppi infer (any mix of problems and approaches)")
+  app.add_option("dirs", o->dirs, "Run directories written by ppi infer, or sweep directories written by ppi sweep (any mix of problems and approaches)")
       ->required()
       ->type_name("DIR");
   app.add_flag("--latex", o->latex, "Also write table.tex (a booktabs tabular)");

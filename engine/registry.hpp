@@ -274,6 +274,7 @@ struct ApproachRules {
   std::string paper;                ///< "approach #3 (joint model-policy inference)"
   PolicyUse policy = PolicyUse::none;
   std::string default_policy;       ///< policy-prior entry used when the spec declares none
+  std::string default_world;        ///< world-prior entry used when the spec declares none (empty: ipomdp)
   /// The coupling used when the spec declares none (empty function: none), from the checked
   /// settings of the approach (e.g. a schedule over its burn-in).
   std::function<std::optional<ResolvedCall>(const Registry& registry, const ResolvedCall& approach)> default_coupling;

@@ -631,6 +631,7 @@ void register_approaches(Registry& r) {
                     Param::real("pseudo_count", "κ added to every expected count (MAP M-step)").above(0).defaults_to(em_defaults.pseudo_count)},
                    "world F ~ finite(states = 2);\ninfer em { iterations = 100; restarts = 5; }");
   em.approach.paper = "the EM baseline (Baum–Welch, paper §4)";
+  em.approach.default_world = "finite";  // `infer em;` alone fits the paper's EM baseline
   em.approach.phases = {{"fit", PhaseRepeat::fit, {step(KernelSource::world_prior, "em", "M", kWorldData)}}};
   em.approach.records = "the fitted M";
   r.register_approach(std::move(em));

@@ -203,9 +203,13 @@ void RunDirectory::checkpoint(TrialCheckpoint c) {
     const auto s = fs::file_size(p, ec);
     return ec ? std::uintmax_t{0} : s;
   };
-  c.trace_bytes = size(dir_ / "trace" / fmt::format("trial-{}.csv", c.trial));
-  c.weights_bytes = size(dir_ / "trace" / fmt::format("trial-{}-weights.csv", c.trial));
-  write_file_atomic(dir_ / "checkpoint" / fmt::format("trial-{}.json", c.trial), c.to_json().dump() + "\n");
+  const fs::path trace = dir_ / "trace" / fmt::format("trial-{}.csv", c.trial);
+  const fs::path weights = dir_ / "trace" / fmt::format("trial-{}-weights.csv", c.trial);
+  c.trace_bytes = size(trace);
+  c.weights_bytes = size(weights);
+  sync_file(trace);  // the checkpoint never claims trace bytes a power cut could lose
+  sync_file(weights);
+  write_file_atomic(dir_ / "checkpoint" / fmt::format("trial-{}.json", c.trial), c.to_json().dump() + "\n", Durability::machine);
 }
 
 void RunDirectory::write_run_json(const std::string& status, const std::string& message) {
@@ -240,9 +244,10 @@ void RunDirectory::write_run_json(const std::string& status, const std::string& 
                                    {"test_episodes", seconds_test_}}},
                       {"program", info_.program},
                       {"graph", info_.graph}};
+  if (!info_.variant.empty()) j["variant"] = info_.variant;
   if (!finished_.empty()) j["finished"] = finished_;
   if (!message.empty()) j["message"] = message;
-  write_file_atomic(dir_ / "run.json", j.dump(2) + "\n");
+  write_file_atomic(dir_ / "run.json", j.dump(2) + "\n", Durability::machine);
 }
 
 std::string RunDirectory::curves_csv(const std::vector<UpdateRecord>& rows) {

@@ -33,6 +33,7 @@ struct RunInfo {
   std::string spec_text;  ///< the resolved spec (`ppi explain`'s text)
   std::string approach;
   std::string paper;      ///< "approach #3 (joint model-policy inference)"
+  std::string variant;    ///< a sweep cell's variant ("pbvi.beliefs=100"): a column of its own in Table 1
   std::string environment;
   std::string episode_end;
   std::string command_line;

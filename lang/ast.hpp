@@ -4,7 +4,7 @@
 //
 //   Spec        = the statements of one file, in order
 //   Statement   = EnvironmentDecl | ExpertDecl | WorldDecl | PolicyDecl | CoupleDecl
-//               | ScheduleDecl | InferDecl | PlanDecl | ExperimentDecl | IncludeDecl
+//               | ScheduleDecl | InferDecl | PlanDecl | ExperimentDecl | SweepDecl | IncludeDecl
 //   Expr        = Number | String | Call | Negate | Binary
 //   Call        = callee [ "(" Arg, ... ")" ]   a bare name is a Call without parentheses
 //   Arg         = positional expr | name "=" expr | name "~" call (a prior on a parameter)
@@ -200,6 +200,25 @@ struct ExperimentDecl {
   Block block;
 };
 
+/// One axis of a sweep: `KEY = value, value, ...;` where KEY is a statement (`environment`,
+/// `expert`, `world`, `policy`, `infer`, `plan`) whose value each cell replaces, or a setting
+/// `BLOCK.NAME` as `--set` takes it (`experiment.trials`, `infer.burnin`, `pbvi.beliefs`).
+struct SweepAxis {
+  Span span;
+  Ident key;                  ///< the statement keyword or the BLOCK of BLOCK.NAME
+  std::optional<Ident> name;  ///< NAME of BLOCK.NAME
+  std::vector<Expr> values;   ///< at least one
+  /// "environment" or "pbvi.beliefs".
+  std::string text() const { return name ? key.name + "." + name->name : key.name; }
+};
+
+/// `sweep { axis ... }` — a grid of experiments: the cells are every combination of the axes'
+/// values (the first axis varies slowest), each the rest of the spec with those values put in.
+struct SweepDecl {
+  Span span;
+  std::vector<SweepAxis> axes;
+};
+
 struct Statement;
 
 /// `include "path";` — `file` is the included file (kNoFile when it could not be read or closes
@@ -213,7 +232,7 @@ struct IncludeDecl {
 
 struct Statement {
   std::variant<EnvironmentDecl, ExpertDecl, WorldDecl, PolicyDecl, CoupleDecl, ScheduleDecl, InferDecl, PlanDecl,
-               ExperimentDecl, IncludeDecl>
+               ExperimentDecl, SweepDecl, IncludeDecl>
       node;
 
   Span span() const;
@@ -246,6 +265,6 @@ overloaded(F...) -> overloaded<F...>;
 /// Statement keywords, in the order of Statement's alternatives.
 inline constexpr std::string_view kStatementKeywords[] = {"environment", "expert", "world",      "policy",
                                                            "couple",      "schedule", "infer",    "plan",
-                                                           "experiment",  "include"};
+                                                           "experiment",  "sweep",    "include"};
 
 }  // namespace ppi::lang::ast

@@ -152,6 +152,13 @@ class TreePrinter {
                             line(depth, fmt::format("experiment{}", at(s.span)));
                             block(d, s.block);
                           },
+                          [&](const SweepDecl& s) {
+                            line(depth, fmt::format("sweep{}", at(s.span)));
+                            for (const SweepAxis& a : s.axes) {
+                              line(d, fmt::format("axis {}{}", a.text(), at(a.span)));
+                              for (const Expr& v : a.values) expr(d + 1, v);
+                            }
+                          },
                           [&](const IncludeDecl& s) {
                             line(depth, fmt::format("include{}", at(s.span)));
                             line(d, fmt::format("string {}{}", display_string(s.path.value), at(s.path.span)));
@@ -302,6 +309,18 @@ std::string format_statement(const ast::Statement& statement) {
                         [&](const ExperimentDecl& s) {
                           out = "experiment ";
                           format_block_into(out, s.block);
+                        },
+                        [&](const SweepDecl& s) {
+                          out = "sweep {";
+                          for (const SweepAxis& a : s.axes) {
+                            out += fmt::format("\n  {} = ", a.text());
+                            for (std::size_t i = 0; i < a.values.size(); ++i) {
+                              if (i) out += ", ";
+                              format_expr_into(out, a.values[i]);
+                            }
+                            out += ';';
+                          }
+                          out += s.axes.empty() ? "}" : "\n}";
                         },
                         [&](const IncludeDecl& s) { out = fmt::format("include {};", quote_string(s.path.value)); }},
              statement.node);

@@ -698,6 +698,7 @@ void Checker::statement(const Statement& st) {
               have_experiment_ = true;
             }
           },
+          [&](const SweepDecl&) {},  // the driver expands a sweep into its cells before checking (lang/sweep.hpp)
           [&](const IncludeDecl&) {}},
       st.node);
 }
@@ -792,8 +793,14 @@ void Checker::finish() {
     // Defaults of the statements the spec leaves out.
     if (!have_environment_)
       out_.environment = {environment_name_, complete_call(registry_, EntryKind::environment, std::string(kDefaultEnvironmentEntry)), {}, true};
-    if (!have_world_) out_.world = {std::string(kDefaultWorldName), complete_call(registry_, EntryKind::world_prior, std::string(kDefaultWorldEntry)), {}, true};
     if (!have_infer_) out_.infer = {std::string(kDefaultApproach), complete_call(registry_, EntryKind::approach, std::string(kDefaultApproach)), {}, true};
+    if (!have_world_) {  // the approach's own default (em: a finite model), else the iPOMDP
+      const Entry* a = registry_.find(EntryKind::approach, out_.infer.value.entry);
+      const std::string entry = a && !a->approach.default_world.empty() && registry_.find(EntryKind::world_prior, a->approach.default_world)
+                                    ? a->approach.default_world
+                                    : std::string(kDefaultWorldEntry);
+      out_.world = {std::string(kDefaultWorldName), complete_call(registry_, EntryKind::world_prior, entry), {}, true};
+    }
     if (!have_expert_) {
       out_.expert = {std::string(kDefaultExpertName),
                      complete_call(registry_, EntryKind::expert, std::string(kDefaultExpertEntry),

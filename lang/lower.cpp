@@ -2,7 +2,11 @@
 
 #include <fmt/format.h>
 
+#include <set>
+#include <tuple>
+
 #include "lang/check_errors.hpp"
+#include "lang/overrides.hpp"
 #include "runtime/diagnostic.hpp"
 
 namespace ppi::lang {
@@ -99,28 +103,91 @@ FactorGraph lower(const CheckedSpec& spec, const Registry& registry) {
 
 namespace {
 
+/// check -> lower -> build the program of one spec; false (with the diagnostics added) on an error.
+/// `overrides` (a sweep cell's setting axes) are applied after checking, each error placed at its span.
+bool compile_checked(const ast::Spec& spec, Compilation& c, const Registry& registry, const CompileOptions& options,
+                     const std::vector<std::pair<std::string, Span>>& overrides, std::vector<Diagnostic>& diagnostics,
+                     std::optional<CheckedSpec>& checked_out, std::optional<FactorGraph>& graph_out,
+                     std::optional<InferenceProgram>& program_out) {
+  CheckResult checked = check(spec, c.sources, registry, options.check);
+  for (Diagnostic& d : checked.diagnostics) diagnostics.push_back(std::move(d));
+  if (!checked.ok()) return false;
+  for (const auto& [assignment, at] : overrides) {
+    try {
+      apply_overrides(*checked.spec, registry, {assignment});
+    } catch (const std::exception& e) {
+      std::string message = e.what();  // "--set KEY: ..." names the command-line flag; here it is the sweep's axis
+      if (message.rfind("--set ", 0) == 0) message = "sweep axis " + message.substr(6);
+      diagnostics.push_back(errors::setting_problem(at, message));
+      return false;
+    }
+  }
+  checked_out = std::move(checked.spec);
+  graph_out = lower(*checked_out, registry);
+
+  ProgramBuild program = build_inference_program(*graph_out, registry);
+  for (const ProgramError& e : program.errors) {
+    const Span at = checked_out->infer.span.valid() ? checked_out->infer.span : Span{};
+    if (!e.kernel.empty() && e.message.empty())
+      diagnostics.push_back(errors::kernel_not_registered(at, e.kernel, e.role.empty() ? "named" : e.role, e.kind, e.entry));
+    else
+      diagnostics.push_back(errors::setting_problem(at, e.message));
+  }
+  if (!program.ok()) return false;
+  program_out = std::move(program.program);
+  return true;
+}
+
+/// Every cell of the sweep; a cell's diagnostics get a note naming it, and one already reported
+/// for an earlier cell (the same place and words: a problem of the shared part) is left out.
+void compile_cells(Compilation& c, const Registry& registry, const CompileOptions& options) {
+  SweepExpansion sweep = expand_sweep(*c.ast);
+  for (Diagnostic& d : sweep.diagnostics) c.diagnostics.push_back(std::move(d));
+  if (!sweep.ok()) return;
+  std::set<std::tuple<int, FileId, std::size_t, std::string>> seen;
+  bool failed = false;
+  std::vector<CompiledCell> cells;
+  for (std::size_t i = 0; i < sweep.cells.size(); ++i) {
+    SweepCell& cell = sweep.cells[i];
+    std::vector<std::pair<std::string, Span>> overrides;
+    for (const SweepCell::Value& v : cell.values)
+      if (v.setting) overrides.emplace_back(v.axis + "=" + v.text, v.span);
+    std::vector<Diagnostic> ds;
+    std::optional<CheckedSpec> checked;
+    std::optional<FactorGraph> graph;
+    std::optional<InferenceProgram> program;
+    const bool ok = compile_checked(cell.spec, c, registry, options, overrides, ds, checked, graph, program);
+    for (Diagnostic& d : ds) {
+      if (!seen.insert({static_cast<int>(d.severity), d.span.file, d.span.begin, d.message}).second) continue;
+      d.notes.push_back({Span{}, fmt::format("in sweep cell {} of {} ({})", i + 1, sweep.cells.size(), cell.label())});
+      c.diagnostics.push_back(std::move(d));
+    }
+    if (!ok) {
+      failed = true;
+      continue;
+    }
+    cells.push_back({std::move(cell), std::move(*checked), std::move(*graph), std::move(*program)});
+  }
+  if (!failed) c.cells = std::move(cells);
+}
+
 void run_stages(Compilation& c, const Registry& registry, const CompileOptions& options) {
   ParseResult parsed = parse(c.sources, c.root, options.parse);
   c.diagnostics = std::move(parsed.diagnostics);
   if (error_count(c.diagnostics) > 0) return;
   c.ast = std::move(parsed.spec);
 
-  CheckResult checked = check(*c.ast, c.sources, registry, options.check);
-  for (Diagnostic& d : checked.diagnostics) c.diagnostics.push_back(std::move(d));
-  if (!checked.ok()) return;
-  c.checked = std::move(checked.spec);
-
-  c.graph = lower(*c.checked, registry);
-
-  ProgramBuild program = build_inference_program(*c.graph, registry);
-  for (const ProgramError& e : program.errors) {
-    const Span at = c.checked->infer.span.valid() ? c.checked->infer.span : Span{};
-    if (!e.kernel.empty() && e.message.empty())
-      c.diagnostics.push_back(errors::kernel_not_registered(at, e.kernel, e.role.empty() ? "named" : e.role, e.kind, e.entry));
-    else
-      c.diagnostics.push_back(errors::setting_problem(at, e.message));
+  if (const ast::SweepDecl* sweep = find_sweep(*c.ast)) {
+    c.is_sweep = true;
+    if (options.sweep) return compile_cells(c, registry, options);
+    Diagnostic d;
+    d.span = sweep->span;
+    d.message = "this spec is a sweep (a grid of experiments): run it with `ppi sweep`";
+    d.notes.push_back({Span{}, "ppi check lists its cells; ppi infer runs a spec without a sweep statement"});
+    c.diagnostics.push_back(std::move(d));
+    return;
   }
-  if (program.ok()) c.program = std::move(program.program);
+  compile_checked(*c.ast, c, registry, options, {}, c.diagnostics, c.checked, c.graph, c.program);
 }
 
 }  // namespace

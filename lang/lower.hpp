@@ -13,6 +13,7 @@
 #include "lang/diagnostics.hpp"
 #include "lang/parser.hpp"
 #include "lang/source.hpp"
+#include "lang/sweep.hpp"
 #include "engine/factor_graph.hpp"
 #include "engine/inference_program.hpp"
 #include "engine/registry.hpp"
@@ -27,6 +28,17 @@ FactorGraph lower(const CheckedSpec& spec, const Registry& registry);
 struct CompileOptions {
   CheckOptions check;
   ParseOptions parse;
+  /// Compile a spec with a `sweep` statement into its cells (ppi sweep, ppi check); otherwise the
+  /// sweep statement is an error saying to run it with `ppi sweep`.
+  bool sweep = false;
+};
+
+/// One cell of a sweep, compiled (the setting axes applied).
+struct CompiledCell {
+  SweepCell cell;
+  CheckedSpec checked;
+  FactorGraph graph;
+  InferenceProgram program;
 };
 
 /// Everything the stages produced, up to the first stage with an error.
@@ -38,7 +50,13 @@ struct Compilation {
   std::optional<FactorGraph> graph;
   std::optional<InferenceProgram> program;
   std::vector<Diagnostic> diagnostics;  ///< of every stage that ran (warnings included)
+  /// A sweep (CompileOptions::sweep): every cell, when all of them compiled; `checked`, `graph` and
+  /// `program` stay empty. A diagnostic of a cell has a note naming the cell; one that every cell
+  /// shares is reported once.
+  std::vector<CompiledCell> cells;
+  bool is_sweep = false;  ///< the spec has a sweep statement
   bool ok() const { return program.has_value(); }
+  bool sweep_ok() const { return is_sweep && !cells.empty() && error_count(diagnostics) == 0; }
 };
 
 /// Runs the pipeline on the file `path` (shown in diagnostics as written). Throws ppi::UsageError

@@ -524,6 +524,8 @@ struct schedule_class;
 struct infer_class;
 struct plan_class;
 struct experiment_class;
+struct sweep_axis_class;
+struct sweep_class;
 struct include_class;
 struct statement_class;
 struct setting_class;  // recovers from its own errors (on_error); defined after the driver helpers
@@ -546,6 +548,8 @@ x3::rule<schedule_class, ast::ScheduleDecl> const schedule = "schedule";
 x3::rule<infer_class, ast::InferDecl> const infer = "infer";
 x3::rule<plan_class, ast::PlanDecl> const plan = "plan";
 x3::rule<experiment_class, ast::ExperimentDecl> const experiment = "experiment";
+x3::rule<sweep_axis_class, ast::SweepAxis> const sweep_axis = "a sweep axis";
+x3::rule<sweep_class, ast::SweepDecl> const sweep = "sweep";
 x3::rule<include_class, ast::IncludeDecl> const include = "include";
 x3::rule<statement_class, ast::Statement> const statement = "a statement";
 
@@ -621,6 +625,10 @@ const auto set_approach = [](auto& ctx) { x3::_val(ctx).approach = std::move(x3:
 const auto set_block = [](auto& ctx) { x3::_val(ctx).block = std::move(x3::_attr(ctx)); };
 const auto push_planner = [](auto& ctx) { x3::_val(ctx).planners.push_back(std::move(x3::_attr(ctx))); };
 const auto set_path = [](auto& ctx) { x3::_val(ctx).path = std::move(x3::_attr(ctx)); };
+const auto set_axis_key = [](auto& ctx) { x3::_val(ctx).key = std::move(x3::_attr(ctx)); };
+const auto set_axis_name = [](auto& ctx) { x3::_val(ctx).name = std::move(x3::_attr(ctx)); };
+const auto push_axis_value = [](auto& ctx) { x3::_val(ctx).values.push_back(std::move(x3::_attr(ctx))); };
+const auto push_axis = [](auto& ctx) { x3::_val(ctx).axes.push_back(std::move(x3::_attr(ctx))); };
 
 const char* const kExprKey = "@expr";
 const auto semi_decl = named("<';' after the declaration", x3::lit(';'));
@@ -686,6 +694,16 @@ const auto plan_def = spanned[((keyword_parser("plan") > named("a planner after 
 const auto experiment_def = spanned[(keyword_parser("experiment") > named("'{' after 'experiment'", block[set_block])) >>
                             -optional_semicolon];
 
+const auto sweep_axis_def = spanned[(no_statement_ahead >> ident[set_axis_key]) >
+                            -(x3::lit('.') > named("a setting name after '.'", ident[set_axis_name])) >
+                            named("'=' after the sweep axis", x3::lit('=')) > named(kExprKey, expr[push_axis_value]) >
+                            *(x3::lit(',') > named(kExprKey, expr[push_axis_value])) >
+                            named("<',' or ';' after the axis's value", x3::lit(';'))];
+
+const auto sweep_def = spanned[(keyword_parser("sweep") > named("'{' after 'sweep'", open_brace) > *sweep_axis[push_axis] >
+                                named("@close-brace", close_brace)) >>
+                               -optional_semicolon];
+
 const auto include_def = spanned[keyword_parser("include") >
                          named("a file name in double quotes after 'include'", string_lit[set_path]) >
                          named("<';' after the include", x3::lit(';'))];
@@ -693,10 +711,10 @@ const auto include_def = spanned[keyword_parser("include") >
 const auto statement_def = environment[to_statement] | expert[to_statement] | world[to_statement] |
                            policy[to_statement] | couple[to_statement] | schedule[to_statement] |
                            infer[to_statement] | plan[to_statement] | experiment[to_statement] |
-                           include[to_statement];
+                           sweep[to_statement] | include[to_statement];
 
 BOOST_SPIRIT_DEFINE(expr, term, unary, power, primary, call, arg, setting, block, environment, expert, world, policy,
-                    couple, schedule, infer, plan, experiment, include, statement)
+                    couple, schedule, infer, plan, experiment, sweep_axis, sweep, include, statement)
 
 // ---------------------------------------------------------------------------------------------
 // 5. The driver
@@ -927,6 +945,10 @@ void check_statement(State& st, const ast::Statement& s) {
                                for (const ast::Call& c : d.planners) check_call(st, c);
                              },
                              [&](const ast::ExperimentDecl& d) { check_args(st, d.block.settings, true); },
+                             [&](const ast::SweepDecl& d) {
+                               for (const ast::SweepAxis& a : d.axes)
+                                 for (const ast::Expr& v : a.values) check_expr(st, v);
+                             },
                              [](const ast::IncludeDecl&) {}},
              s.node);
 }
@@ -947,7 +969,7 @@ void report_unknown_statement(State& st, It p) {
   }
   if (message.find("did you mean") == std::string::npos)
     notes.push_back({Span{}, "a statement starts with one of: environment, expert, world, policy, couple, schedule, "
-                             "infer, plan, experiment, include"});
+                             "infer, plan, experiment, sweep, include"});
   add_error(st, st.at(p), std::move(message), std::move(notes));
 }
 

@@ -11,7 +11,8 @@
 //               | "couple" NAME "(" NAME "|" NAME ")" "=" expr ";"
 //               | "schedule" NAME "=" expr ";"
 //               | "infer" NAME ( block [";"] | ";" )   | "plan" call { "," call } ";"
-//               | "experiment" block [";"]             | "include" STRING ";" ;
+//               | "experiment" block [";"]             | "include" STRING ";"
+//               | "sweep" "{" { NAME [ "." NAME ] "=" expr { "," expr } ";" } "}" [";"] ;
 //   block       = "{" { NAME ( "=" expr | "~" call ) ";" } "}" ;
 //   call        = NAME [ "(" [ arg { "," arg } ] ")" ] ;
 //   arg         = NAME "=" expr | NAME "~" call | expr ;

@@ -45,7 +45,8 @@ std::string curves_stem(const std::string& problem, const std::vector<std::strin
 
 ReportOutput write_report(const std::vector<fs::path>& dirs, const fs::path& out, const ReportOptions& options) {
   std::vector<RunRecord> runs;
-  for (const fs::path& d : dirs) runs.push_back(read_run(d));
+  for (const fs::path& d : dirs)
+    for (const fs::path& run : run_directories(d)) runs.push_back(read_run(run));
   ReportOutput r;
   r.table = build_table(runs);
   fs::create_directories(out);
@@ -67,7 +68,7 @@ ReportOutput write_report(const std::vector<fs::path>& dirs, const fs::path& out
         if (ResultsTable::reference(column)) continue;
         std::vector<const RunRecord*> group;
         for (const RunRecord& run : runs)
-          if (run.problem() == problem && run.approach == column) group.push_back(&run);
+          if (run.problem() == problem && run.column() == column) group.push_back(&run);
         if (group.empty()) continue;
         series.push_back(aggregate_curve(column, group));
         for (const RunRecord* run : group) {
@@ -120,7 +121,7 @@ ReportOutput write_report(const std::vector<fs::path>& dirs, const fs::path& out
   for (const RunRecord& run : runs) {
     const nlohmann::json& j = run.run;
     html += fmt::format("<details><summary>{} — {} on {}, seed {}, status {}, {} of {} trials</summary>\n",
-                        text::html_escaped(run.dir.string()), text::html_escaped(ResultsTable::heading(run.approach)),
+                        text::html_escaped(run.dir.string()), text::html_escaped(ResultsTable::heading(run.column())),
                         text::html_escaped(run.problem()), run.seed, text::html_escaped(run.status), run.complete.size(),
                         run.trials_planned);
     nlohmann::json settings = {{"command_line", j.value("command_line", "")},

@@ -45,6 +45,8 @@ std::string format_mean_ci(const MeanCi& m, std::string_view pm) {
 }
 
 std::string ResultsTable::heading(const std::string& column) {
+  if (const auto bar = column.find('|'); bar != std::string::npos)  // a sweep cell's variant
+    return fmt::format("{} ({})", heading(column.substr(0, bar)), column.substr(bar + 1));
   for (const auto& [key, name] : kPaperColumns)
     if (key == column) return name;
   if (column == "random") return "random";
@@ -75,18 +77,22 @@ ResultsTable build_table(const std::vector<RunRecord>& runs) {
   for (const RunRecord& r : runs) {
     const std::string p = r.problem();
     if (std::find(t.problems.begin(), t.problems.end(), p) == t.problems.end()) t.problems.push_back(p);
-    approaches.insert(r.approach);
+    approaches.insert(r.column());
     for (const TrialOutcome& o : r.complete) {
-      cum[p][r.approach].push_back(o.cumulative);
-      fin[p][r.approach].push_back(o.final_reward);
+      cum[p][r.column()].push_back(o.cumulative);
+      fin[p][r.column()].push_back(o.final_reward);
       refs[p][{r.seed, o.trial}] = o;
     }
-    for (const std::string& m : r.missing()) t.notes.push_back(fmt::format("{} ({} on {}): {}", r.dir.string(), ResultsTable::heading(r.approach), p, m));
+    for (const std::string& m : r.missing()) t.notes.push_back(fmt::format("{} ({} on {}): {}", r.dir.string(), ResultsTable::heading(r.column()), p, m));
   }
+  // The paper's order, each approach's variants after it; then other approaches by name.
+  const auto approach_of = [](const std::string& column) { return column.substr(0, column.find('|')); };
   for (const auto& [key, name] : kPaperColumns)
-    if (approaches.count(key)) t.columns.push_back(key);
+    for (const std::string& a : approaches)
+      if (approach_of(a) == key) t.columns.push_back(a);
   for (const std::string& a : approaches)
-    if (std::none_of(kPaperColumns.begin(), kPaperColumns.end(), [&](const auto& c) { return c.first == a; })) t.columns.push_back(a);
+    if (std::none_of(kPaperColumns.begin(), kPaperColumns.end(), [&](const auto& c) { return c.first == approach_of(a); }))
+      t.columns.push_back(a);
   t.columns.push_back("random");
   t.columns.push_back("true_model");
   for (const std::string& p : t.problems) {

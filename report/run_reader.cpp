@@ -92,6 +92,23 @@ std::vector<std::string> RunRecord::missing() const {
   return out;
 }
 
+std::vector<fs::path> run_directories(const fs::path& dir) {
+  if (fs::exists(dir / "run.json") || !fs::exists(dir / "sweep.json")) return {dir};
+  const auto text = read_file(dir / "sweep.json");
+  const nlohmann::json j = text ? nlohmann::json::parse(*text, nullptr, false) : nlohmann::json();
+  if (!j.is_object() || j.value("format", "") != "ppi-sweep" || !j.contains("cells") || !j["cells"].is_array())
+    throw UsageError(fmt::format("{}: not a ppi sweep (no \"format\": \"ppi-sweep\" with its cells)", (dir / "sweep.json").string()));
+  std::vector<fs::path> out;
+  for (const nlohmann::json& c : j["cells"]) {
+    if (!c.is_object() || !c.contains("dir") || !c["dir"].is_string())
+      throw UsageError(fmt::format("{}: a cell without its \"dir\"", (dir / "sweep.json").string()));
+    const fs::path d = dir / c["dir"].get<std::string>();
+    if (fs::exists(d / "run.json")) out.push_back(d);
+  }
+  if (out.empty()) throw UsageError(fmt::format("'{}' is a sweep none of whose cells has started", dir.string()));
+  return out;
+}
+
 RunRecord read_run(const fs::path& dir) {
   RunRecord r;
   r.dir = dir;
@@ -108,6 +125,7 @@ RunRecord read_run(const fs::path& dir) {
     throw UsageError(fmt::format("{}: not a ppi run (no \"format\": \"ppi-run\")", run_json.string()));
   try {
     r.approach = r.run.at("approach").get<std::string>();
+    r.variant = r.run.value("variant", std::string());
     r.environment = r.run.at("environment").get<std::string>();
     r.status = r.run.at("status").get<std::string>();
     r.seed = r.run.at("seed").get<std::uint64_t>();

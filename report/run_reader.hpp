@@ -36,6 +36,7 @@ struct RunRecord {
   std::filesystem::path dir;
   nlohmann::json run;  ///< run.json as written
   std::string approach, environment, status;
+  std::string variant;  ///< a sweep cell's variant ("pbvi.beliefs=100"); empty otherwise
   std::uint64_t seed = 0;
   int trials_planned = 0;
   long long iterations = 0, update_every = 0;
@@ -45,6 +46,8 @@ struct RunRecord {
   std::vector<CurvePoint> curves;       ///< in (trial, update) order
   std::vector<TrialOutcome> complete;   ///< the trials summary.json holds, in trial order
 
+  /// Table 1's column of this run: the approach, or "approach|variant" for a sweep cell with a variant.
+  std::string column() const { return variant.empty() ? approach : approach + "|" + variant; }
   /// "tiger" for "tiger()"; other environments as written.
   std::string problem() const;
   /// The updates a complete trial makes at most: iterations / update_every.
@@ -53,6 +56,10 @@ struct RunRecord {
   /// 5 of at most 25 updates"); empty for a complete run.
   std::vector<std::string> missing() const;
 };
+
+/// The run directories DIR stands for: DIR itself, or for a `ppi sweep` directory (sweep.json, no
+/// run.json) every cell of it that has started (cells/NAME/run.json), in the sweep's order.
+std::vector<std::filesystem::path> run_directories(const std::filesystem::path& dir);
 
 /// Reads DIR. Throws ppi::UsageError naming the file when run.json is missing or is not a ppi
 /// run, and std::runtime_error naming file:line for a malformed curves.csv row.

@@ -3,7 +3,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -46,3 +48,24 @@ inline RunResult run_ppi(const std::string& args) {
   std::filesystem::remove(err);
   return r;
 }
+
+/// Runs `ppi ARGS` and SIGKILLs it after `seconds` (no chance to clean up); the exit status.
+inline int run_and_kill(const std::string& args, double seconds) {
+  const std::string cmd = "timeout -s KILL " + std::to_string(seconds) + " " + std::string(PPI_EXE) + " " + args +
+                          " </dev/null >/dev/null 2>&1";
+  const int raw = std::system(cmd.c_str());
+  return WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
+}
+
+/// A fixed pseudo-random sequence in [0, 1) (kill points a test draws the same way every time).
+class FixedSequence {
+ public:
+  explicit FixedSequence(std::uint64_t seed) : state_(seed) {}
+  double next() {
+    state_ = state_ * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(state_ >> 11) * 0x1.0p-53;
+  }
+
+ private:
+  std::uint64_t state_;
+};

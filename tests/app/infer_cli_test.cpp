@@ -257,14 +257,6 @@ const std::string kResumeRun = " --set experiment.trials=2 --set experiment.iter
                                " --set experiment.episode_cap=20 --set experiment.test_episodes=4 --set infer.burnin=30"
                                " --set infer.samples=4 --set infer.thin=2 --set pbvi.beliefs=30 --set pbvi.backups=5 --threads 2 -q";
 
-/// Runs `ppi ARGS` and SIGKILLs it after `seconds` (no chance to clean up); the exit status.
-int run_and_kill(const std::string& args, double seconds) {
-  const std::string cmd = "timeout -s KILL " + std::to_string(seconds) + " " + std::string(PPI_EXE) + " " + args +
-                          " </dev/null >/dev/null 2>&1";
-  const int raw = std::system(cmd.c_str());
-  return WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
-}
-
 }  // namespace
 
 TEST_CASE("ppi infer --resume after 20 SIGKILLs at random points gives the files of a run never stopped", "[cli][infer]") {
@@ -272,11 +264,8 @@ TEST_CASE("ppi infer --resume after 20 SIGKILLs at random points gives the files
   const std::string spec = example("tiger.ppl");
   REQUIRE(run_ppi("infer " + spec + " --out " + ref.string() + kResumeRun).status == 0);
   // Kill points drawn once from a fixed seed: 20 in 0.05–0.9 s, each followed by a resume.
-  std::uint64_t state = 12345;
-  const auto next = [&] {
-    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
-    return static_cast<double>(state >> 11) * 0x1.0p-53;
-  };
+  FixedSequence kill_points(12345);
+  const auto next = [&] { return kill_points.next(); };
   int kills = 0, runs = 0;
   while (kills < 20) {
     const bool started = fs::exists(dir / "run.json");

@@ -163,6 +163,13 @@ class SpanChecker {
                             for (const Call& c : d.planners) call(c, s);
                           },
                           [&](const ExperimentDecl& d) { block(d.block, s); },
+                          [&](const SweepDecl& d) {
+                            for (const SweepAxis& a : d.axes) {
+                              check(a.span, s, "sweep axis");
+                              ident(a.key, a.span);
+                              for (const Expr& v : a.values) expr(v, a.span);
+                            }
+                          },
                           [&](const IncludeDecl& d) {
                             check(d.path.span, s, "include path");
                             for (const Statement& inner : d.statements) statement(inner);

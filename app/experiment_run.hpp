@@ -1,0 +1,56 @@
+#pragma once
+// One experiment run into one run directory, as `ppi infer` does it and as `ppi sweep` does it for
+// every cell: --set overrides applied to the checked spec, run.json's metadata, the run directory
+// opened fresh or resumed, the protocol run with progress, interrupts and the time limit, the
+// status written, and the run's report.
+#include <chrono>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "app/command.hpp"
+#include "engine/factor_graph.hpp"
+#include "engine/inference_program.hpp"
+#include "lang/check.hpp"
+
+namespace ppi::cli {
+
+/// The checked spec with `sets` (--set assignments) applied, lowered again and its program rebuilt
+/// (nothing changes when `sets` is empty). ppi::UsageError naming the key on a bad assignment.
+struct CompiledRun {
+  lang::CheckedSpec checked;
+  FactorGraph graph;
+  InferenceProgram program;
+};
+CompiledRun with_overrides(lang::CheckedSpec checked, FactorGraph graph, InferenceProgram program, const Registry& registry,
+                           const std::vector<std::string>& sets);
+
+/// What one run is asked to do.
+struct RunRequest {
+  const CompiledRun* run = nullptr;
+  const Registry* registry = nullptr;
+  std::string spec_path;
+  std::vector<std::string> overrides;  ///< every assignment in the resolved spec (run.json)
+  std::string variant;                 ///< a sweep cell's variant (run.json; Table 1's column)
+  std::filesystem::path dir;
+  enum class Mode { fresh, force, resume } mode = Mode::fresh;
+  bool save_samples = false;
+  /// Seconds after `started` at which every trial stops at its update boundary (0: none).
+  double time_limit = 0;
+  std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
+  std::string cell;          ///< a sweep cell's name ("" for ppi infer): on --json lines and messages
+  bool write_report = true;  ///< the run's own report in its directory at the end
+  bool print_table = true;   ///< table.md on stdout at the end (not --quiet / --json)
+};
+
+struct RunOutcome {
+  std::string status;  ///< complete, interrupted, time_limit, failed
+  int exit_code = 0;   ///< 0, 128 + signal, kExitRuntime
+  double seconds = 0;
+};
+
+/// Runs `request` (the stop signals must be installed). The run directory's constructor's
+/// ppi::UsageError (a directory holding another run, a resume of a different spec) propagates.
+RunOutcome run_in_directory(const RunRequest& request, const GlobalOptions& g);
+
+}  // namespace ppi::cli
