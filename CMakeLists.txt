@@ -71,6 +71,7 @@ endif()
 add_library(ppi_lib STATIC ${PPI_LIB_SOURCES})
 add_library(ppi::ppi ALIAS ppi_lib)
 include(cmake/clp.cmake)
+include(cmake/mpi.cmake)
 set_target_properties(ppi_lib PROPERTIES OUTPUT_NAME ppi EXPORT_NAME ppi POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(ppi_lib PUBLIC ppi_headers ${CMAKE_DL_LIBS} PRIVATE $<BUILD_INTERFACE:ppi_warnings>)
 

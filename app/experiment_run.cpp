@@ -7,11 +7,15 @@
 #include <atomic>
 #include <csignal>
 #include <iostream>
+#include <mutex>
 #include <optional>
+#include <thread>
 
 #include "app/progress.hpp"
 #include "app/stop_signals.hpp"
+#include "engine/distributed_run.hpp"
 #include "engine/experiment.hpp"
+#include "engine/ranks.hpp"
 #include "engine/run_directory.hpp"
 #include "lang/ast_printer.hpp"
 #include "lang/lower.hpp"
@@ -32,7 +36,47 @@ CompiledRun with_overrides(lang::CheckedSpec checked, FactorGraph graph, Inferen
   return {std::move(checked), std::move(lowered), std::move(*rebuilt.program)};
 }
 
+namespace {
+
+/// A rank other than 0 of an mpirun job: its share of the trials, every event sent to rank 0.
+RunOutcome run_as_worker(const RunRequest& rq, const GlobalOptions& g) {
+  const auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - rq.started).count(); };
+  const RunGoAhead go = broadcast_go_ahead({});
+  if (!go.go) return {"not started", kExitOk, elapsed()};
+  ExperimentOptions options;
+  options.seed = g.seed;
+  options.threads = g.threads;
+  options.keep_samples = rq.save_samples;
+  options.resume = &go.checkpoints;
+  options.runs_trial = rank_runs_trial;
+  const ExperimentObserver observer = forwarding_observer([] { return stop_signal() != 0; },
+                                                          [&] { return stop_signal() != 0 || (rq.time_limit > 0 && elapsed() >= rq.time_limit); });
+  bool interrupted = false;
+  std::string failure;
+  try {
+    interrupted = run_experiment(rq.run->graph, rq.run->program, *rq.registry, options, observer).interrupted;
+  } catch (const std::exception& e) {
+    failure = e.what();
+  }
+  send_done(interrupted, failure);
+  if (!failure.empty()) return {"failed", kExitRuntime, elapsed()};
+  const int sig = stop_signal();
+  return {interrupted ? (sig != 0 ? "interrupted" : "time_limit") : "complete", interrupted && sig != 0 ? 128 + sig : kExitOk, elapsed()};
+}
+
+/// Rank 0 tells the other ranks (if any) not to start this run.
+void call_off() {
+  if (Ranks::distributed()) broadcast_go_ahead({});
+}
+
+}  // namespace
+
 RunOutcome run_in_directory(const RunRequest& rq, const GlobalOptions& g) {
+  if (Ranks::rank() != 0) return run_as_worker(rq, g);
+  if (rq.skip) {
+    call_off();
+    return {"not started", kExitOk, 0};
+  }
   const CompiledRun& c = *rq.run;
   const Registry& registry = *rq.registry;
   const FactorGraph& graph = c.graph;
@@ -48,6 +92,7 @@ RunOutcome run_in_directory(const RunRequest& rq, const GlobalOptions& g) {
   info.environment = format_call(graph.environment.value);
   info.seed = g.seed;
   info.threads = g.threads;
+  info.ranks = Ranks::size();
   info.command_line = g.command_line;
   info.overrides = rq.overrides;
   info.program = c.program.to_json();
@@ -60,10 +105,8 @@ RunOutcome run_in_directory(const RunRequest& rq, const GlobalOptions& g) {
     info.episode_end = w.episode_end.describe(w.pomdp);
   }
   const bool resume = rq.mode == RunRequest::Mode::resume;
-  const Argument* warm = c.program.settings.find("warm_start");
-  if (resume && warm && warm->value.text == "on")
-    throw UsageError("--resume does not support infer { warm_start = on; } yet (the chains' states are not checkpointed)");
   if (const int sig = stop_signal(); sig != 0) {  // before anything was written: nothing to keep
+    call_off();
     std::cerr << fmt::format("{}: interrupted before the run started; nothing was written\n", who);
     return {"interrupted", 128 + sig, elapsed()};
   }
@@ -71,6 +114,7 @@ RunOutcome run_in_directory(const RunRequest& rq, const GlobalOptions& g) {
     const auto old = read_file(rq.dir / "run.json");
     const nlohmann::json j = old ? nlohmann::json::parse(*old, nullptr, false) : nlohmann::json();
     if (j.is_object() && j.value("status", "") == "complete") {
+      call_off();
       if (rq.write_report) {
         const report::ReportOutput rep = report::write_report({rq.dir}, rq.dir, {});
         if (!g.quiet) std::cerr << fmt::format("{}: {} holds a complete run; its report is rewritten\n", who, rq.dir.string());
@@ -80,11 +124,17 @@ RunOutcome run_in_directory(const RunRequest& rq, const GlobalOptions& g) {
     }
   }
   std::optional<RunDirectory> opened;
-  if (resume)
-    opened.emplace(rq.dir, info, RunDirectory::Resume{});
-  else
-    opened.emplace(rq.dir, info, rq.mode == RunRequest::Mode::force);
+  try {
+    if (resume)
+      opened.emplace(rq.dir, info, RunDirectory::Resume{});
+    else
+      opened.emplace(rq.dir, info, rq.mode == RunRequest::Mode::force);
+  } catch (...) {
+    call_off();
+    throw;
+  }
   RunDirectory& run = *opened;
+  if (Ranks::distributed()) broadcast_go_ahead({true, resume ? run.checkpoints() : std::map<int, TrialCheckpoint>{}});
 
   const bool progress = !g.quiet && !g.json;
   if (progress)
@@ -110,10 +160,11 @@ RunOutcome run_in_directory(const RunRequest& rq, const GlobalOptions& g) {
     announce(fmt::format("{}: the time limit ({} s) has passed: stopping at this update", who, rq.time_limit));
     return true;
   };
-  observer.on_update = [&](const UpdateRecord& row, const UpdateTrace& trace) {
-    run.update(row, trace);
+  std::mutex out_lock;  // --json lines come from this rank's trials and the receiver of the others'
+  const auto on_row = [&](const UpdateRecord& row) {
     if (shown) shown->update(row);
     if (g.json) {
+      std::lock_guard<std::mutex> held(out_lock);
       nlohmann::json j{{"trial", row.trial},
                        {"update", row.update},
                        {"n", row.n},
@@ -124,6 +175,10 @@ RunOutcome run_in_directory(const RunRequest& rq, const GlobalOptions& g) {
       if (!rq.cell.empty()) j["cell"] = rq.cell;
       std::cout << j.dump() << std::endl;
     }
+  };
+  observer.on_update = [&](const UpdateRecord& row, const UpdateTrace& trace) {
+    run.update(row, trace);
+    on_row(row);
   };
   observer.on_trial = [&](const TrialRecord& t) {
     run.trial(t);
@@ -136,6 +191,7 @@ RunOutcome run_in_directory(const RunRequest& rq, const GlobalOptions& g) {
   options.seed = g.seed;
   options.threads = g.threads;
   options.keep_samples = rq.save_samples;
+  if (Ranks::distributed()) options.runs_trial = rank_runs_trial;
   if (resume) {
     options.resume = &run.checkpoints();
     if (progress) {
@@ -148,13 +204,29 @@ RunOutcome run_in_directory(const RunRequest& rq, const GlobalOptions& g) {
                               protocol.trials, run.checkpoints().size() - static_cast<std::size_t>(done)));
     }
   }
+  // The other ranks' trials arrive on a thread of their own while this rank runs its share.
+  RemoteOutcome remote;
+  std::thread receiver;
+  if (Ranks::distributed())
+    receiver = std::thread([&] {
+      remote = receive_remote_events({&run, on_row, [&](int trial) {
+                                        if (shown) shown->trial_done(trial);
+                                      }});
+    });
   ExperimentResult result;
+  std::string failure;
   try {
     result = run_experiment(graph, c.program, registry, options, observer);
   } catch (const std::exception& e) {
+    failure = e.what();
+  }
+  if (receiver.joinable()) receiver.join();
+  for (const std::string& f : remote.failures) failure += (failure.empty() ? "" : "; ") + f;
+  result.interrupted = result.interrupted || remote.interrupted;
+  if (!failure.empty()) {
     if (shown) shown->finish();
-    run.finish("failed", elapsed(), e.what());
-    std::cerr << fmt::format("ppi: error: {}\n", e.what());
+    run.finish("failed", elapsed(), failure);
+    std::cerr << fmt::format("ppi: error: {}\n", failure);
     return {"failed", kExitRuntime, elapsed()};
   }
   if (shown) shown->finish();
@@ -167,7 +239,7 @@ RunOutcome run_in_directory(const RunRequest& rq, const GlobalOptions& g) {
     std::cerr << fmt::format("{}: {} after {:.1f} s: {} of {} trials complete; {} keeps every finished update\n", who,
                              status == "interrupted" ? (sig == SIGTERM ? "stopped by SIGTERM" : "interrupted")
                                                      : "stopped at the time limit",
-                             secs, result.trials.size(), protocol.trials, rq.dir.string());
+                             secs, run.trials_done(), protocol.trials, rq.dir.string());
   if (!rq.write_report) return {status, exit_code, secs};
   // The report of this run (the same code as ppi report): a missing gnuplot costs the plots only.
   const report::ReportOutput rep = report::write_report({rq.dir}, rq.dir, {});

@@ -41,6 +41,8 @@ struct RunRequest {
   std::string cell;          ///< a sweep cell's name ("" for ppi infer): on --json lines and messages
   bool write_report = true;  ///< the run's own report in its directory at the end
   bool print_table = true;   ///< table.md on stdout at the end (not --quiet / --json)
+  /// Rank 0 decided not to start this run (a sweep stopping): the other ranks are told so.
+  bool skip = false;
 };
 
 struct RunOutcome {
@@ -51,6 +53,8 @@ struct RunOutcome {
 
 /// Runs `request` (the stop signals must be installed). The run directory's constructor's
 /// ppi::UsageError (a directory holding another run, a resume of a different spec) propagates.
+/// Under `mpirun -n K` every rank calls it with the same request: rank 0 decides and writes,
+/// the others run their trials (engine/distributed_run.hpp) and return what they saw.
 RunOutcome run_in_directory(const RunRequest& request, const GlobalOptions& g);
 
 }  // namespace ppi::cli

@@ -9,6 +9,7 @@
 #include "app/command.hpp"
 #include "app/experiment_run.hpp"
 #include "app/stop_signals.hpp"
+#include "engine/ranks.hpp"
 #include "engine/run_directory.hpp"
 #include "lang/lower.hpp"
 #include "runtime/diagnostic.hpp"
@@ -56,7 +57,7 @@ Action add_infer_command(CLI::App& app, const GlobalOptions& g) {
     const auto registry = load_registry(o->spec);
     lang::Compilation c = compile_spec(o->spec, *registry, g.quiet);
     if (!c.ok()) {
-      if (g.quiet) std::cerr << lang::render(c.sources, c.diagnostics) << std::flush;  // --quiet keeps the errors
+      if (g.quiet && Ranks::rank() == 0) std::cerr << lang::render(c.sources, c.diagnostics) << std::flush;  // --quiet keeps the errors
       return kExitBadInput;
     }
     if (o->trials > 0) o->sets.insert(o->sets.begin(), fmt::format("experiment.trials={}", o->trials));

@@ -4,10 +4,12 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <map>
 
 #include "app/command.hpp"
+#include "engine/ranks.hpp"
 #include "runtime/diagnostic.hpp"
 
 namespace ppi::cli {
@@ -34,8 +36,30 @@ CLI::Validator finite_non_negative() {
 
 }  // namespace ppi::cli
 
+namespace {
+
+/// Under mpirun but built without MPI, every process would run the whole job into the same files.
+int refuse_mpirun_without_mpi() {
+  const char* size = std::getenv("OMPI_COMM_WORLD_SIZE");
+  if (ppi::Ranks::available() || !size || std::atoi(size) <= 1) return -1;
+  const char* rank = std::getenv("OMPI_COMM_WORLD_RANK");
+  if (!rank || std::atoi(rank) == 0)
+    std::cerr << "ppi: error: this ppi was built without Open MPI, so mpirun would run the whole job in every process; run it "
+                 "without mpirun, or install libopenmpi-dev openmpi-bin and rebuild (README.md)\n";
+  return ppi::kExitBadInput;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace ppi;
+  if (const int refused = refuse_mpirun_without_mpi(); refused >= 0) return refused;
+  try {
+    Ranks::init(argc, argv);
+  } catch (const std::exception& e) {
+    std::cerr << "ppi: error: " << e.what() << "\n";
+    return kExitRuntime;
+  }
   cli::GlobalOptions g;
   for (int i = 0; i < argc; ++i) g.command_line += (i ? " " : "") + std::string(argv[i]);
   CLI::App app{"ppi: nonparametric Bayesian policy priors for reinforcement learning in POMDPs"};
@@ -83,17 +107,28 @@ int main(int argc, char** argv) {
     std::cerr << "ppi: error: " << e.what() << "\n" << "Run 'ppi --help' for usage.\n";
     return kExitBadInput;
   }
+  // Under mpirun only infer and sweep spread their work over the ranks; any other command runs on
+  // rank 0 alone. The other ranks print nothing (rank 0 says it all).
+  const bool spread = app.got_subcommand("infer") || app.got_subcommand("sweep");
+  if (Ranks::rank() != 0) {
+    if (!spread) return kExitOk;
+    g.quiet = true;
+    g.json = false;
+  }
+  // An error on one rank of a job ends the whole job: the others may be waiting for it.
+  const auto fail = [&](int code, const std::string& text) {
+    if (Ranks::rank() == 0) std::cerr << text << std::flush;
+    if (Ranks::distributed()) Ranks::abort(code);
+    return code;
+  };
   try {
     for (const CLI::App* sub : app.get_subcommands()) return actions.at(sub)();
     return kExitBadInput;
   } catch (const InputError& e) {
-    std::cerr << e.what() << "\n";
-    return kExitBadInput;
+    return fail(kExitBadInput, std::string(e.what()) + "\n");
   } catch (const UsageError& e) {
-    std::cerr << "ppi: error: " << e.what() << "\n";
-    return kExitBadInput;
+    return fail(kExitBadInput, fmt::format("ppi: error: {}\n", e.what()));
   } catch (const std::exception& e) {
-    std::cerr << fmt::format("ppi: error: {} (seed {})\n", e.what(), g.seed);
-    return kExitRuntime;
+    return fail(kExitRuntime, fmt::format("ppi: error: {} (seed {})\n", e.what(), g.seed));
   }
 }

@@ -13,6 +13,7 @@
 #include "app/command.hpp"
 #include "app/experiment_run.hpp"
 #include "app/stop_signals.hpp"
+#include "engine/ranks.hpp"
 #include "engine/run_directory.hpp"
 #include "lang/ast_printer.hpp"
 #include "lang/lower.hpp"
@@ -89,12 +90,13 @@ Action add_sweep_command(CLI::App& app, const GlobalOptions& g) {
     install_stop_signals();
     const auto registry = load_registry(o->spec);
     lang::Compilation c = compile_spec(o->spec, *registry, g.quiet, /*sweep=*/true);
+    const bool root = Ranks::rank() == 0;  // under mpirun: rank 0 decides and writes (engine/ranks.hpp)
     if (!c.is_sweep) {
-      std::cerr << fmt::format("ppi sweep: '{}' has no sweep {{ ... }} statement; ppi infer runs it\n", o->spec.spec);
+      if (root) std::cerr << fmt::format("ppi sweep: '{}' has no sweep {{ ... }} statement; ppi infer runs it\n", o->spec.spec);
       return kExitBadInput;
     }
     if (!c.sweep_ok()) {
-      if (g.quiet) std::cerr << lang::render(c.sources, c.diagnostics) << std::flush;
+      if (g.quiet && Ranks::rank() == 0) std::cerr << lang::render(c.sources, c.diagnostics) << std::flush;
       return kExitBadInput;
     }
     if (o->trials > 0) o->sets.insert(o->sets.begin(), fmt::format("experiment.trials={}", o->trials));
@@ -114,7 +116,9 @@ Action add_sweep_command(CLI::App& app, const GlobalOptions& g) {
     const std::string spec_text = lang::format_spec(*c.ast);
     std::vector<std::string> statuses(c.cells.size(), "not started");
     const nlohmann::json now = sweep_json(o->spec.spec, spec_text, g, o->sets, c.cells, statuses, "running");
-    if (!o->resume.empty()) {
+    if (!root) {
+      // the checks and sweep.json are rank 0's
+    } else if (!o->resume.empty()) {
       check_resumable(dir, now);
     } else if (fs::exists(dir / "sweep.json") && !o->force) {
       throw UsageError(fmt::format("'{}' already holds a sweep (sweep.json); choose another --out, pass --force to overwrite "
@@ -123,15 +127,12 @@ Action add_sweep_command(CLI::App& app, const GlobalOptions& g) {
     } else if (fs::exists(dir / "run.json")) {
       throw UsageError(fmt::format("'{}' holds a ppi infer run; a sweep needs a directory of its own", dir.string()));
     }
-    if (const int sig = stop_signal(); sig != 0) {
-      std::cerr << "ppi sweep: interrupted before the sweep started; nothing was written\n";
-      return 128 + sig;
-    }
     const auto write_state = [&](const std::string& status) {
+      if (!root) return;
       write_file_atomic(dir / "sweep.json", sweep_json(o->spec.spec, spec_text, g, o->sets, c.cells, statuses, status).dump(2) + "\n",
                         Durability::machine);
     };
-    if (o->force) {  // the cells of the sweep this one replaces
+    if (o->force && root) {  // the cells of the sweep this one replaces
       std::error_code ec;
       fs::remove_all(dir / "cells", ec);
     }
@@ -145,12 +146,11 @@ Action add_sweep_command(CLI::App& app, const GlobalOptions& g) {
     for (std::size_t i = 0; i < c.cells.size(); ++i) {
       const lang::SweepCell& cell = c.cells[i].cell;
       const fs::path cell_dir = dir / "cells" / cell.name;
-      const bool started = fs::exists(cell_dir / "run.json");
-      if (stop_signal() != 0 || (o->time_limit > 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() >= o->time_limit)) {
-        started_any = started_any || started;
-        continue;  // not started: stays so (a resume runs it)
-      }
-      if (!g.quiet && !g.json) std::cerr << fmt::format("ppi sweep: cell {} of {}: {} ({})\n", i + 1, c.cells.size(), cell.name, cell.label());
+      const bool started = root && fs::exists(cell_dir / "run.json");
+      // Stopping (a signal, the time limit): the cells not started stay so (a resume runs them).
+      const bool skip = root && (stop_signal() != 0 || (o->time_limit > 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() >= o->time_limit));
+      started_any = started_any || (skip && started);
+      if (!skip && !g.quiet && !g.json) std::cerr << fmt::format("ppi sweep: cell {} of {}: {} ({})\n", i + 1, c.cells.size(), cell.name, cell.label());
       RunRequest rq;
       rq.run = &runs[i];
       rq.registry = registry.get();
@@ -165,7 +165,9 @@ Action add_sweep_command(CLI::App& app, const GlobalOptions& g) {
       rq.started = t0;
       rq.cell = cell.name;
       rq.print_table = false;
+      rq.skip = skip;
       const RunOutcome r = run_in_directory(rq, g);
+      if (skip) continue;
       statuses[i] = r.status;
       started_any = true;
       write_state("running");
@@ -180,7 +182,7 @@ Action add_sweep_command(CLI::App& app, const GlobalOptions& g) {
     write_state(overall);
 
     // The combined report: every cell that has started (report::run_directories).
-    if (!started_any) return exit_code;
+    if (!started_any || !root) return exit_code;
     const report::ReportOutput rep = report::write_report({dir}, dir, {});
     if (!g.quiet)
       for (const auto& w : rep.warnings) std::cerr << "ppi: warning: " << w << "\n";

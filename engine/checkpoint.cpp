@@ -10,7 +10,9 @@ using nlohmann::json;
 
 MeanCi mean_ci_from(const json& j) { return {j.at("mean").get<double>(), j.at("ci95").get<double>(), j.at("n").get<int>()}; }
 
-json update_json(const UpdateRecord& r) {
+}  // namespace
+
+json to_json(const UpdateRecord& r) {
   return {{"trial", r.trial},
           {"update", r.update},
           {"n", r.n},
@@ -25,10 +27,11 @@ json update_json(const UpdateRecord& r) {
           {"world_states", r.world_states},
           {"policy_nodes", r.policy_nodes},
           {"fallbacks", r.fallbacks},
+          {"histories", r.histories},
           {"seconds", {r.seconds_inference, r.seconds_planning, r.seconds_test}}};
 }
 
-UpdateRecord update_from(const json& j) {
+UpdateRecord update_record_from_json(const json& j) {
   UpdateRecord r;
   r.trial = j.at("trial").get<int>();
   r.update = j.at("update").get<int>();
@@ -44,12 +47,15 @@ UpdateRecord update_from(const json& j) {
   r.world_states = j.at("world_states").get<double>();
   r.policy_nodes = j.at("policy_nodes").get<double>();
   r.fallbacks = j.at("fallbacks").get<int>();
+  r.histories = j.value("histories", -1);
   const json& s = j.at("seconds");
   r.seconds_inference = s.at(0).get<double>();
   r.seconds_planning = s.at(1).get<double>();
   r.seconds_test = s.at(2).get<double>();
   return r;
 }
+
+namespace {
 
 json reference_json(const ReferenceRecord& r) {
   return {{"trial", r.trial}, {"cumulative_reward", r.cumulative_reward}, {"test_return", ppi::to_json(r.test_return)},
@@ -71,7 +77,7 @@ json to_json(const MeanCi& m) { return {{"mean", m.mean}, {"ci95", m.ci95}, {"n"
 
 json to_json(const TrialRecord& r) {
   json updates = json::array();
-  for (const UpdateRecord& u : r.updates) updates.push_back(update_json(u));
+  for (const UpdateRecord& u : r.updates) updates.push_back(to_json(u));
   return {{"trial", r.trial},
           {"updates", updates},
           {"cumulative_reward", r.cumulative_reward},
@@ -86,7 +92,7 @@ json to_json(const TrialRecord& r) {
 TrialRecord trial_record_from_json(const json& j) {
   TrialRecord r;
   r.trial = j.at("trial").get<int>();
-  for (const json& u : j.at("updates")) r.updates.push_back(update_from(u));
+  for (const json& u : j.at("updates")) r.updates.push_back(update_record_from_json(u));
   r.cumulative_reward = j.at("cumulative_reward").get<double>();
   r.agent_steps = j.at("agent_steps").get<long long>();
   r.expert_steps = j.at("expert_steps").get<long long>();

@@ -36,6 +36,9 @@ struct TrialCheckpoint {
 /// {"mean", "ci95", "n"} (summary.json and the checkpoints).
 nlohmann::json to_json(const MeanCi& m);
 nlohmann::json to_json(const TrialRecord& r);
+/// One row of curves.csv with its timings (checkpoints, and the rows other MPI ranks send rank 0).
+nlohmann::json to_json(const UpdateRecord& r);
+UpdateRecord update_record_from_json(const nlohmann::json& j);
 TrialRecord trial_record_from_json(const nlohmann::json& j);
 
 /// Boost.Random's text state of `rng`, and back (std::runtime_error on a malformed state).

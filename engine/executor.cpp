@@ -212,7 +212,7 @@ InferenceResult run_inference(const InferenceProgram& program, const FactorGraph
     }
   }
   result.seconds_sampling = seconds_since(t_sampling);
-  if (result.interrupted) return result;
+  if (result.interrupted || options.chains_only) return result;
 
   // 2. plan(M) of every recorded world model.
   const bool weighs = std::any_of(program.phases.begin(), program.phases.end(),

@@ -52,6 +52,9 @@ struct ExecutorOptions {
   /// Warm starts: chain c continues from (*warm_start)[c] (InferenceResult::final_states of the
   /// update before); null or shorter: those chains start afresh.
   const std::vector<WarmStart>* warm_start = nullptr;
+  /// Step 1 only: the chains (their trace, samples and final states), no planning or weighting
+  /// (a resume replaying earlier updates to reach a warm start).
+  bool chains_only = false;
 };
 
 /// What a run of the program gives.

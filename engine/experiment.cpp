@@ -242,7 +242,10 @@ ExperimentResult run_experiment(const FactorGraph& graph, const InferenceProgram
       std::make_shared<const SolvedModel>(solve_plan_chain(world.pomdp, value_planners, derive_seed(seed, {kReferenceStream})));
   const SampleAgent true_agent = SampleAgent::of_models({ModelTracker(truth, truth_plan)}, {}, problem.rewards);
 
-  const int outer = std::max(1, std::min(options.threads, protocol.trials));
+  std::vector<int> mine;  // 0-based indices of the trials this process runs
+  for (int i = 0; i < protocol.trials; ++i)
+    if (!options.runs_trial || options.runs_trial(i + 1)) mine.push_back(i);
+  const int outer = std::max(1, std::min(options.threads, static_cast<int>(mine.size())));
   const int inner = std::max(1, options.threads / outer);
   std::mutex lock;
   std::vector<std::optional<TrialRecord>> trials(static_cast<std::size_t>(protocol.trials));
@@ -251,7 +254,8 @@ ExperimentResult run_experiment(const FactorGraph& graph, const InferenceProgram
   const Argument* warm_setting = program.settings.find("warm_start");
   const bool warm_start = warm_setting && warm_setting->value.text == "on";
 
-  parallel_for(protocol.trials, outer, [&](int index) {
+  parallel_for(static_cast<int>(mine.size()), outer, [&](int k) {
+    const int index = mine[static_cast<std::size_t>(k)];
     const int trial = index + 1;
     int update = 0;
     try {
@@ -268,7 +272,7 @@ ExperimentResult run_experiment(const FactorGraph& graph, const InferenceProgram
       SampleAgent agent = random_agent;
       // Inference, planning and the agent of update u on `data` (its own seed: the same result
       // whenever it runs, which is what lets a resume rebuild the agent instead of saving it).
-      const auto infer_update = [&](int u) {
+      const auto infer_update = [&](int u, bool chains_only = false) {
         auto inputs = std::make_shared<InferenceInputs>();
         inputs->data = data;
         inputs->problem = problem;
@@ -280,6 +284,7 @@ ExperimentResult run_experiment(const FactorGraph& graph, const InferenceProgram
         eo.plan_samples = !acts_with_policies(program);
         eo.interrupted = stop;
         if (warm_start) eo.warm_start = &warm;
+        eo.chains_only = chains_only;
         return run_inference(program, graph, registry, inputs, eo);
       };
       const auto checkpoint = [&](bool complete) {
@@ -320,6 +325,25 @@ ExperimentResult run_experiment(const FactorGraph& graph, const InferenceProgram
         world_rng = rng_from_state(c.world_rng);
         expert_rng = rng_from_state(c.expert_rng);
         act_rng = rng_from_state(c.act_rng);
+        if (update > 0 && warm_start) {
+          // Update u's chains started where update u-1's stopped: replay the chains of updates
+          // 1..u-1 on the data each saw (same seeds, same starts) to reach that state again.
+          const Dataset all = data;
+          for (int k = 1; k < update; ++k) {
+            const int h = rec.updates[static_cast<std::size_t>(k - 1)].histories;
+            if (h < 0 || static_cast<std::size_t>(h) > all.histories.size())
+              throw std::runtime_error("this checkpoint does not say how many histories each update saw (written by an older ppi)");
+            data.histories.assign(all.histories.begin(), all.histories.begin() + h);
+            const InferenceResult replay = infer_update(k, /*chains_only=*/true);
+            if (replay.interrupted) {
+              std::lock_guard<std::mutex> g(lock);
+              interrupted = true;
+              return;
+            }
+            warm = replay.final_states;
+          }
+          data = all;
+        }
         if (update > 0) {
           const InferenceResult res = infer_update(update);
           if (res.interrupted) {
@@ -327,6 +351,7 @@ ExperimentResult run_experiment(const FactorGraph& graph, const InferenceProgram
             interrupted = true;
             return;
           }
+          if (warm_start) warm = res.final_states;
           agent = agent_of(res, program, problem);
         }
         fallbacks_before = c.fallbacks_before;
@@ -369,6 +394,7 @@ ExperimentResult run_experiment(const FactorGraph& graph, const InferenceProgram
         row.expert_episodes = rec.expert_episodes;
         row.cumulative_reward = rec.cumulative_reward;
         row.fallbacks = agent.fallbacks() - fallbacks_before;
+        row.histories = static_cast<int>(data.histories.size());
         const InferenceResult res = infer_update(update);
         if (res.interrupted) {
           std::lock_guard<std::mutex> g(lock);

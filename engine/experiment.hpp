@@ -76,6 +76,7 @@ struct UpdateRecord {
   double world_states = -1;     ///< mean K of the sampled world models (-1: none)
   double policy_nodes = -1;     ///< mean K of the sampled controllers (-1: none)
   int fallbacks = 0;            ///< steps in which every model ruled out what happened (training, since the update before)
+  int histories = -1;           ///< histories (expert and agent) the update's inference saw (checkpoints only; -1: unknown)
   // Timing (run.json and the progress line only; never in curves.csv, which must not depend on the machine).
   double seconds_inference = 0, seconds_planning = 0, seconds_test = 0;
 };
@@ -135,8 +136,11 @@ struct ExperimentOptions {
   bool keep_samples = false;  ///< call on_samples
   /// Resume: the last checkpoint of every trial that has one (by trial number). A complete trial is
   /// taken as it is; a partial one continues from its update boundary, its agent rebuilt by
-  /// re-running that update's inference with the update's own seed. Not with warm_start = on.
+  /// re-running that update's inference with the update's own seed (with warm_start = on, the
+  /// chains of the updates before it are replayed first, to start where they stopped).
   const std::map<int, TrialCheckpoint>* resume = nullptr;
+  /// The trials this process runs (null: all); the others are another MPI rank's (engine/ranks.hpp).
+  std::function<bool(int trial)> runs_trial;
 };
 
 /// The environment and expert of a graph, built once per run.

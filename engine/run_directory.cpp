@@ -226,6 +226,7 @@ void RunDirectory::write_run_json(const std::string& status, const std::string& 
                       {"episode_end", info_.episode_end},
                       {"seed", info_.seed},
                       {"threads", info_.threads},
+                      {"ranks", info_.ranks},
                       {"command_line", info_.command_line},
                       {"overrides", info_.overrides},
                       {"protocol", {{"trials", info_.trials},
@@ -264,7 +265,20 @@ std::string RunDirectory::curves_csv(const std::vector<UpdateRecord>& rows) {
   return out;
 }
 
+std::string RunDirectory::trace_text(const UpdateTrace& trace) { return trace_rows(trace); }
+
+std::string RunDirectory::weights_text(const UpdateTrace& trace) {
+  std::string w;
+  for (std::size_t i = 0; i < trace.weights.size(); ++i)
+    w += fmt::format("{},{},{},{}\n", trace.update, i + 1, num(trace.log_weights[i]), num(trace.weights[i]));
+  return w;
+}
+
 void RunDirectory::update(const UpdateRecord& row, const UpdateTrace& trace) {
+  update(row, trace_text(trace), weights_text(trace));
+}
+
+void RunDirectory::update(const UpdateRecord& row, const std::string& trace_rows_text, const std::string& weights_rows_text) {
   std::lock_guard<std::mutex> g(lock_);
   rows_[{row.trial, row.update}] = row;
   seconds_inference_ += row.seconds_inference;
@@ -273,11 +287,8 @@ void RunDirectory::update(const UpdateRecord& row, const UpdateTrace& trace) {
   std::vector<UpdateRecord> rows;
   for (const auto& [k, r] : rows_) rows.push_back(r);
   write_file_atomic(dir_ / "curves.csv", curves_csv(rows));
-  append(dir_ / "trace" / fmt::format("trial-{}.csv", trace.trial), trace_header(), trace_rows(trace));
-  std::string w;
-  for (std::size_t i = 0; i < trace.weights.size(); ++i)
-    w += fmt::format("{},{},{},{}\n", trace.update, i + 1, num(trace.log_weights[i]), num(trace.weights[i]));
-  append(dir_ / "trace" / fmt::format("trial-{}-weights.csv", trace.trial), "update,sample,log_weight,weight\n", w);
+  append(dir_ / "trace" / fmt::format("trial-{}.csv", row.trial), trace_header(), trace_rows_text);
+  append(dir_ / "trace" / fmt::format("trial-{}-weights.csv", row.trial), "update,sample,log_weight,weight\n", weights_rows_text);
   write_run_json("running", "");
 }
 
@@ -329,8 +340,9 @@ void RunDirectory::trial(const TrialRecord& t) {
   write_run_json("running", "");
 }
 
-void RunDirectory::samples(int trial, int update, const InferenceResult& result) {
-  const fs::path d = dir_ / "samples" / fmt::format("trial-{}", trial) / fmt::format("update-{:02}", update);
+std::vector<std::pair<std::string, std::string>> RunDirectory::sample_files(int trial, int update, const InferenceResult& result) {
+  std::vector<std::pair<std::string, std::string>> files;
+  const std::string d = fmt::format("samples/trial-{}/update-{:02}/", trial, update);
   std::string weights = "sample,log_weight,weight,world_states,policy_nodes\n";
   const std::vector<double> w = result.weights();
   for (std::size_t i = 0; i < result.samples.size(); ++i) {
@@ -339,18 +351,34 @@ void RunDirectory::samples(int trial, int update, const InferenceResult& result)
     if (s.world) {
       std::ostringstream text;
       write_cassandra(text, s.world->pomdp);
-      write_file_atomic(d / fmt::format("model-{}.POMDP", stem), text.str());
+      files.emplace_back(d + fmt::format("model-{}.POMDP", stem), text.str());
       if (i < result.planned.size() && result.planned[i]) {
         const SolvedModel& plan = *result.planned[i];
-        if (plan.values) write_file_atomic(d / fmt::format("model-{}.policy.json", stem), plan.values->to_json(s.world->pomdp.action_names).dump() + "\n");
-        if (plan.controller) write_file_atomic(d / fmt::format("model-{}.fsc.json", stem), plan.controller->to_json_text() + "\n");
+        if (plan.values) files.emplace_back(d + fmt::format("model-{}.policy.json", stem), plan.values->to_json(s.world->pomdp.action_names).dump() + "\n");
+        if (plan.controller) files.emplace_back(d + fmt::format("model-{}.fsc.json", stem), plan.controller->to_json_text() + "\n");
       }
     }
-    if (s.policy) write_file_atomic(d / fmt::format("policy-{}.fsc.json", stem), s.policy->fsc.to_json_text() + "\n");
+    if (s.policy) files.emplace_back(d + fmt::format("policy-{}.fsc.json", stem), s.policy->fsc.to_json_text() + "\n");
     weights += fmt::format("{},{},{},{},{}\n", i + 1, num(s.log_weight), num(w[i]), s.world ? s.world->num_instantiated : -1,
                            s.policy ? s.policy->num_instantiated : -1);
   }
-  write_file_atomic(d / "weights.csv", weights);
+  files.emplace_back(d + "weights.csv", weights);
+  return files;
+}
+
+void RunDirectory::samples(int trial, int update, const InferenceResult& result) { write_files(sample_files(trial, update, result)); }
+
+void RunDirectory::write_files(const std::vector<std::pair<std::string, std::string>>& files) {
+  for (const auto& [rel, text] : files) {
+    if (rel.find("..") != std::string::npos || fs::path(rel).is_absolute())
+      throw std::runtime_error(fmt::format("refusing to write '{}' outside the run directory", rel));
+    write_file_atomic(dir_ / rel, text);
+  }
+}
+
+std::size_t RunDirectory::trials_done() {
+  std::lock_guard<std::mutex> g(lock_);
+  return trials_.size();
 }
 
 void RunDirectory::finish(const std::string& status, double seconds, const std::string& message) {

@@ -20,6 +20,7 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "engine/checkpoint.hpp"
@@ -40,6 +41,7 @@ struct RunInfo {
   std::vector<std::string> overrides;  ///< --set assignments (already in spec_text)
   std::uint64_t seed = 1;
   int threads = 1;
+  int ranks = 1;  ///< MPI ranks the trials were spread over
   /// The protocol's size, so a reader of an unfinished run can say what is missing.
   int trials = 0;
   long long iterations = 0, update_every = 0;
@@ -70,12 +72,23 @@ class RunDirectory {
   void checkpoint(TrialCheckpoint c);
 
   const std::filesystem::path& path() const { return dir_; }
+  /// Complete trials written so far (by every rank).
+  std::size_t trials_done();
   /// After every update: curves.csv, the trial's trace files, run.json.
   void update(const UpdateRecord& row, const UpdateTrace& trace);
+  /// The same with the trace files' new rows already rendered (trace_text, weights_text): how rank 0
+  /// writes the updates other MPI ranks send it.
+  void update(const UpdateRecord& row, const std::string& trace_rows, const std::string& weights_rows);
+  static std::string trace_text(const UpdateTrace& trace);
+  static std::string weights_text(const UpdateTrace& trace);
   /// After every trial: summary.json.
   void trial(const TrialRecord& trial);
   /// The samples of one update (--save-samples).
   void samples(int trial, int update, const InferenceResult& result);
+  /// The files of samples(): (path relative to the run directory, content).
+  static std::vector<std::pair<std::string, std::string>> sample_files(int trial, int update, const InferenceResult& result);
+  /// Writes files given relative to the run directory (paths leaving it are refused).
+  void write_files(const std::vector<std::pair<std::string, std::string>>& files);
   /// The end: status "complete", "interrupted", "time_limit" or "failed" (with the message), end
   /// time, seconds.
   void finish(const std::string& status, double seconds, const std::string& message = {});

@@ -12,6 +12,11 @@ target_compile_definitions(ppi_tests PRIVATE
   PPI_PROBLEMS_DIR="${PPI_SHARED_PROBLEMS_DIR}"
   PPI_EXE="$<TARGET_FILE:ppi>"
   PPI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The multi-rank tests run `mpirun -n K ppi ...` when this build has Open MPI (not under the
+# sanitizers: Open MPI's own allocations at MPI_Init read as leaks).
+if(PPI_HAVE_MPI AND NOT PPI_SANITIZE)
+  target_compile_definitions(ppi_tests PRIVATE PPI_MPIRUN="${MPIEXEC_EXECUTABLE}")
+endif()
 add_dependencies(ppi_tests ppi)
 # Tests tagged [slow] run in CI through a second ctest label, not in the quick default loop.
 catch_discover_tests(ppi_tests TEST_SPEC "~[slow]" PROPERTIES LABELS quick)

@@ -296,6 +296,35 @@ TEST_CASE("ppi infer --resume after 20 SIGKILLs at random points gives the files
   fs::remove_all(dir);
 }
 
+TEST_CASE("ppi infer --resume of a warm-started run replays the chains and gives the files of a run never stopped", "[cli][infer]") {
+  const fs::path ref = fresh("resume_warm_ref"), dir = fresh("resume_warm_killed");
+  const std::string spec = example("tiger.ppl");
+  const std::string warm = kResumeRun + " --set infer.warm_start=on";
+  REQUIRE(run_ppi("infer " + spec + " --out " + ref.string() + warm).status == 0);
+  FixedSequence kill_points(4242);
+  int kills = 0;
+  while (kills < 6) {
+    const bool started = fs::exists(dir / "run.json");
+    const int status = run_and_kill("infer " + spec + (started ? " --resume " : " --out ") + dir.string() + warm, 0.3 + 1.2 * kill_points.next());
+    if (status == 128 + SIGKILL) {
+      ++kills;
+      continue;
+    }
+    REQUIRE(status == 0);
+    fs::remove_all(dir);
+  }
+  const auto last = run_ppi("infer " + spec + (fs::exists(dir / "run.json") ? " --resume " : " --out ") + dir.string() + warm);
+  INFO(last.err);
+  REQUIRE(last.status == 0);
+  for (const char* f : {"curves.csv", "summary.json", "table.md", "trace/trial-1.csv", "trace/trial-2.csv", "trace/trial-2-weights.csv"}) {
+    INFO(f);
+    CHECK(slurp(dir / f) == slurp(ref / f));
+  }
+  CHECK(nlohmann::json::parse(slurp(dir / "run.json"))["resumes"].get<int>() >= 1);
+  fs::remove_all(ref);
+  fs::remove_all(dir);
+}
+
 TEST_CASE("ppi infer --resume refuses another spec, seed or a complete run's second pass is only its report", "[cli][infer]") {
   const fs::path dir = fresh("resume_refuse");
   const std::string spec = example("tiger.ppl");

@@ -1,0 +1,144 @@
+// `mpirun -n K ppi infer|sweep`: trials spread over K ranks, rank 0 writing, the result files
+// byte-identical to a single-process run with the same seed (2 and 3 ranks on one machine with
+// --oversubscribe). Built only with Open MPI (PPI_MPIRUN) and not under the sanitizers.
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include <csignal>
+#include <fstream>
+#include <filesystem>
+#include <string>
+
+#include "app/app_runner.hpp"
+
+namespace fs = std::filesystem;
+
+#ifdef PPI_MPIRUN
+
+namespace {
+
+const std::string kSpec =
+    "experiment { trials = 5; iterations = 150; update_every = 50; episode_cap = 20; test_episodes = 4; }\n"
+    "plan pbvi(beliefs = 30, backups = 5);\n";
+
+fs::path write_spec(const fs::path& dir, const std::string& name, const std::string& text) {
+  const fs::path p = dir / name;
+  std::ofstream(p) << text;
+  return p;
+}
+
+/// `mpirun -n K ppi ARGS` on this machine (as root too: CI runs as root).
+RunResult run_mpi(int ranks, const std::string& args) {
+  const std::string cmd = "env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 " +
+                          std::string(PPI_MPIRUN) + " -n " + std::to_string(ranks) + " --oversubscribe " + std::string(PPI_EXE) + " " + args;
+  const fs::path out = fs::temp_directory_path() / ("ppi_mpi_out_" + std::to_string(::getpid()));
+  const fs::path err = fs::temp_directory_path() / ("ppi_mpi_err_" + std::to_string(::getpid()));
+  const int raw = std::system((cmd + " </dev/null >" + out.string() + " 2>" + err.string()).c_str());
+  RunResult r;
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
+  r.out = slurp(out);
+  r.err = slurp(err);
+  fs::remove(out);
+  fs::remove(err);
+  return r;
+}
+
+/// The files of a run that must not depend on how it ran.
+std::vector<std::string> run_files(int trials) {
+  std::vector<std::string> out = {"curves.csv", "summary.json", "table.md", "table.csv"};
+  for (int t = 1; t <= trials; ++t) {
+    out.push_back("trace/trial-" + std::to_string(t) + ".csv");
+    out.push_back("trace/trial-" + std::to_string(t) + "-weights.csv");
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("mpirun -n 2 and -n 3 ppi infer write the files of a single-process run", "[cli][mpi]") {
+  const fs::path d = fresh_dir("ppi_mpi_infer");
+  const fs::path spec = write_spec(d, "run.ppl", kSpec + "infer joint { burnin = 10; samples = 4; thin = 2; }\n");
+  REQUIRE(run_ppi("infer " + spec.string() + " --out " + (d / "single").string() + " -q --save-samples").status == 0);
+  for (int ranks : {2, 3}) {
+    const fs::path out = d / ("ranks" + std::to_string(ranks));
+    const auto r = run_mpi(ranks, "infer " + spec.string() + " --out " + out.string() + " --save-samples");
+    INFO(ranks << " ranks: " << r.err);
+    REQUIRE(r.status == 0);
+    CHECK_THAT(r.out, Catch::Contains("| tiger | 5 | cumulative |"));  // rank 0 prints the table, once
+    CHECK(r.out.find("| tiger | 5 | cumulative |") == r.out.rfind("| tiger | 5 | cumulative |"));
+    for (const std::string& f : run_files(5)) {
+      INFO(f);
+      CHECK(slurp(out / f) == slurp(d / "single" / f));
+    }
+    // Every trial's checkpoint and saved samples reached rank 0.
+    for (int t = 1; t <= 5; ++t) CHECK(fs::exists(out / "checkpoint" / ("trial-" + std::to_string(t) + ".json")));
+    CHECK(slurp(out / "samples" / "trial-5" / "update-02" / "weights.csv") == slurp(d / "single" / "samples" / "trial-5" / "update-02" / "weights.csv"));
+    CHECK(slurp(out / "samples" / "trial-2" / "update-01" / "model-001.POMDP") ==
+          slurp(d / "single" / "samples" / "trial-2" / "update-01" / "model-001.POMDP"));
+    const auto run = nlohmann::json::parse(slurp(out / "run.json"));
+    CHECK(run["ranks"] == ranks);
+    CHECK(run["status"] == "complete");
+  }
+  fs::remove_all(d);
+}
+
+TEST_CASE("mpirun -n 2 and -n 3 ppi sweep write the files of a single-process sweep", "[cli][mpi]") {
+  const fs::path d = fresh_dir("ppi_mpi_sweep");
+  const fs::path spec = write_spec(d, "grid.ppl", kSpec + "sweep { environment = tiger, shuttle; infer = ipomdp(burnin = 10, samples = 4, thin = 2), em(restarts = 1); }\n");
+  REQUIRE(run_ppi("sweep " + spec.string() + " --out " + (d / "single").string() + " -q").status == 0);
+  for (int ranks : {2, 3}) {
+    const fs::path out = d / ("ranks" + std::to_string(ranks));
+    const auto r = run_mpi(ranks, "sweep " + spec.string() + " --out " + out.string() + " -q");
+    INFO(ranks << " ranks: " << r.err);
+    REQUIRE(r.status == 0);
+    CHECK(slurp(out / "table.md") == slurp(d / "single" / "table.md"));
+    for (const char* cell : {"tiger-ipomdp", "tiger-em", "shuttle-ipomdp", "shuttle-em"})
+      for (const std::string& f : run_files(5)) {
+        INFO(cell << "/" << f);
+        CHECK(slurp(out / "cells" / cell / f) == slurp(d / "single" / "cells" / cell / f));
+      }
+    CHECK(nlohmann::json::parse(slurp(out / "sweep.json"))["status"] == "complete");
+  }
+  fs::remove_all(d);
+}
+
+TEST_CASE("mpirun ppi infer stopped, then resumed on another number of ranks, gives the single-process files", "[cli][mpi]") {
+  const fs::path d = fresh_dir("ppi_mpi_resume");
+  const std::string longer = "experiment { trials = 5; iterations = 900; update_every = 50; episode_cap = 20; test_episodes = 4; }\n"
+                             "plan pbvi(beliefs = 30, backups = 5);\ninfer ipomdp { burnin = 100; samples = 10; thin = 3; }\n";
+  const fs::path spec = write_spec(d, "run.ppl", longer);
+  REQUIRE(run_ppi("infer " + spec.string() + " --out " + (d / "single").string() + " -q").status == 0);
+  const fs::path out = d / "stopped";
+  // SIGTERM to mpirun reaches every rank; what rank 0 has written is a resumable run. The first
+  // stop that leaves an unfinished run is resumed.
+  bool stopped = false;
+  for (const char* after : {"1.2", "2.5", "4"}) {
+    fs::remove_all(out);
+    const std::string cmd = "env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 timeout -s TERM " + std::string(after) + " " +
+                            std::string(PPI_MPIRUN) + " -n 3 --oversubscribe " + std::string(PPI_EXE) + " infer " + spec.string() +
+                            " --out " + out.string() + " -q </dev/null >/dev/null 2>&1";
+    std::system(cmd.c_str());
+    if (fs::exists(out / "run.json") && nlohmann::json::parse(slurp(out / "run.json"))["status"] != "complete") {
+      stopped = true;
+      break;
+    }
+  }
+  REQUIRE(stopped);
+  const auto r = run_mpi(2, "infer " + spec.string() + " --resume " + out.string() + " -q");
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  for (const std::string& f : run_files(5)) {
+    INFO(f);
+    CHECK(slurp(out / f) == slurp(d / "single" / f));
+  }
+  CHECK(nlohmann::json::parse(slurp(out / "run.json"))["resumes"] == 1);
+  fs::remove_all(d);
+}
+
+TEST_CASE("mpirun: commands other than infer and sweep run on rank 0 alone", "[cli][mpi]") {
+  const auto r = run_mpi(2, "problems");
+  CHECK(r.status == 0);
+  CHECK(r.out == run_ppi("problems").out);  // printed once
+}
+
+#endif  // PPI_MPIRUN
