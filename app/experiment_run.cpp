@@ -38,218 +38,272 @@ CompiledRun with_overrides(lang::CheckedSpec checked, FactorGraph graph, Inferen
 
 namespace {
 
-/// A rank other than 0 of an mpirun job: its share of the trials, every event sent to rank 0.
-RunOutcome run_as_worker(const RunRequest& rq, const GlobalOptions& g) {
-  const auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - rq.started).count(); };
-  const RunGoAhead go = broadcast_go_ahead({});
-  if (!go.go) return {"not started", kExitOk, elapsed()};
-  ExperimentOptions options;
-  options.seed = g.seed;
-  options.threads = g.threads;
-  options.keep_samples = rq.save_samples;
-  options.resume = &go.checkpoints;
-  options.runs_trial = rank_runs_trial;
-  const ExperimentObserver observer = forwarding_observer([] { return stop_signal() != 0; },
-                                                          [&] { return stop_signal() != 0 || (rq.time_limit > 0 && elapsed() >= rq.time_limit); });
-  bool interrupted = false;
-  std::string failure;
-  try {
-    interrupted = run_experiment(rq.run->graph, rq.run->program, *rq.registry, options, observer).interrupted;
-  } catch (const std::exception& e) {
-    failure = e.what();
-  }
-  send_done(interrupted, failure);
-  if (!failure.empty()) return {"failed", kExitRuntime, elapsed()};
-  const int sig = stop_signal();
-  return {interrupted ? (sig != 0 ? "interrupted" : "time_limit") : "complete", interrupted && sig != 0 ? 128 + sig : kExitOk, elapsed()};
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-/// Rank 0 tells the other ranks (if any) not to start this run.
-void call_off() {
-  if (Ranks::distributed()) broadcast_go_ahead({});
-}
+std::string who_of(const RunRequest& rq) { return rq.cell.empty() ? "ppi infer" : fmt::format("ppi sweep: {}", rq.cell); }
 
-}  // namespace
-
-RunOutcome run_in_directory(const RunRequest& rq, const GlobalOptions& g) {
-  if (Ranks::rank() != 0) return run_as_worker(rq, g);
-  if (rq.skip) {
-    call_off();
-    return {"not started", kExitOk, 0};
-  }
+/// run.json's metadata of the request.
+RunInfo run_info(const RunRequest& rq, const GlobalOptions& g) {
   const CompiledRun& c = *rq.run;
-  const Registry& registry = *rq.registry;
-  const FactorGraph& graph = c.graph;
-  const auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - rq.started).count(); };
-  const std::string who = rq.cell.empty() ? "ppi infer" : fmt::format("ppi sweep: {}", rq.cell);
-
   RunInfo info;
   info.spec_path = rq.spec_path;
   info.spec_text = lang::format_spec(lang::to_ast(c.checked));
   info.approach = c.program.approach;
   info.paper = c.program.paper;
   info.variant = rq.variant;
-  info.environment = format_call(graph.environment.value);
+  info.environment = format_call(c.graph.environment.value);
   info.seed = g.seed;
   info.threads = g.threads;
   info.ranks = Ranks::size();
   info.command_line = g.command_line;
   info.overrides = rq.overrides;
   info.program = c.program.to_json();
-  info.graph = graph.to_json();
-  const Protocol protocol = Protocol::from(graph.experiment);
-  set_protocol(info, protocol, graph.has_variable(kVarExpertObservations));
+  info.graph = c.graph.to_json();
+  const Protocol protocol = Protocol::from(c.graph.experiment);
+  set_protocol(info, protocol, c.graph.has_variable(kVarExpertObservations));
   info.time_limit = rq.time_limit;
-  {
-    const World w = make_world(graph, registry, protocol.domain_episode_end);
-    info.episode_end = w.episode_end.describe(w.pomdp);
+  const World w = make_world(c.graph, *rq.registry, protocol.domain_episode_end);
+  info.episode_end = w.episode_end.describe(w.pomdp);
+  return info;
+}
+
+/// A resume of a run that completed (perhaps killed while writing its report): its report is
+/// rewritten and nothing runs.
+bool complete_already(const RunRequest& rq, const GlobalOptions& g) {
+  if (rq.mode != RunRequest::Mode::resume) return false;
+  const auto old = read_file(rq.dir / "run.json");
+  const nlohmann::json j = old ? nlohmann::json::parse(*old, nullptr, false) : nlohmann::json();
+  if (!j.is_object() || j.value("status", "") != "complete") return false;
+  if (rq.write_report) {
+    const report::ReportOutput rep = report::write_report({rq.dir}, rq.dir, {});
+    if (!g.quiet) std::cerr << fmt::format("{}: {} holds a complete run; its report is rewritten\n", who_of(rq), rq.dir.string());
+    if (!g.quiet && !g.json && rq.print_table) std::cout << rep.table.markdown();
   }
-  const bool resume = rq.mode == RunRequest::Mode::resume;
-  if (const int sig = stop_signal(); sig != 0) {  // before anything was written: nothing to keep
-    call_off();
-    std::cerr << fmt::format("{}: interrupted before the run started; nothing was written\n", who);
-    return {"interrupted", 128 + sig, elapsed()};
-  }
-  if (resume) {  // a run that completed (perhaps killed while writing its report): only the report
-    const auto old = read_file(rq.dir / "run.json");
-    const nlohmann::json j = old ? nlohmann::json::parse(*old, nullptr, false) : nlohmann::json();
-    if (j.is_object() && j.value("status", "") == "complete") {
-      call_off();
-      if (rq.write_report) {
-        const report::ReportOutput rep = report::write_report({rq.dir}, rq.dir, {});
-        if (!g.quiet) std::cerr << fmt::format("{}: {} holds a complete run; its report is rewritten\n", who, rq.dir.string());
-        if (!g.quiet && !g.json && rq.print_table) std::cout << rep.table.markdown();
-      }
-      return {"complete", kExitOk, elapsed()};
-    }
-  }
-  std::optional<RunDirectory> opened;
-  try {
-    if (resume)
-      opened.emplace(rq.dir, info, RunDirectory::Resume{});
+  return true;
+}
+
+/// Rank 0's side of one run from opening its directory to its end: the directory, the progress
+/// display, the observer of this rank's trials and the sink of the other ranks'.
+class OpenRun {
+ public:
+  /// `live`: a terminal's redrawn line is allowed (one run at a time on the screen).
+  OpenRun(const RunRequest& rq, const GlobalOptions& g, bool live)
+      : rq_(rq), g_(g), protocol_(Protocol::from(rq.run->graph.experiment)), who_(who_of(rq)) {
+    const RunInfo info = run_info(rq, g);
+    if (rq.mode == RunRequest::Mode::resume)
+      run_.emplace(rq.dir, info, RunDirectory::Resume{});
     else
-      opened.emplace(rq.dir, info, rq.mode == RunRequest::Mode::force);
-  } catch (...) {
-    call_off();
-    throw;
-  }
-  RunDirectory& run = *opened;
-  if (Ranks::distributed()) broadcast_go_ahead({true, resume ? run.checkpoints() : std::map<int, TrialCheckpoint>{}});
-
-  const bool progress = !g.quiet && !g.json;
-  if (progress)
-    std::cerr << fmt::format("{}: {} on {}, {} trial{} × {} interactions; writing {}\n", who, info.approach, info.environment,
-                             protocol.trials, protocol.trials == 1 ? "" : "s", protocol.iterations, rq.dir.string());
-  std::optional<Progress> shown;
-  if (progress) shown.emplace(std::cerr, ::isatty(STDERR_FILENO) == 1, protocol.trials, protocol.iterations);
-  std::atomic<bool> told = false;  // the stop has been announced (polled from the trials' threads)
-  const auto announce = [&](const std::string& what) {
-    if (!progress || told.exchange(true)) return;
-    shown->note(what);
-  };
-  const auto time_up = [&] { return rq.time_limit > 0 && elapsed() >= rq.time_limit; };
-  ExperimentObserver observer;
-  observer.interrupted = [&] {
-    if (stop_signal() == 0) return false;
-    announce(fmt::format("{}: stopping: the update in flight is abandoned, every finished one is kept (again: end at once)", who));
-    return true;
-  };
-  observer.stop_after_update = [&] {
-    if (stop_signal() != 0) return true;
-    if (!time_up()) return false;
-    announce(fmt::format("{}: the time limit ({} s) has passed: stopping at this update", who, rq.time_limit));
-    return true;
-  };
-  std::mutex out_lock;  // --json lines come from this rank's trials and the receiver of the others'
-  const auto on_row = [&](const UpdateRecord& row) {
-    if (shown) shown->update(row);
-    if (g.json) {
-      std::lock_guard<std::mutex> held(out_lock);
-      nlohmann::json j{{"trial", row.trial},
-                       {"update", row.update},
-                       {"n", row.n},
-                       {"expert_steps", row.expert_steps},
-                       {"test_return", row.test_return.mean},
-                       {"test_return_ci95", row.test_return.ci95},
-                       {"cumulative_reward", row.cumulative_reward}};
-      if (!rq.cell.empty()) j["cell"] = rq.cell;
-      std::cout << j.dump() << std::endl;
+      run_.emplace(rq.dir, info, rq.mode == RunRequest::Mode::force);
+    progress_ = !g.quiet && !g.json;
+    if (!progress_) return;
+    std::cerr << fmt::format("{}: {} on {}, {} trial{} × {} interactions; writing {}\n", who_, info.approach, info.environment,
+                             protocol_.trials, protocol_.trials == 1 ? "" : "s", protocol_.iterations, rq.dir.string());
+    shown_.emplace(std::cerr, live && ::isatty(STDERR_FILENO) == 1, protocol_.trials, protocol_.iterations,
+                   live ? std::string() : rq.cell.empty() ? std::string() : rq.cell + ": ");
+    if (rq.mode != RunRequest::Mode::resume) return;
+    int done = 0;
+    for (const auto& [t, cp] : run_->checkpoints()) {
+      done += cp.complete ? 1 : 0;
+      shown_->restore(t, cp.n, cp.complete);
     }
-  };
-  observer.on_update = [&](const UpdateRecord& row, const UpdateTrace& trace) {
-    run.update(row, trace);
-    on_row(row);
-  };
-  observer.on_trial = [&](const TrialRecord& t) {
-    run.trial(t);
-    if (shown) shown->trial_done(t.trial);
-  };
-  observer.on_samples = [&](int trial, int update, const InferenceResult& res) { run.samples(trial, update, res); };
-  observer.on_checkpoint = [&](const TrialCheckpoint& cp) { run.checkpoint(cp); };
+    shown_->note(fmt::format("{}: resuming {}: {} of {} trials complete, {} with updates done", who_, rq.dir.string(), done,
+                             protocol_.trials, run_->checkpoints().size() - static_cast<std::size_t>(done)));
+  }
 
-  ExperimentOptions options;
-  options.seed = g.seed;
-  options.threads = g.threads;
-  options.keep_samples = rq.save_samples;
-  if (Ranks::distributed()) options.runs_trial = rank_runs_trial;
-  if (resume) {
-    options.resume = &run.checkpoints();
-    if (progress) {
-      int done = 0;
-      for (const auto& [t, cp] : run.checkpoints()) {
-        done += cp.complete ? 1 : 0;
-        shown->restore(t, cp.n, cp.complete);
+  const std::map<int, TrialCheckpoint>& checkpoints() const {
+    static const std::map<int, TrialCheckpoint> none;
+    return rq_.mode == RunRequest::Mode::resume ? run_->checkpoints() : none;
+  }
+
+  ExperimentObserver observer() {
+    ExperimentObserver o;
+    o.interrupted = [this] {
+      if (stop_signal() == 0) return false;
+      announce(fmt::format("{}: stopping: the update in flight is abandoned, every finished one is kept (again: end at once)", who_));
+      return true;
+    };
+    o.stop_after_update = [this] {
+      if (stop_signal() != 0) return true;
+      if (!(rq_.time_limit > 0 && seconds_since(rq_.started) >= rq_.time_limit)) return false;
+      announce(fmt::format("{}: the time limit ({} s) has passed: stopping at this update", who_, rq_.time_limit));
+      return true;
+    };
+    o.on_update = [this](const UpdateRecord& row, const UpdateTrace& trace) {
+      run_->update(row, trace);
+      on_row(row);
+    };
+    o.on_trial = [this](const TrialRecord& t) {
+      run_->trial(t);
+      on_trial(t.trial);
+    };
+    o.on_samples = [this](int trial, int update, const InferenceResult& res) { run_->samples(trial, update, res); };
+    o.on_checkpoint = [this](const TrialCheckpoint& cp) { run_->checkpoint(cp); };
+    return o;
+  }
+
+  RemoteSink sink() {
+    return {&*run_, [this](const UpdateRecord& row) { on_row(row); }, [this](int trial) { on_trial(trial); }};
+  }
+
+  /// Writes the status (and the report); `interrupted` by a signal or the time limit, or `failure`.
+  RunOutcome finish(bool interrupted, const std::string& failure) {
+    if (shown_) shown_->finish();
+    const double secs = seconds_since(rq_.started);
+    if (!failure.empty()) {
+      run_->finish("failed", secs, failure);
+      std::cerr << fmt::format("ppi: error: {}\n", failure);
+      return {"failed", kExitRuntime, secs};
+    }
+    const int sig = stop_signal();
+    const std::string status = !interrupted ? "complete" : sig != 0 ? "interrupted" : "time_limit";
+    run_->finish(status, secs);
+    const int exit_code = status == "interrupted" ? 128 + sig : kExitOk;
+    if (!g_.quiet && status != "complete")
+      std::cerr << fmt::format("{}: {} after {:.1f} s: {} of {} trials complete; {} keeps every finished update\n", who_,
+                               status == "interrupted" ? (sig == SIGTERM ? "stopped by SIGTERM" : "interrupted")
+                                                       : "stopped at the time limit",
+                               secs, run_->trials_done(), protocol_.trials, rq_.dir.string());
+    if (!rq_.write_report) return {status, exit_code, secs};
+    // The report of this run (the same code as ppi report): a missing gnuplot costs the plots only.
+    const report::ReportOutput rep = report::write_report({rq_.dir}, rq_.dir, {});
+    if (!g_.quiet)
+      for (const auto& w : rep.warnings) std::cerr << "ppi: warning: " << w << "\n";
+    if (!g_.quiet && !g_.json && rq_.print_table) {
+      std::cout << rep.table.markdown();
+      std::cout << fmt::format("\nWrote {} ({:.1f} s): table.md, curves.png, report.html, ...\n", rq_.dir.string(), secs);
+    }
+    return {status, exit_code, secs};
+  }
+
+ private:
+  void announce(const std::string& what) {
+    if (!progress_ || told_.exchange(true)) return;
+    shown_->note(what);
+  }
+  void on_row(const UpdateRecord& row) {
+    if (shown_) shown_->update(row);
+    if (!g_.json) return;
+    nlohmann::json j{{"trial", row.trial},
+                     {"update", row.update},
+                     {"n", row.n},
+                     {"expert_steps", row.expert_steps},
+                     {"test_return", row.test_return.mean},
+                     {"test_return_ci95", row.test_return.ci95},
+                     {"cumulative_reward", row.cumulative_reward}};
+    if (!rq_.cell.empty()) j["cell"] = rq_.cell;
+    std::lock_guard<std::mutex> held(out_lock());  // lines come from trial threads and the receiver
+    std::cout << j.dump() << std::endl;
+  }
+  void on_trial(int trial) {
+    if (shown_) shown_->trial_done(trial);
+  }
+  static std::mutex& out_lock() {
+    static std::mutex m;
+    return m;
+  }
+
+  const RunRequest& rq_;
+  const GlobalOptions& g_;
+  const Protocol protocol_;
+  const std::string who_;
+  std::optional<RunDirectory> run_;
+  bool progress_ = false;
+  std::optional<Progress> shown_;
+  std::atomic<bool> told_ = false;  // the stop has been announced (polled from the trials' threads)
+};
+
+}  // namespace
+
+std::vector<RunOutcome> run_in_directories(const std::vector<RunRequest>& requests, const GlobalOptions& g) {
+  const std::size_t n = requests.size();
+  const bool root = Ranks::rank() == 0;
+  std::vector<RunOutcome> out(n);
+  // Rank 0 decides which runs go, and opens their directories (all of them before any trial runs:
+  // another rank's trial of any of them may report first).
+  std::vector<std::unique_ptr<OpenRun>> open(n);
+  std::vector<RunGoAhead> plan(n);
+  if (root) {
+    try {
+      for (std::size_t i = 0; i < n; ++i) {
+        const RunRequest& rq = requests[i];
+        out[i] = {"not started", kExitOk, 0};
+        if (rq.skip) continue;
+        if (const int sig = stop_signal(); sig != 0) {  // before anything was written: nothing to keep
+          std::cerr << fmt::format("{}: interrupted before the run started; nothing was written\n", who_of(rq));
+          out[i] = {"interrupted", 128 + sig, seconds_since(rq.started)};
+          continue;
+        }
+        if (complete_already(rq, g)) {
+          out[i] = {"complete", kExitOk, seconds_since(rq.started)};
+          continue;
+        }
+        open[i] = std::make_unique<OpenRun>(rq, g, n == 1);
+        plan[i] = {true, open[i]->checkpoints()};
       }
-      shown->note(fmt::format("{}: resuming {}: {} of {} trials complete, {} with updates done", who, rq.dir.string(), done,
-                              protocol.trials, run.checkpoints().size() - static_cast<std::size_t>(done)));
+    } catch (...) {  // a directory that cannot be opened: no rank starts anything
+      if (Ranks::distributed()) broadcast_go_ahead(std::vector<RunGoAhead>(n));
+      throw;
     }
   }
-  // The other ranks' trials arrive on a thread of their own while this rank runs its share.
+  if (Ranks::distributed()) plan = broadcast_go_ahead(plan);
+
+  // Whole trials dealt out over the ranks in order: the k-th trial of the runs that go is rank k mod K's.
+  std::vector<std::map<int, int>> owner(n);
+  for (std::size_t i = 0, k = 0; i < n; ++i)
+    if (plan[i].go)
+      for (int t = 1; t <= Protocol::from(requests[i].run->graph.experiment).trials; ++t) owner[i][t] = static_cast<int>(k++ % Ranks::size());
+
   RemoteOutcome remote;
   std::thread receiver;
-  if (Ranks::distributed())
-    receiver = std::thread([&] {
-      remote = receive_remote_events({&run, on_row, [&](int trial) {
-                                        if (shown) shown->trial_done(trial);
-                                      }});
-    });
-  ExperimentResult result;
-  std::string failure;
-  try {
-    result = run_experiment(graph, c.program, registry, options, observer);
-  } catch (const std::exception& e) {
-    failure = e.what();
+  if (root && Ranks::distributed()) {
+    std::vector<RemoteSink> sinks(n);
+    for (std::size_t i = 0; i < n; ++i)
+      if (open[i]) sinks[i] = open[i]->sink();
+    receiver = std::thread([&remote, sinks] { remote = receive_remote_events(sinks); });
+  }
+  std::vector<CellOutcome> mine(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!plan[i].go) continue;
+    const RunRequest& rq = requests[i];
+    const auto& own = owner[i];
+    if (std::none_of(own.begin(), own.end(), [](const auto& p) { return p.second == Ranks::rank(); })) continue;
+    ExperimentOptions options;
+    options.seed = g.seed;
+    options.threads = g.threads;
+    options.keep_samples = rq.save_samples;
+    options.resume = root ? &open[i]->checkpoints() : &plan[i].checkpoints;
+    options.runs_trial = [&own](int t) { return own.at(t) == Ranks::rank(); };
+    const ExperimentObserver observer =
+        root ? open[i]->observer()
+             : forwarding_observer(static_cast<int>(i), [] { return stop_signal() != 0; },
+                                   [&rq] { return stop_signal() != 0 || (rq.time_limit > 0 && seconds_since(rq.started) >= rq.time_limit); });
+    try {
+      mine[i].interrupted = run_experiment(rq.run->graph, rq.run->program, *rq.registry, options, observer).interrupted;
+    } catch (const std::exception& e) {
+      mine[i].failure = e.what();
+    }
+  }
+  if (!root) {
+    send_done(mine);
+    for (std::size_t i = 0; i < n; ++i)  // what this rank saw (rank 0 reports the run's own status)
+      out[i] = {!plan[i].go ? "not started" : !mine[i].failure.empty() ? "failed" : mine[i].interrupted ? "interrupted" : "complete",
+                mine[i].failure.empty() ? kExitOk : kExitRuntime, seconds_since(requests[i].started)};
+    return out;
   }
   if (receiver.joinable()) receiver.join();
-  for (const std::string& f : remote.failures) failure += (failure.empty() ? "" : "; ") + f;
-  result.interrupted = result.interrupted || remote.interrupted;
-  if (!failure.empty()) {
-    if (shown) shown->finish();
-    run.finish("failed", elapsed(), failure);
-    std::cerr << fmt::format("ppi: error: {}\n", failure);
-    return {"failed", kExitRuntime, elapsed()};
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!open[i]) continue;
+    std::string failure = mine[i].failure;
+    if (i < remote.cells.size())
+      for (const std::string& f : remote.cells[i].failures) failure += (failure.empty() ? "" : "; ") + f;
+    const bool interrupted = mine[i].interrupted || (i < remote.cells.size() && remote.cells[i].interrupted);
+    out[i] = open[i]->finish(interrupted, failure);
   }
-  if (shown) shown->finish();
-  const double secs = elapsed();
-  const int sig = stop_signal();
-  const std::string status = !result.interrupted ? "complete" : sig != 0 ? "interrupted" : "time_limit";
-  run.finish(status, secs);
-  const int exit_code = status == "interrupted" ? 128 + sig : kExitOk;
-  if (!g.quiet && status != "complete")
-    std::cerr << fmt::format("{}: {} after {:.1f} s: {} of {} trials complete; {} keeps every finished update\n", who,
-                             status == "interrupted" ? (sig == SIGTERM ? "stopped by SIGTERM" : "interrupted")
-                                                     : "stopped at the time limit",
-                             secs, run.trials_done(), protocol.trials, rq.dir.string());
-  if (!rq.write_report) return {status, exit_code, secs};
-  // The report of this run (the same code as ppi report): a missing gnuplot costs the plots only.
-  const report::ReportOutput rep = report::write_report({rq.dir}, rq.dir, {});
-  if (!g.quiet)
-    for (const auto& w : rep.warnings) std::cerr << "ppi: warning: " << w << "\n";
-  if (!g.quiet && !g.json && rq.print_table) {
-    std::cout << rep.table.markdown();
-    std::cout << fmt::format("\nWrote {} ({:.1f} s): table.md, curves.png, report.html, ...\n", rq.dir.string(), secs);
-  }
-  return {status, exit_code, secs};
+  return out;
 }
+
+RunOutcome run_in_directory(const RunRequest& request, const GlobalOptions& g) { return run_in_directories({request}, g).front(); }
 
 }  // namespace ppi::cli

@@ -56,5 +56,9 @@ struct RunOutcome {
 /// Under `mpirun -n K` every rank calls it with the same request: rank 0 decides and writes,
 /// the others run their trials (engine/distributed_run.hpp) and return what they saw.
 RunOutcome run_in_directory(const RunRequest& request, const GlobalOptions& g);
+/// Several runs (a sweep's cells) at once: rank 0 opens every directory first, then the trials of all
+/// of them are dealt out over the ranks in order (a run's trials may run on every rank at once), and
+/// each run ends as run_in_directory's would. With one rank the runs still go one after another.
+std::vector<RunOutcome> run_in_directories(const std::vector<RunRequest>& requests, const GlobalOptions& g);
 
 }  // namespace ppi::cli

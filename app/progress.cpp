@@ -14,8 +14,8 @@ std::string format_duration(double seconds) {
   return fmt::format("{}h{:02}m", s / 3600, (s % 3600) / 60);
 }
 
-Progress::Progress(std::ostream& out, bool terminal, int trials, long long iterations)
-    : out_(out), terminal_(terminal), trials_(trials), iterations_(iterations) {
+Progress::Progress(std::ostream& out, bool terminal, int trials, long long iterations, std::string prefix)
+    : out_(out), terminal_(terminal), trials_(trials), iterations_(iterations), prefix_(std::move(prefix)) {
   if (!terminal_) return;
   ticker_ = std::thread([this] {
     std::unique_lock<std::mutex> g(lock_);
@@ -46,7 +46,7 @@ std::string Progress::status_line(double elapsed) const {
 }
 
 std::string Progress::update_line(const UpdateRecord& row) const {
-  return fmt::format("  trial {}/{} update {:>3}  n = {:>6}  expert steps {:>5}  test return {:.3g} ± {:.2g}  ({:.1f} s)", row.trial,
+  return fmt::format("  {}trial {}/{} update {:>3}  n = {:>6}  expert steps {:>5}  test return {:.3g} ± {:.2g}  ({:.1f} s)", prefix_, row.trial,
                      trials_, row.update, row.n, row.expert_steps, row.test_return.mean, row.test_return.ci95,
                      row.seconds_inference + row.seconds_planning + row.seconds_test);
 }

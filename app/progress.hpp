@@ -18,8 +18,9 @@ namespace ppi::cli {
 /// The live progress display of one run.
 class Progress {
  public:
-  /// `terminal`: redraw one line (and start the once-a-second ticker); else a line per update.
-  Progress(std::ostream& out, bool terminal, int trials, long long iterations);
+  /// `terminal`: redraw one line (and start the once-a-second ticker); else a line per update,
+  /// each after `prefix` (a sweep cell's name when several runs share the screen).
+  Progress(std::ostream& out, bool terminal, int trials, long long iterations, std::string prefix = {});
   ~Progress();
   Progress(const Progress&) = delete;
   Progress& operator=(const Progress&) = delete;
@@ -46,6 +47,7 @@ class Progress {
   const bool terminal_;
   const int trials_;
   const long long iterations_;
+  const std::string prefix_;
   const std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
   mutable std::mutex lock_;
   std::condition_variable wake_;

@@ -143,14 +143,10 @@ Action add_sweep_command(CLI::App& app, const GlobalOptions& g) {
     int exit_code = kExitOk;
     std::string overall = "complete";
     bool started_any = false;
-    for (std::size_t i = 0; i < c.cells.size(); ++i) {
+    const auto request = [&](std::size_t i) {
       const lang::SweepCell& cell = c.cells[i].cell;
       const fs::path cell_dir = dir / "cells" / cell.name;
       const bool started = root && fs::exists(cell_dir / "run.json");
-      // Stopping (a signal, the time limit): the cells not started stay so (a resume runs them).
-      const bool skip = root && (stop_signal() != 0 || (o->time_limit > 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() >= o->time_limit));
-      started_any = started_any || (skip && started);
-      if (!skip && !g.quiet && !g.json) std::cerr << fmt::format("ppi sweep: cell {} of {}: {} ({})\n", i + 1, c.cells.size(), cell.name, cell.label());
       RunRequest rq;
       rq.run = &runs[i];
       rq.registry = registry.get();
@@ -165,16 +161,35 @@ Action add_sweep_command(CLI::App& app, const GlobalOptions& g) {
       rq.started = t0;
       rq.cell = cell.name;
       rq.print_table = false;
-      rq.skip = skip;
-      const RunOutcome r = run_in_directory(rq, g);
-      if (skip) continue;
+      // Stopping (a signal, the time limit): the cells not started stay so (a resume runs them).
+      rq.skip = root && (stop_signal() != 0 || (o->time_limit > 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() >= o->time_limit));
+      started_any = started_any || started;
+      return rq;
+    };
+    const auto record = [&](std::size_t i, const RunOutcome& r) {
+      if (r.status == "not started") return;
       statuses[i] = r.status;
       started_any = true;
-      write_state("running");
       if (r.status != "complete") {
         overall = r.status;
         if (r.exit_code != kExitOk) exit_code = r.exit_code;
-        if (r.status == "failed") continue;  // the other cells are independent of this one
+      }
+    };
+    if (Ranks::distributed()) {  // every cell's trials dealt out over the ranks at once
+      std::vector<RunRequest> all;
+      for (std::size_t i = 0; i < c.cells.size(); ++i) all.push_back(request(i));
+      if (root && !g.quiet && !g.json)
+        std::cerr << fmt::format("ppi sweep: the {} cells' trials over {} ranks\n", c.cells.size(), Ranks::size());
+      const std::vector<RunOutcome> outcomes = run_in_directories(all, g);
+      for (std::size_t i = 0; i < outcomes.size(); ++i) record(i, outcomes[i]);
+      write_state("running");
+    } else {  // one cell after the other, each with --threads for its trials
+      for (std::size_t i = 0; i < c.cells.size(); ++i) {
+        const RunRequest rq = request(i);
+        if (!rq.skip && !g.quiet && !g.json)
+          std::cerr << fmt::format("ppi sweep: cell {} of {}: {} ({})\n", i + 1, c.cells.size(), c.cells[i].cell.name, c.cells[i].cell.label());
+        record(i, run_in_directory(rq, g));
+        write_state("running");
       }
     }
     for (const std::string& s : statuses)

@@ -32,14 +32,13 @@ inline std::filesystem::path fresh_dir(const std::string& name) {
   return d;
 }
 
-/// `args` is appended to the command line as is (the shell splits it); stdin is /dev/null.
-inline RunResult run_ppi(const std::string& args) {
+/// Runs the shell command `cmd` with stdin /dev/null and captures its streams and status.
+inline RunResult run_command(const std::string& cmd) {
   static int counter = 0;
   const auto dir = std::filesystem::temp_directory_path();
   const auto tag = std::to_string(::getpid()) + "_" + std::to_string(counter++);
   const auto out = dir / ("ppi_out_" + tag), err = dir / ("ppi_err_" + tag);
-  const std::string cmd = std::string(PPI_EXE) + " " + args + " </dev/null >" + out.string() + " 2>" + err.string();
-  const int raw = std::system(cmd.c_str());
+  const int raw = std::system((cmd + " </dev/null >" + out.string() + " 2>" + err.string()).c_str());
   RunResult r;
   r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
   r.out = slurp(out);
@@ -47,6 +46,16 @@ inline RunResult run_ppi(const std::string& args) {
   std::filesystem::remove(out);
   std::filesystem::remove(err);
   return r;
+}
+
+/// `args` is appended to the command line as is (the shell splits it); stdin is /dev/null.
+inline RunResult run_ppi(const std::string& args) { return run_command(std::string(PPI_EXE) + " " + args); }
+
+/// Writes `text` to DIR/NAME and returns the path.
+inline std::filesystem::path write_file_in(const std::filesystem::path& dir, const std::string& name, const std::string& text) {
+  const auto p = dir / name;
+  std::ofstream(p) << text;
+  return p;
 }
 
 /// Runs `ppi ARGS` and SIGKILLs it after `seconds` (no chance to clean up); the exit status.

@@ -21,27 +21,13 @@ const std::string kSpec =
     "experiment { trials = 5; iterations = 150; update_every = 50; episode_cap = 20; test_episodes = 4; }\n"
     "plan pbvi(beliefs = 30, backups = 5);\n";
 
-fs::path write_spec(const fs::path& dir, const std::string& name, const std::string& text) {
-  const fs::path p = dir / name;
-  std::ofstream(p) << text;
-  return p;
+/// The start of `mpirun -n K ppi` on this machine (as root too: CI runs as root).
+std::string mpirun(int ranks) {
+  return "env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 " + std::string(PPI_MPIRUN) + " -n " + std::to_string(ranks) +
+         " --oversubscribe " + std::string(PPI_EXE) + " ";
 }
 
-/// `mpirun -n K ppi ARGS` on this machine (as root too: CI runs as root).
-RunResult run_mpi(int ranks, const std::string& args) {
-  const std::string cmd = "env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 " +
-                          std::string(PPI_MPIRUN) + " -n " + std::to_string(ranks) + " --oversubscribe " + std::string(PPI_EXE) + " " + args;
-  const fs::path out = fs::temp_directory_path() / ("ppi_mpi_out_" + std::to_string(::getpid()));
-  const fs::path err = fs::temp_directory_path() / ("ppi_mpi_err_" + std::to_string(::getpid()));
-  const int raw = std::system((cmd + " </dev/null >" + out.string() + " 2>" + err.string()).c_str());
-  RunResult r;
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
-  r.out = slurp(out);
-  r.err = slurp(err);
-  fs::remove(out);
-  fs::remove(err);
-  return r;
-}
+RunResult run_mpi(int ranks, const std::string& args) { return run_command(mpirun(ranks) + args); }
 
 /// The files of a run that must not depend on how it ran.
 std::vector<std::string> run_files(int trials) {
@@ -57,7 +43,7 @@ std::vector<std::string> run_files(int trials) {
 
 TEST_CASE("mpirun -n 2 and -n 3 ppi infer write the files of a single-process run", "[cli][mpi]") {
   const fs::path d = fresh_dir("ppi_mpi_infer");
-  const fs::path spec = write_spec(d, "run.ppl", kSpec + "infer joint { burnin = 10; samples = 4; thin = 2; }\n");
+  const fs::path spec = write_file_in(d, "run.ppl", kSpec + "infer joint { burnin = 10; samples = 4; thin = 2; }\n");
   REQUIRE(run_ppi("infer " + spec.string() + " --out " + (d / "single").string() + " -q --save-samples").status == 0);
   for (int ranks : {2, 3}) {
     const fs::path out = d / ("ranks" + std::to_string(ranks));
@@ -84,7 +70,7 @@ TEST_CASE("mpirun -n 2 and -n 3 ppi infer write the files of a single-process ru
 
 TEST_CASE("mpirun -n 2 and -n 3 ppi sweep write the files of a single-process sweep", "[cli][mpi]") {
   const fs::path d = fresh_dir("ppi_mpi_sweep");
-  const fs::path spec = write_spec(d, "grid.ppl", kSpec + "sweep { environment = tiger, shuttle; infer = ipomdp(burnin = 10, samples = 4, thin = 2), em(restarts = 1); }\n");
+  const fs::path spec = write_file_in(d, "grid.ppl", kSpec + "sweep { environment = tiger, shuttle; infer = ipomdp(burnin = 10, samples = 4, thin = 2), em(restarts = 1); }\n");
   REQUIRE(run_ppi("sweep " + spec.string() + " --out " + (d / "single").string() + " -q").status == 0);
   for (int ranks : {2, 3}) {
     const fs::path out = d / ("ranks" + std::to_string(ranks));
@@ -106,7 +92,7 @@ TEST_CASE("mpirun ppi infer stopped, then resumed on another number of ranks, gi
   const fs::path d = fresh_dir("ppi_mpi_resume");
   const std::string longer = "experiment { trials = 5; iterations = 900; update_every = 50; episode_cap = 20; test_episodes = 4; }\n"
                              "plan pbvi(beliefs = 30, backups = 5);\ninfer ipomdp { burnin = 100; samples = 10; thin = 3; }\n";
-  const fs::path spec = write_spec(d, "run.ppl", longer);
+  const fs::path spec = write_file_in(d, "run.ppl", longer);
   REQUIRE(run_ppi("infer " + spec.string() + " --out " + (d / "single").string() + " -q").status == 0);
   const fs::path out = d / "stopped";
   // SIGTERM to mpirun reaches every rank; what rank 0 has written is a resumable run. The first
@@ -114,9 +100,8 @@ TEST_CASE("mpirun ppi infer stopped, then resumed on another number of ranks, gi
   bool stopped = false;
   for (const char* after : {"1.2", "2.5", "4"}) {
     fs::remove_all(out);
-    const std::string cmd = "env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 timeout -s TERM " + std::string(after) + " " +
-                            std::string(PPI_MPIRUN) + " -n 3 --oversubscribe " + std::string(PPI_EXE) + " infer " + spec.string() +
-                            " --out " + out.string() + " -q </dev/null >/dev/null 2>&1";
+    const std::string cmd = "timeout -s TERM " + std::string(after) + " " + mpirun(3) + "infer " + spec.string() + " --out " + out.string() +
+                            " -q </dev/null >/dev/null 2>&1";
     std::system(cmd.c_str());
     if (fs::exists(out / "run.json") && nlohmann::json::parse(slurp(out / "run.json"))["status"] != "complete") {
       stopped = true;

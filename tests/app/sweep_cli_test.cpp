@@ -21,12 +21,6 @@ const std::string kSweep = kProtocol +
                            "sweep {\n  environment = tiger, network;\n"
                            "  infer = ipomdp(burnin = 10, samples = 4, thin = 2), em(restarts = 1);\n}\n";
 
-fs::path write_spec(const fs::path& dir, const std::string& name, const std::string& text) {
-  const fs::path p = dir / name;
-  std::ofstream(p) << text;
-  return p;
-}
-
 /// Every file a cell's results are made of, and the sweep's own table.
 std::vector<std::string> result_files() {
   std::vector<std::string> out = {"table.md", "table.csv"};
@@ -40,7 +34,7 @@ std::vector<std::string> result_files() {
 
 TEST_CASE("ppi sweep: a cell per problem and approach, one Table 1, curves per problem", "[cli][sweep]") {
   const fs::path d = fresh_dir("ppi_sweep_cli");
-  const fs::path spec = write_spec(d, "grid.ppl", kSweep);
+  const fs::path spec = write_file_in(d, "grid.ppl", kSweep);
   const auto r = run_ppi("sweep " + spec.string() + " --out " + (d / "out").string() + " --threads 2");
   INFO(r.err);
   REQUIRE(r.status == 0);
@@ -56,7 +50,7 @@ TEST_CASE("ppi sweep: a cell per problem and approach, one Table 1, curves per p
   CHECK(sweep["cells"][1]["name"] == "tiger-em");
   CHECK(sweep["cells"][1]["status"] == "complete");
   // A cell is an ordinary run: the same curves as ppi infer of the cell's spec with the same seed.
-  const fs::path cell_spec = write_spec(d, "cell.ppl", kProtocol + "environment env = network;\ninfer em { restarts = 1; }\n");
+  const fs::path cell_spec = write_file_in(d, "cell.ppl", kProtocol + "environment env = network;\ninfer em { restarts = 1; }\n");
   REQUIRE(run_ppi("infer " + cell_spec.string() + " --out " + (d / "single").string() + " -q").status == 0);
   CHECK(slurp(d / "single" / "curves.csv") == slurp(d / "out" / "cells" / "network-em" / "curves.csv"));
   const auto cell_run = nlohmann::json::parse(slurp(d / "out" / "cells" / "network-em" / "run.json"));
@@ -76,7 +70,7 @@ TEST_CASE("ppi sweep: a cell per problem and approach, one Table 1, curves per p
 
 TEST_CASE("ppi sweep: an approach twice on its axis gets a column per setting", "[cli][sweep]") {
   const fs::path d = fresh_dir("ppi_sweep_variant");
-  const fs::path spec = write_spec(d, "grid.ppl", kProtocol + "sweep { infer = em(restarts = 1), em(restarts = 2); }\n");
+  const fs::path spec = write_file_in(d, "grid.ppl", kProtocol + "sweep { infer = em(restarts = 1), em(restarts = 2); }\n");
   const auto ok = run_ppi("sweep " + spec.string() + " --out " + (d / "out").string() + " --set experiment.trials=1");
   INFO(ok.err);
   REQUIRE(ok.status == 0);
@@ -89,7 +83,7 @@ TEST_CASE("ppi sweep: an approach twice on its axis gets a column per setting", 
 
 TEST_CASE("ppi sweep --resume after SIGKILLs gives the files of a sweep never stopped", "[cli][sweep]") {
   const fs::path d = fresh_dir("ppi_sweep_resume");
-  const fs::path spec = write_spec(d, "grid.ppl", kSweep);
+  const fs::path spec = write_file_in(d, "grid.ppl", kSweep);
   const std::string flags = " --threads 2 -q";
   REQUIRE(run_ppi("sweep " + spec.string() + " --out " + (d / "ref").string() + flags).status == 0);
   const fs::path dir = d / "killed";
@@ -122,7 +116,7 @@ TEST_CASE("ppi sweep --resume after SIGKILLs gives the files of a sweep never st
   const auto again = run_ppi("sweep " + spec.string() + " --out " + dir.string());
   CHECK(again.status == 2);
   CHECK_THAT(again.err, Catch::Contains("already holds a sweep"));
-  const fs::path plain = write_spec(d, "plain.ppl", "infer ipomdp;\n");
+  const fs::path plain = write_file_in(d, "plain.ppl", "infer ipomdp;\n");
   const auto no_sweep = run_ppi("sweep " + plain.string());
   CHECK(no_sweep.status == 2);
   CHECK_THAT(no_sweep.err, Catch::Contains("has no sweep { ... } statement"));
