@@ -95,19 +95,13 @@ TEST_CASE("mpirun ppi infer stopped, then resumed on another number of ranks, gi
   const fs::path spec = write_file_in(d, "run.ppl", longer);
   REQUIRE(run_ppi("infer " + spec.string() + " --out " + (d / "single").string() + " -q").status == 0);
   const fs::path out = d / "stopped";
-  // SIGTERM to mpirun reaches every rank; what rank 0 has written is a resumable run. The first
-  // stop that leaves an unfinished run is resumed.
-  bool stopped = false;
-  for (const char* after : {"1.2", "2.5", "4"}) {
-    fs::remove_all(out);
-    const std::string cmd = "timeout -s TERM " + std::string(after) + " " + mpirun(3) + "infer " + spec.string() + " --out " + out.string() +
-                            " -q </dev/null >/dev/null 2>&1";
-    std::system(cmd.c_str());
-    if (fs::exists(out / "run.json") && nlohmann::json::parse(slurp(out / "run.json"))["status"] != "complete") {
-      stopped = true;
-      break;
-    }
-  }
+  // SIGTERM to mpirun once rank 0 has written a few updates (mpirun then ends every rank at once):
+  // what rank 0 has written is a resumable run.
+  const std::string run = mpirun(3) + "infer " + spec.string() + " --out " + out.string() + " -q </dev/null >/dev/null 2>&1";
+  const std::string stop_later = "sh -c '" + run + " & p=$!; while kill -0 $p 2>/dev/null && ! grep -qE \"updates_done\\\": ([3-9]|[1-9][0-9])\" " +
+                                 (out / "run.json").string() + " 2>/dev/null; do sleep 0.05; done; kill -TERM $p; wait $p'";
+  std::system(stop_later.c_str());
+  const bool stopped = fs::exists(out / "run.json") && nlohmann::json::parse(slurp(out / "run.json"))["status"] != "complete";
   REQUIRE(stopped);
   const auto r = run_mpi(2, "infer " + spec.string() + " --resume " + out.string() + " -q");
   INFO(r.err);
