@@ -250,6 +250,7 @@ InferenceResult run_inference(const InferenceProgram& program, const FactorGraph
       std::unique_ptr<Kernel> kernel = guarded(step.kernel, where, [&] { return build_kernel(ctx); });
       guarded(step.kernel, where, [&] { kernel->begin(st, begin_rng); });
       std::vector<double> factor(static_cast<std::size_t>(n), 0.0);
+      st.prepare_concurrent_reads();  // the weigh() calls below share `st` across threads
       parallel_for(n, options.threads, [&](int i) {
         Rng rng = make_rng(options.seed, {kWeightStream, static_cast<std::uint64_t>(i)});
         factor[static_cast<std::size_t>(i)] = guarded(

@@ -9,6 +9,12 @@ InferenceState::InferenceState(std::shared_ptr<const InferenceInputs> inputs, in
   if (!inputs_) throw std::invalid_argument("InferenceState: no inputs");
 }
 
+void InferenceState::prepare_concurrent_reads() const {
+  expert_data();
+  world_data();
+  policy_data();
+}
+
 const Dataset& InferenceState::expert_data() const {
   if (!expert_) expert_ = inputs_->data.only(Source::expert);
   return *expert_;

@@ -53,6 +53,10 @@ class InferenceState {
   explicit InferenceState(std::shared_ptr<const InferenceInputs> inputs, int chain = 0);
 
   const InferenceInputs& inputs() const { return *inputs_; }
+  /// Computes the lazily built views of the data (expert_data, world_data, policy_data) now, so
+  /// that threads that only read the state afterwards (the per-sample weigh() calls, which run in
+  /// parallel) never build them at the same time.
+  void prepare_concurrent_reads() const;
   const Dataset& data() const { return inputs_->data; }
   const IpomdpProblem& problem() const { return inputs_->problem; }
   int chain() const { return chain_; }

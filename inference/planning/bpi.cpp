@@ -393,10 +393,21 @@ BpiResult bounded_policy_iteration(const Pomdp& pomdp, Fsc initial, const BpiOpt
         for (int s = 0; s < S; ++s) upper[static_cast<std::size_t>(L.value_row(s))] = -out.V(n, s);
         sol = solver->solve_loaded(full_lp.row_lower, upper);
       }
-      if (!sol.ok())
-        throw std::runtime_error(
-            fmt::format("BPI: the LP of node {} is {} ({})", n, to_string(sol.status), sol.message));
-      const NodeImprovement imp = read_solution(sol, L, pool ? pool->columns() : full_cols, out.fsc, n);
+      std::vector<int> cold_cols;
+      if (!sol.ok()) {
+        // LP(n) is bounded and feasible (ε ≤ min over s of a convex combination, c = the node's own
+        // (ψ, η) meets every row), so a failure is the simplex's numerics, seen on sampled models with
+        // a warm basis or a column pool: solve the full LP again, from scratch (solve() is cold).
+        cold_cols = all_columns(L);
+        sol = solver->solve(build_node_lp(pomdp, terms, L, out.V.row(n).transpose(), cold_cols));
+        ++rec.lp_retries;
+        // Still no answer: the node keeps its (ψ, η) this sweep, which BPI allows (it only improves).
+        if (!sol.ok()) {
+          ++rec.lp_failures;
+          continue;
+        }
+      }
+      const NodeImprovement imp = read_solution(sol, L, !cold_cols.empty() ? cold_cols : pool ? pool->columns() : full_cols, out.fsc, n);
       rec.max_improvement = std::max(rec.max_improvement, imp.epsilon);
       tangents.push_back(imp.tangent_belief);
       if (!(imp.epsilon > improve_tol)) continue;
@@ -448,7 +459,7 @@ BpiResult bounded_policy_iteration(const Pomdp& pomdp, Fsc initial, const BpiOpt
     rec.value = fsc_start_value(out.fsc, pomdp, out.V);
     rec.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     out.trace.push_back(rec);
-    if (!changed) {
+    if (!changed && rec.lp_failures == 0) {
       out.converged = true;
       if (options.stop_when_converged) break;
     }

@@ -63,6 +63,8 @@ struct BpiIteration {
   double value = 0;            ///< V(π|M) after the sweep (C7)
   double seconds = 0;          ///< wall time of the sweep, evaluation included
   int lp_columns = 0;          ///< c_{a,o,n'} columns in the LPs (the pool size under column generation; the last node's pool when pools are per node)
+  int lp_retries = 0;          ///< node LPs the warm solver failed on, solved again from scratch
+  int lp_failures = 0;         ///< node LPs no solve answered: those nodes were left as they were
 };
 
 struct BpiResult {

@@ -125,3 +125,27 @@ TEST_CASE("ppi sweep --resume after SIGKILLs gives the files of a sweep never st
   CHECK_THAT(infer.err, Catch::Contains("grid.ppl:3:1: error: this spec is a sweep"));
   fs::remove_all(d);
 }
+
+TEST_CASE("ppi sweep --time-limit leaves later cells not started, and --resume finishes them", "[cli][sweep]") {
+  const fs::path d = fresh_dir("ppi_sweep_time_limit");
+  const fs::path spec = write_file_in(d, "grid.ppl", kSweep);
+  const auto r = run_ppi("sweep " + spec.string() + " --out " + (d / "out").string() + " --time-limit 0.3 -q");
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  const auto sweep = nlohmann::json::parse(slurp(d / "out" / "sweep.json"));
+  CHECK(sweep["status"] == "time_limit");
+  CHECK(sweep["cells"][3]["status"] == "not started");
+  CHECK_FALSE(fs::exists(d / "out" / "cells" / "network-em"));
+  const auto done = run_ppi("sweep " + spec.string() + " --resume " + (d / "out").string() + " -q");
+  INFO(done.err);
+  REQUIRE(done.status == 0);
+  const auto after = nlohmann::json::parse(slurp(d / "out" / "sweep.json"));
+  CHECK(after["status"] == "complete");
+  for (const auto& cell : after["cells"]) CHECK(cell["status"] == "complete");
+  REQUIRE(run_ppi("sweep " + spec.string() + " --out " + (d / "ref").string() + " -q").status == 0);
+  for (const std::string& f : result_files()) {
+    INFO(f);
+    CHECK(slurp(d / "out" / f) == slurp(d / "ref" / f));
+  }
+  fs::remove_all(d);
+}

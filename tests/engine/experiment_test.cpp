@@ -231,6 +231,27 @@ TEST_CASE("experiment: the same seed gives the same numbers whatever the thread 
   CHECK(d.trials[0].cumulative_reward != a.trials[0].cumulative_reward);
 }
 
+TEST_CASE("experiment: samples weighed on 4 threads at once give the numbers of one thread", "[experiment]") {
+  // One trial: every thread goes to the update's own work, so the per-sample weigh() calls of
+  // approach #1 run concurrently on one shared state (they once raced to build its expert data).
+  const Registry& registry = default_registry();
+  Compiled c = compile("weigh.ppl", registry, {"experiment.trials=1", "experiment.iterations=300", "infer.burnin=40", "infer.samples=16", "infer.thin=2"},
+                       "environment t = tiger;\ninfer weighted_plan;\nplan pbvi(beliefs = 30, backups = 5);\n");
+  ExperimentOptions one, four;
+  one.threads = 1;
+  four.threads = 4;
+  const ExperimentResult a = run_experiment(c.graph, c.program, registry, one);
+  for (int repeat = 0; repeat < 4; ++repeat) {
+    const ExperimentResult b = run_experiment(c.graph, c.program, registry, four);
+    REQUIRE(b.trials.size() == 1);
+    REQUIRE(b.trials[0].updates.size() == a.trials[0].updates.size());
+    for (std::size_t u = 0; u < a.trials[0].updates.size(); ++u) {
+      CHECK(b.trials[0].updates[u].ess == a.trials[0].updates[u].ess);
+      CHECK(b.trials[0].updates[u].test_return.mean == a.trials[0].updates[u].test_return.mean);
+    }
+  }
+}
+
 TEST_CASE("experiment: warm_start = on continues each update's chains, reproducibly", "[experiment][warm_start]") {
   const Registry& registry = default_registry();
   const std::string spec = "environment t = tiger;\ninfer joint;\n";

@@ -206,3 +206,55 @@ TEST_CASE("BPI: zero iterations, the paper's one iteration, and C8 averaging", "
   CHECK(collapsed.action_independent());
   CHECK_THROWS_AS(bounded_policy_iteration(p, Fsc(2, 2, 2)), std::invalid_argument);
 }
+
+namespace {
+
+/// Clp, except that every `every`-th warm solve reports "unbounded" — what Clp's dual simplex
+/// sometimes concludes after a bound change on a sampled model — and, with `cold_fails`, so does
+/// every solve from scratch.
+class FlakyLp : public ClpLpSolver {
+ public:
+  FlakyLp(int every, bool cold_fails) : every_(every), cold_fails_(cold_fails) {}
+  LpSolution solve_loaded(const std::vector<double>& lower, const std::vector<double>& upper) override {
+    LpSolution s = ClpLpSolver::solve_loaded(lower, upper);
+    if (++calls_ % every_ == 0) s.status = LpStatus::unbounded;
+    return s;
+  }
+  LpSolution solve(const LpProblem& p) override {
+    if (!cold_fails_) return ClpLpSolver::solve(p);
+    LpSolution s;
+    s.status = LpStatus::unbounded;
+    return s;
+  }
+
+ private:
+  int every_, calls_ = 0;
+  bool cold_fails_;
+};
+
+}  // namespace
+
+TEST_CASE("BPI: a node LP the warm simplex gets wrong is solved again from scratch, or the node is left as it was", "[bpi]") {
+  const Pomdp p = domains::tiger();
+  BpiOptions opt;
+  opt.iterations = 40;
+  opt.max_nodes = 8;
+  const BpiResult clean = bounded_policy_iteration(p, Fsc(1, 3, 2), opt);
+  for (bool column_generation : {true, false}) {
+    opt.column_generation = column_generation;
+    FlakyLp retried(3, false);
+    const BpiResult r = bounded_policy_iteration(p, Fsc(1, 3, 2), opt, &retried);
+    int retries = 0;
+    for (const BpiIteration& it : r.trace) retries += it.lp_retries;
+    CHECK(retries > 0);
+    CHECK(r.value_trace().back() == Approx(clean.value_trace().back()).epsilon(0.02));
+    FlakyLp broken(3, true);
+    const BpiResult kept = bounded_policy_iteration(p, Fsc(1, 3, 2), opt, &broken);
+    int failures = 0;
+    for (const BpiIteration& it : kept.trace) failures += it.lp_failures;
+    CHECK(failures > 0);
+    CHECK_NOTHROW(kept.fsc.validate());
+    const std::vector<double> trace = kept.value_trace();
+    for (std::size_t k = 1; k < trace.size(); ++k) CHECK(trace[k] >= trace[k - 1] - 1e-8);  // still monotone
+  }
+}
