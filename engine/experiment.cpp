@@ -251,6 +251,11 @@ ExperimentResult run_experiment(const FactorGraph& graph, const InferenceProgram
   std::vector<std::optional<TrialRecord>> trials(static_cast<std::size_t>(protocol.trials));
   bool interrupted = false;
   const auto stop = [&] { return observer.interrupted && observer.interrupted(); };
+  // A trial that stops here (a signal, the time limit, an interrupted update) marks the result.
+  const auto stop_trial = [&] {
+    std::lock_guard<std::mutex> g(lock);
+    interrupted = true;
+  };
   const Argument* warm_setting = program.settings.find("warm_start");
   const bool warm_start = warm_setting && warm_setting->value.text == "on";
 
@@ -311,8 +316,7 @@ ExperimentResult run_experiment(const FactorGraph& graph, const InferenceProgram
         return;
       }
       if (observer.stop_after_update && observer.stop_after_update()) {  // stopping: do not start this trial
-        std::lock_guard<std::mutex> g(lock);
-        interrupted = true;
+        stop_trial();
         return;
       }
       if (has_checkpoint) {  // continue from the update boundary, the agent rebuilt from its update
@@ -336,8 +340,7 @@ ExperimentResult run_experiment(const FactorGraph& graph, const InferenceProgram
             data.histories.assign(all.histories.begin(), all.histories.begin() + h);
             const InferenceResult replay = infer_update(k, /*chains_only=*/true);
             if (replay.interrupted) {
-              std::lock_guard<std::mutex> g(lock);
-              interrupted = true;
+              stop_trial();
               return;
             }
             warm = replay.final_states;
@@ -347,8 +350,7 @@ ExperimentResult run_experiment(const FactorGraph& graph, const InferenceProgram
         if (update > 0) {
           const InferenceResult res = infer_update(update);
           if (res.interrupted) {
-            std::lock_guard<std::mutex> g(lock);
-            interrupted = true;
+            stop_trial();
             return;
           }
           if (warm_start) warm = res.final_states;
@@ -358,8 +360,7 @@ ExperimentResult run_experiment(const FactorGraph& graph, const InferenceProgram
       }
       while (n < protocol.iterations) {
         if (stop()) {
-          std::lock_guard<std::mutex> g(lock);
-          interrupted = true;
+          stop_trial();
           return;
         }
         if (expert.gives_demonstrations() && static_cast<double>(n) < protocol.expert_until &&
@@ -397,8 +398,7 @@ ExperimentResult run_experiment(const FactorGraph& graph, const InferenceProgram
         row.histories = static_cast<int>(data.histories.size());
         const InferenceResult res = infer_update(update);
         if (res.interrupted) {
-          std::lock_guard<std::mutex> g(lock);
-          interrupted = true;
+          stop_trial();
           return;
         }
         if (warm_start) warm = res.final_states;

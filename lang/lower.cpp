@@ -151,7 +151,7 @@ void compile_cells(Compilation& c, const Registry& registry, const CompileOption
     SweepCell& cell = sweep.cells[i];
     std::vector<std::pair<std::string, Span>> overrides;
     for (const SweepCell::Value& v : cell.values)
-      if (v.setting) overrides.emplace_back(v.axis + "=" + v.text, v.span);
+      if (v.setting) overrides.emplace_back(v.assignment(), v.span);
     std::vector<Diagnostic> ds;
     std::optional<CheckedSpec> checked;
     std::optional<FactorGraph> graph;

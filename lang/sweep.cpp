@@ -22,7 +22,7 @@ std::string SweepCell::label() const {
 std::vector<std::string> SweepCell::overrides() const {
   std::vector<std::string> out;
   for (const Value& v : values)
-    if (v.setting) out.push_back(v.axis + "=" + v.text);
+    if (v.setting) out.push_back(v.assignment());
   return out;
 }
 

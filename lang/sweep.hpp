@@ -33,6 +33,8 @@ struct SweepCell {
     /// approach that appears once on its axis; an approach's settings ("burnin = 20") when it
     /// appears more than once; "axis=value" otherwise.
     std::string variant;
+    /// "axis=text", the `--set` assignment of a setting axis's value.
+    std::string assignment() const { return axis + "=" + text; }
   };
   std::vector<Value> values;  ///< one per axis, in the sweep's order
   std::string name;           ///< a directory name, unique in the sweep: "tiger-joint"
