@@ -215,6 +215,7 @@ Action add_posterior_command(CLI::App& app, const GlobalOptions& g) {
 
     std::vector<SummaryRow> rows = {
         summarize("log_joint", retained(traces, schedule, &ChainTrace::log_joint)),
+        summarize("log_likelihood", retained(traces, schedule, &ChainTrace::log_likelihood)),
         summarize("states", retained(traces, schedule, &ChainTrace::states)),
         summarize("alpha", retained(traces, schedule, &ChainTrace::alpha0)),
         summarize("gamma", retained(traces, schedule, &ChainTrace::gamma)),
@@ -242,11 +243,12 @@ Action add_posterior_command(CLI::App& app, const GlobalOptions& g) {
     if (!g.out_dir.empty()) {
       const std::filesystem::path dir(g.out_dir);
       for (const auto& [rel, content] : files) write_file_atomic(dir / rel, content);
-      std::string csv = "chain,sweep,log_joint,states,alpha,gamma\n";
+      std::string csv = "chain,sweep,log_joint,log_likelihood,states,alpha,gamma\n";
       for (std::size_t c = 0; c < traces.size(); ++c) {
         const ChainTrace& t = traces[c];
         for (std::size_t i = 0; i < static_cast<std::size_t>(t.size()); ++i)
-          csv += fmt::format("{},{},{},{},{},{}\n", c, t.sweep[i], t.log_joint[i], static_cast<int>(t.states[i]),
+          csv += fmt::format("{},{},{},{},{},{},{}\n", c, t.sweep[i], t.log_joint[i], t.log_likelihood[i],
+                             static_cast<int>(t.states[i]),
                              t.alpha0[i], t.gamma[i]);
       }
       write_file_atomic(dir / "trace.csv", csv);
@@ -264,7 +266,7 @@ Action add_posterior_command(CLI::App& app, const GlobalOptions& g) {
           {"chains", o->chains},
           {"schedule", {{"burnin", o->burnin}, {"samples", o->samples}, {"thin", o->thin}}},
           {"options", options},
-          {"columns", {"chain", "sweep", "log_joint", "states", "alpha", "gamma"}},
+          {"columns", {"chain", "sweep", "log_joint", "log_likelihood", "states", "alpha", "gamma"}},
           {"rows", traces.empty() ? 0 : traces.size() * static_cast<std::size_t>(traces.front().size())}};
       write_file_atomic(dir / "trace.json", meta.dump(2) + "\n");
       write_file_atomic(dir / "summary.json", summary.dump(2) + "\n");

@@ -27,6 +27,8 @@ struct SampleInfo {
 struct ChainTrace {
   std::vector<int> sweep;           ///< 1-based sweep numbers
   std::vector<double> log_joint;
+  /// beam sampler: log p(Y | S, Θ) along the sampled path; weak limit: log p(Y | Θ), states summed out
+  std::vector<double> log_likelihood;
   std::vector<double> states;       ///< K occupied states after pruning (as double for diagnostics)
   std::vector<double> alpha0;
   std::vector<double> gamma;

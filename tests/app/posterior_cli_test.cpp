@@ -73,7 +73,7 @@ TEST_CASE("ppi posterior model: samples, trace, summary, identical across --thre
       CHECK(slurp(p) == slurp(d / "b" / "samples" / name));
     }
   const std::string trace = slurp(d / "a" / "trace.csv");
-  CHECK(trace.rfind("chain,sweep,log_joint,states,alpha,gamma\n", 0) == 0);
+  CHECK(trace.rfind("chain,sweep,log_joint,log_likelihood,states,alpha,gamma\n", 0) == 0);
   CHECK(count_lines(trace) == 1 + 2 * (20 + 3 * 2));
   CHECK(trace == slurp(d / "b" / "trace.csv"));
   CHECK(slurp(d / "a" / "summary.json") == slurp(d / "b" / "summary.json"));
@@ -84,9 +84,12 @@ TEST_CASE("ppi posterior model: samples, trace, summary, identical across --thre
   CHECK(meta["schedule"]["burnin"] == 20);
   CHECK(meta.contains("ppi_version"));
   const auto summary = nlohmann::json::parse(slurp(d / "a" / "summary.json"));
-  REQUIRE(summary["quantities"].size() == 4);
+  REQUIRE(summary["quantities"].size() == 5);
   CHECK(summary["quantities"][0]["name"] == "log_joint");
-  CHECK(summary["quantities"][1]["name"] == "states");
+  CHECK(summary["quantities"][1]["name"] == "log_likelihood");
+  CHECK(summary["quantities"][2]["name"] == "states");
+  // log p(Y | Θ) of discrete data: a log probability.
+  CHECK(summary["quantities"][1]["mean"].get<double>() < 0);
   const auto printed = nlohmann::json::parse(b.out);
   CHECK(printed["quantities"] == summary["quantities"]);
   CHECK(printed["threads"] == 2);
