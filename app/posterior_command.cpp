@@ -35,6 +35,7 @@ struct PosteriorOptions {
   bool kernel_given = false;
   int truncation = IpomdpOptions{}.truncation;
   int split_merge = IpomdpOptions{}.split_merge;
+  int initial_states = 0;  // 0: the sampler's default
   TemperingOptions tempering = IpomdpOptions{}.tempering;
 };
 
@@ -122,6 +123,10 @@ Action add_posterior_command(CLI::App& app, const GlobalOptions& g) {
   app.add_option("--truncation", o->truncation, "model, --sampler weak_limit: the number of states of the truncation")
       ->check(CLI::Range(1, 2000))  // as ipomdp(truncation): K × K rows, 32 MB per action at 2000
       ->capture_default_str();
+  app.add_option("--initial-states", o->initial_states,
+                 "K0 of the random start (0: the sampler's default: the beam sampler 5, weak_limit all of --truncation)")
+      ->check(CLI::Range(0, 2000))
+      ->capture_default_str();
   app.add_option("--split-merge", o->split_merge, "model, --sampler weak_limit: split-merge proposals per sweep")
       ->check(CLI::Range(0, 100000))
       ->capture_default_str();
@@ -162,6 +167,8 @@ Action add_posterior_command(CLI::App& app, const GlobalOptions& g) {
       opt.kernel = o->kernel;
       opt.truncation = o->truncation;
       opt.split_merge = o->split_merge;
+      opt.initial_states = o->initial_states;
+      if (o->initial_states > 0) opt.sampler.initial_states = o->initial_states;
       opt.tempering = o->tempering;
       try {
         opt.validate();
@@ -172,6 +179,7 @@ Action add_posterior_command(CLI::App& app, const GlobalOptions& g) {
       options["kernel"] = to_string(opt.kernel);
       if (opt.kernel == WorldKernel::weak_limit) {
         options["truncation"] = opt.truncation;
+        options["initial_states"] = opt.initial_states > 0 ? opt.initial_states : opt.truncation;
         options["split_merge"] = opt.split_merge;
         options["replicas"] = opt.tempering.replicas;
         if (opt.tempering.replicas > 1) options["hottest"] = opt.tempering.hottest;
@@ -198,6 +206,7 @@ Action add_posterior_command(CLI::App& app, const GlobalOptions& g) {
       check_data(data, o->data, what, A, Z, nullptr, true);
       IfscOptions opt;
       opt.schedule = schedule;
+      if (o->initial_states > 0) opt.sampler.initial_states = o->initial_states;
       options = sampler_json(opt.sampler);
       used_steps = data.num_steps(Source::expert);
       if (used_steps == 0)

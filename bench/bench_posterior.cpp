@@ -216,6 +216,13 @@ const std::vector<Variant>& variants() {
        sampler([](IpomdpOptions& o) { o.kernel = WorldKernel::beam, o.sampler.initial_states = 20, o.schedule.burn_in *= 10; }), false},
       {"beam-longer", "beam, 50× burn-in", sampler([](IpomdpOptions& o) { o.kernel = WorldKernel::beam, o.schedule.burn_in *= 50; }), false},
       {"wl30", "weak limit, K = 30", sampler([](IpomdpOptions& o) { o.kernel = WorldKernel::weak_limit, o.truncation = 30; })},
+      // Where the chains start, and how long until they agree (not run by default).
+      {"wl30-k5", "weak limit, K = 30, K0 = 5",
+       sampler([](IpomdpOptions& o) { o.kernel = WorldKernel::weak_limit, o.truncation = 30, o.initial_states = 5; }), false},
+      {"wl30-k10", "weak limit, K = 30, K0 = 10",
+       sampler([](IpomdpOptions& o) { o.kernel = WorldKernel::weak_limit, o.truncation = 30, o.initial_states = 10; }), false},
+      {"wl30-long", "weak limit, K = 30, 10× burn-in",
+       sampler([](IpomdpOptions& o) { o.kernel = WorldKernel::weak_limit, o.truncation = 30, o.schedule.burn_in *= 10; }), false},
       {"wl60", "weak limit, K = 60", sampler([](IpomdpOptions& o) { o.kernel = WorldKernel::weak_limit, o.truncation = 60; }), false},
       {"wl30-sm5", "weak limit, K = 30, 5 split-merge/sweep",
        sampler([](IpomdpOptions& o) { o.kernel = WorldKernel::weak_limit, o.truncation = 30, o.split_merge = 5; })},

@@ -92,13 +92,15 @@ IpomdpOptions ipomdp_options_of(const ResolvedCall& prior) {
   o.emission_prior.assign(2, 1.0);
   o.emission_prior[kObservationChannel] = to_dirichlet(prior.at("observations"));
   o.emission_prior[kRewardChannel] = to_dirichlet(prior.at("rewards"));
-  o.initial_states = static_cast<int>(prior.integer("initial_states"));
+  const int initial_states = static_cast<int>(prior.integer("initial_states"));  // 0: each kernel's own default
+  if (initial_states > 0) o.initial_states = initial_states;
   o.max_states = static_cast<int>(prior.integer("max_states"));
   IpomdpOptions w;
   w.sampler = o;
   w.kernel = parse_world_kernel(prior.word("sampler"));
   w.truncation = static_cast<int>(prior.integer("truncation"));
   w.split_merge = static_cast<int>(prior.integer("split_merge"));
+  w.initial_states = initial_states;
   w.tempering.replicas = static_cast<int>(prior.integer("replicas"));
   w.tempering.hottest = prior.number("hottest");
   return w;
@@ -244,7 +246,10 @@ void register_priors(Registry& r) {
        dirichlet_param("observations", "H_o, symmetric Dirichlet of the observation rows (CHOICE C2)",
                        w.channel_prior(kObservationChannel)),
        dirichlet_param("rewards", "H_r, symmetric Dirichlet of the reward-symbol rows (CHOICE C2)", w.channel_prior(kRewardChannel)),
-       Param::integer("initial_states", "K0 of the random initialisation").range(1, kMaxDenseStates).defaults_to(w.initial_states),
+       Param::integer("initial_states", "K0 of the random initialisation; 0: the sampler's default (the beam sampler " +
+                                            std::to_string(w.initial_states) + ", the weak limit every state of its truncation)")
+           .range(0, kMaxDenseStates)
+           .defaults_to(0),
        Param::integer("max_states", "K_max guard of the beam sampler's extension step").range(1, 1000000).defaults_to(w.max_states),
        Param::word("sampler", world_kernel_names(),
                    "the posterior's MCMC kernel: the beam sampler, or blocked Gibbs on the weak-limit truncation of the same prior (issue 10)")
@@ -269,7 +274,11 @@ void register_priors(Registry& r) {
     try {
       ipomdp_options_of(c).validate();
     } catch (const std::invalid_argument& e) {
-      out.push_back({c.integer("split_merge") > 0 ? "split_merge" : "replicas", e.what()});
+      const IpomdpOptions o = ipomdp_options_of(c);
+      const bool start = o.kernel == WorldKernel::weak_limit ? o.initial_states > o.truncation
+                                                              : o.sampler.initial_states > o.sampler.max_states;
+      const char* param = start ? "initial_states" : o.split_merge > 0 ? "split_merge" : "replicas";
+      out.push_back({param, e.what()});
     }
     return out;
   };

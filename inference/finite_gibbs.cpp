@@ -96,15 +96,19 @@ struct Counts {
 void FiniteGibbsOptions::validate(const IohmmSpec& spec) const {
   spec.validate();
   check_concentrations(*this);
+  if (initial_states < 0 || initial_states > states)
+    throw std::invalid_argument("gibbs_finite: initial_states (" + std::to_string(initial_states) +
+                                ") must be between 0 (all states) and the " + std::to_string(states) + " states");
   if (!emission_prior.empty() && emission_prior.size() != spec.channels.size())
     throw std::invalid_argument("gibbs_finite: " + std::to_string(emission_prior.size()) +
                                 " emission priors were given but the data have " + std::to_string(spec.channels.size()) +
                                 " output channels (give one per channel, or none for 1.0 each)");
 }
 
-FiniteGibbsOptions weak_limit_options(const BeamSamplerOptions& beam, int truncation, int split_merge) {
+FiniteGibbsOptions weak_limit_options(const BeamSamplerOptions& beam, int truncation, int split_merge, int initial_states) {
   FiniteGibbsOptions o;
   o.states = truncation;
+  o.initial_states = initial_states;
   o.emission_prior = beam.emission_prior;
   o.weak_limit = WeakLimitPrior{beam.alpha0, beam.gamma, beam.hyper_iterations, split_merge};
   return o;
@@ -132,10 +136,11 @@ FiniteGibbsChain::FiniteGibbsChain(IohmmData data, FiniteGibbsOptions options, R
     gamma_ = options_.weak_limit->gamma.initial_value();
     beta_ = Eigen::VectorXd::Constant(K_, 1.0 / K_);
   }
+  const int K0 = options_.initial_states > 0 ? options_.initial_states : K_;
   s_.resize(data_.episodes.size());
   for (size_t e = 0; e < data_.episodes.size(); ++e) {
     s_[e].resize(static_cast<size_t>(data_.episodes[e].num_states(spec)));
-    for (int& v : s_[e]) v = std::min(static_cast<int>(dist::uniform01_fast(rng) * K_), K_ - 1);
+    for (int& v : s_[e]) v = std::min(static_cast<int>(dist::uniform01_fast(rng) * K0), K0 - 1);
   }
   sample_rows(rng);
   // Stats of the initial point: the forward pass only (no new states).

@@ -76,6 +76,10 @@ struct WeakLimitPrior {
 
 struct FiniteGibbsOptions {
   int states = 0;                     ///< K ≥ 1 (weak-limit mode: the truncation)
+  /// The random start: every position's label uniform over the first K0 states (0: all K).
+  /// Fewer shortens the burn-in where the data need few states, at the risk of starting below
+  /// what they need (docs/results/posterior.md, "Where the chains start").
+  int initial_states = 0;
   double transitions = 1.0;           ///< symmetric Dirichlet parameter of every transition row, > 0
   double start = 1.0;                 ///< symmetric Dirichlet parameter of the start row, > 0
   std::vector<double> emission_prior; ///< H per output channel, each > 0; empty = 1.0 for every channel
@@ -91,7 +95,7 @@ struct FiniteGibbsOptions {
 /// The weak-limit counterpart of a beam sampler's prior: the same α0 and γ (and their
 /// hyperpriors), emission priors and hyperparameter rounds, truncated at `truncation` states,
 /// with `split_merge` split–merge proposals per sweep.
-FiniteGibbsOptions weak_limit_options(const BeamSamplerOptions& beam, int truncation, int split_merge = 0);
+FiniteGibbsOptions weak_limit_options(const BeamSamplerOptions& beam, int truncation, int split_merge = 0, int initial_states = 0);
 
 /// One chain of the finite sampler. Owns its data.
 class FiniteGibbsChain : public PriorChain {

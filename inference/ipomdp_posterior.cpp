@@ -115,6 +115,13 @@ void IpomdpOptions::validate() const {
   if (kernel != WorldKernel::weak_limit && (split_merge > 0 || tempering.replicas > 1))
     throw std::invalid_argument("split_merge and replicas (--split-merge, --replicas) are moves of the weak-limit sampler: "
                                 "choose sampler = weak_limit (--sampler weak_limit)");
+  if (kernel == WorldKernel::beam && sampler.initial_states > sampler.max_states)
+    throw std::invalid_argument(fmt::format("initial_states ({}) is more than max_states ({}), the beam sampler's guard",
+                                            sampler.initial_states, sampler.max_states));
+  if (kernel == WorldKernel::weak_limit && initial_states > truncation)
+    throw std::invalid_argument(fmt::format("initial_states ({}) is more than the truncation's {} states: the weak-limit "
+                                            "start labels every position with one of the first initial_states states",
+                                            initial_states, truncation));
   if (split_merge > 0 && tempering.replicas > 1)
     throw std::invalid_argument("split_merge does not combine with replicas > 1 (the split-merge scans assume the untempered "
                                 "posterior)");
@@ -123,7 +130,7 @@ void IpomdpOptions::validate() const {
 std::unique_ptr<PriorKernel> world_kernel(const IpomdpOptions& options) {
   options.validate();
   if (options.kernel == WorldKernel::beam) return std::make_unique<BeamKernel>(options.sampler);
-  FiniteGibbsOptions o = weak_limit_options(options.sampler, options.truncation, options.split_merge);
+  FiniteGibbsOptions o = weak_limit_options(options.sampler, options.truncation, options.split_merge, options.initial_states);
   if (options.tempering.replicas > 1) return std::make_unique<TemperedGibbsKernel>(std::move(o), options.tempering);
   return std::make_unique<FiniteGibbsKernel>(std::move(o));
 }

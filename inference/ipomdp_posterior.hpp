@@ -60,11 +60,15 @@ struct IpomdpOptions {
   WorldKernel kernel = WorldKernel::weak_limit;
   int truncation = 30;  ///< weak_limit: the number of states K of the truncation (≥ 2× the states the chains use)
   int split_merge = 0;  ///< weak_limit: split–merge proposals per sweep (finite_gibbs.hpp)
+  /// weak_limit: K0 of the random start, labels uniform over K0 states (0: all `truncation`);
+  /// the beam sampler's K0 is sampler.initial_states.
+  int initial_states = 0;
   TemperingOptions tempering;  ///< weak_limit: replicas > 1 runs parallel tempering (tempering.hpp)
   RunSchedule schedule;  ///< burn-in 500, 50 samples, thin 10
 
   /// Throws std::invalid_argument when the settings do not fit together: split–merge or replicas
-  /// with the beam sampler, split–merge with replicas > 1.
+  /// with the beam sampler, split–merge with replicas > 1, a start with more states than the
+  /// truncation (weak limit) or max_states (beam).
   void validate() const;
 };
 

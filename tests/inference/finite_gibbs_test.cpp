@@ -815,6 +815,32 @@ TEST_CASE("weak-limit mode: draws keep the visited states and fold the rest into
   CHECK_THROWS_AS(FiniteGibbsChain(d, bad, rng), std::invalid_argument);
 }
 
+TEST_CASE("weak-limit mode: the random start labels every position with one of the first K0 states", "[finite_gibbs]") {
+  const IohmmData inputs = geweke_inputs(world_spec(2, 2, 2));
+  Rng rng = make_rng(78);
+  IohmmData d = inputs;
+  auto opts = weak_limit_geweke_options({1.0, 0.5}, 12);
+  forward_sample(d, opts, rng);
+  const auto largest_label = [](const FiniteGibbsChain& c) {
+    int m = -1;
+    for (const auto& s : c.states())
+      for (int k : s) m = std::max(m, k);
+    return m;
+  };
+  int all_below_3 = 0;
+  for (int i = 0; i < 20; ++i) {
+    opts.initial_states = 3;
+    CHECK(largest_label(FiniteGibbsChain(d, opts, rng)) < 3);
+    opts.initial_states = 0;  // every one of the 12
+    all_below_3 += largest_label(FiniteGibbsChain(d, opts, rng)) < 3 ? 1 : 0;
+  }
+  CHECK(all_below_3 < 5);  // P(8 positions all below 3 of 12) = 4^-8 each
+  opts.initial_states = 13;
+  CHECK_THROWS_AS(FiniteGibbsChain(d, opts, rng), std::invalid_argument);
+  opts.initial_states = -1;
+  CHECK_THROWS_AS(FiniteGibbsChain(d, opts, rng), std::invalid_argument);
+}
+
 // ---- weak-limit mode against exact enumeration ----------------------------------------------------
 
 namespace {
