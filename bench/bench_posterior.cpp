@@ -100,6 +100,7 @@ struct VariantRun {
   double cpu_per_chain = kNaN;   ///< CPU seconds per chain (per fit for EM: all restarts)
   double sweeps_per_second = kNaN;
   int max_state_hits = 0, skipped_episodes = 0;
+  long split_merge_proposed = 0, split_merge_accepted = 0;  ///< over every sweep of every chain
 };
 
 using RunVariant = std::function<VariantRun(const Setup&, const Config&)>;
@@ -147,6 +148,8 @@ RunVariant sampler(std::function<void(IpomdpOptions&)> tweak) {
       }
       out.max_state_hits += chain.max_state_hits;
       out.skipped_episodes += chain.skipped_episodes;
+      out.split_merge_proposed += static_cast<long>(options.split_merge) * static_cast<long>(chain.stats.size());
+      for (const IterationStats& st : chain.stats) out.split_merge_accepted += st.split_merge_accepted;
     }
     out.cpu_per_chain = cpu / c.chains;
     out.sweeps_per_second = options.schedule.total_sweeps() / out.cpu_per_chain;
@@ -374,6 +377,8 @@ Row make_row(const Config& c, const Setup& s, const Variant& v, const VariantRun
   if (held.impossible > 0)
     notes += fmt::format("{} of {} models give a held-out history probability 0; ", held.impossible, r.models.size());
   if (r.max_state_hits > 0) notes += fmt::format("K_max guard fired in {} sweeps; ", r.max_state_hits);
+  if (r.split_merge_proposed > 0)
+    notes += fmt::format("{} of {} split–merge proposals accepted; ", r.split_merge_accepted, r.split_merge_proposed);
   if (r.skipped_episodes > 0) notes += fmt::format("{} episode-sweeps skipped; ", r.skipped_episodes);
   if (!notes.empty()) notes.resize(notes.size() - 2);
   row.train = fmt::format("| {} | {} | {} | {} | {} | {} | {} |", s.name, variant, num(train.truth), num(train.one_state),
