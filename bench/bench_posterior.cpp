@@ -193,6 +193,46 @@ RunVariant warm_started(int burn_in) {
   };
 }
 
+/// Warm starts over an agent's updates: `updates` updates on growing prefixes of the training
+/// episodes (1/U, 2/U, …, all), each the paper's 1000 sweeps (c.burnin burn-in + 50 × 10), every
+/// update's chains continuing from the previous update's last state (PriorKernel::resume). Only
+/// the last update is timed, traced and scored: the chains an agent with `warm_start = on` plans
+/// with at its U-th update.
+RunVariant warm_updates(int updates) {
+  return [updates](const Setup& s, const Config& c) {
+    const IpomdpOptions options;
+    const FiniteGibbsKernel kernel(weak_limit_options(options.sampler, options.truncation, options.split_merge));
+    const RunSchedule schedule{c.burnin, 50, 10};
+    VariantRun out;
+    double cpu = 0;
+    const std::size_t episodes = s.train.histories.size();
+    for (int chain = 0; chain < c.chains; ++chain) {
+      Rng rng = make_rng(c.seed + 2, {static_cast<std::uint64_t>(chain)});
+      std::unique_ptr<PriorChain> current;
+      for (int u = 1; u <= updates; ++u) {
+        Dataset prefix = s.train;
+        prefix.histories.resize(episodes * static_cast<std::size_t>(u) / static_cast<std::size_t>(updates));
+        const IohmmData data =
+            world_model_data(prefix, s.problem.num_actions, s.problem.num_observations, s.problem.rewards);
+        const double t0 = process_cpu_seconds();
+        current = current ? kernel.resume(data, *current->snapshot(), rng) : kernel.start(data, rng);
+        const RunResult run = run_chain(*current, schedule, rng);
+        if (u < updates) continue;
+        cpu += process_cpu_seconds() - t0;
+        add_trace(out, run.stats, schedule.burn_in);
+        for (const HdpSample& smp : run.samples) {
+          const IpomdpSample m = to_ipomdp_sample(smp, s.problem, options.sampler);
+          out.models.push_back(m.pomdp);
+          out.states.push_back(m.num_instantiated);
+        }
+      }
+    }
+    out.cpu_per_chain = cpu / c.chains;
+    out.sweeps_per_second = schedule.total_sweeps() / out.cpu_per_chain;
+    return out;
+  };
+}
+
 /// The reference row: EM with the true number of states, best of c.em_restarts restarts.
 VariantRun em_true_states(const Setup& s, const Config& c) {
   EmOptions options;
@@ -235,6 +275,8 @@ const std::vector<Variant>& variants() {
        sampler([](IpomdpOptions& o) { o.kernel = WorldKernel::weak_limit, o.truncation = 30, o.split_merge = 25; }), false},
       {"warm100", "weak limit, K = 30, warm start, 100 burn-in", warm_started(100)},
       {"warm0", "weak limit, K = 30, warm start, no burn-in", warm_started(0), false},
+      {"warm-u5", "weak limit, K = 30, warm start, 5th of 5 updates", warm_updates(5), false},
+      {"warm-u10", "weak limit, K = 30, warm start, 10th of 10 updates", warm_updates(10), false},
       {"em", "EM, true |S|", em_true_states},
   };
   return list;
