@@ -233,6 +233,36 @@ RunVariant warm_updates(int updates) {
   };
 }
 
+/// The parameter-noise reference: the posterior of a finite model with the true number of states
+/// (gibbs_finite, symmetric Dir(1) start and transition rows, the C2 emission priors), chains of
+/// 4× the burn-in + 50 × 10. Its per-sample share is what posterior samples of a model of the
+/// right size give at this much data, mixing aside.
+VariantRun finite_true_states(const Setup& s, const Config& c) {
+  const IpomdpOptions defaults;
+  FiniteGibbsOptions o;
+  o.states = s.truth.num_states();
+  o.emission_prior = defaults.sampler.emission_prior;
+  const FiniteGibbsKernel kernel(o);
+  const IohmmData data = world_model_data(s.train, s.problem.num_actions, s.problem.num_observations, s.problem.rewards);
+  const RunSchedule schedule{4 * c.burnin, 50, 10};
+  VariantRun out;
+  const double t0 = process_cpu_seconds();
+  for (int chain = 0; chain < c.chains; ++chain) {
+    Rng rng = make_rng(c.seed + 2, {static_cast<std::uint64_t>(chain)});
+    const auto ch = kernel.start(data, rng);
+    const RunResult run = run_chain(*ch, schedule, rng);
+    add_trace(out, run.stats, schedule.burn_in);
+    for (const HdpSample& smp : run.samples) {
+      const IpomdpSample m = to_ipomdp_sample(smp, s.problem, defaults.sampler);
+      out.models.push_back(m.pomdp);
+      out.states.push_back(m.num_instantiated);
+    }
+  }
+  out.cpu_per_chain = (process_cpu_seconds() - t0) / c.chains;
+  out.sweeps_per_second = schedule.total_sweeps() / out.cpu_per_chain;
+  return out;
+}
+
 /// The reference row: EM with the true number of states, best of c.em_restarts restarts.
 VariantRun em_true_states(const Setup& s, const Config& c) {
   EmOptions options;
@@ -278,6 +308,7 @@ const std::vector<Variant>& variants() {
       {"warm-u5", "weak limit, K = 30, warm start, 5th of 5 updates", warm_updates(5), false},
       {"warm-u10", "weak limit, K = 30, warm start, 10th of 10 updates", warm_updates(10), false},
       {"em", "EM, true |S|", em_true_states},
+      {"finite-true", "finite Gibbs, true |S|, 4× burn-in", finite_true_states, false},
   };
   return list;
 }
