@@ -157,6 +157,22 @@ RunVariant sampler(std::function<void(IpomdpOptions&)> tweak) {
   };
 }
 
+/// The world model's view of `histories` for the setup's problem.
+IohmmData world_data(const Setup& s, const Dataset& histories) {
+  return world_model_data(histories, s.problem.num_actions, s.problem.num_observations, s.problem.rewards);
+}
+
+/// Appends a chain run by hand (not by `ppi posterior model`'s run_ipomdp_chains): its trace
+/// after `burn_in` and its samples as models.
+void add_run(VariantRun& out, const Setup& s, const RunResult& run, int burn_in, const BeamSamplerOptions& prior) {
+  add_trace(out, run.stats, burn_in);
+  for (const HdpSample& smp : run.samples) {
+    const IpomdpSample m = to_ipomdp_sample(smp, s.problem, prior);
+    out.models.push_back(m.pomdp);
+    out.states.push_back(m.num_instantiated);
+  }
+}
+
 /// Warm start (issue 10): each chain first runs the full schedule on the first half of the
 /// training episodes (the update before), then continues on all of them (PriorKernel::resume) with
 /// `burn_in` sweeps before the same 50 × 10 samples. Only the second run is timed and traced:
@@ -167,8 +183,8 @@ RunVariant warm_started(int burn_in) {
     const FiniteGibbsKernel kernel(weak_limit_options(options.sampler, options.truncation, options.split_merge));
     Dataset half = s.train;
     half.histories.resize(half.histories.size() / 2);
-    const IohmmData first = world_model_data(half, s.problem.num_actions, s.problem.num_observations, s.problem.rewards);
-    const IohmmData all = world_model_data(s.train, s.problem.num_actions, s.problem.num_observations, s.problem.rewards);
+    const IohmmData first = world_data(s, half);
+    const IohmmData all = world_data(s, s.train);
     const RunSchedule schedule{burn_in, 50, 10};
     VariantRun out;
     double cpu = 0;
@@ -180,12 +196,7 @@ RunVariant warm_started(int burn_in) {
       const auto resumed = kernel.resume(all, *before->snapshot(), rng);
       const RunResult run = run_chain(*resumed, schedule, rng);
       cpu += process_cpu_seconds() - t0;
-      add_trace(out, run.stats, burn_in);
-      for (const HdpSample& smp : run.samples) {
-        const IpomdpSample m = to_ipomdp_sample(smp, s.problem, options.sampler);
-        out.models.push_back(m.pomdp);
-        out.states.push_back(m.num_instantiated);
-      }
+      add_run(out, s, run, burn_in, options.sampler);
     }
     out.cpu_per_chain = cpu / c.chains;
     out.sweeps_per_second = schedule.total_sweeps() / out.cpu_per_chain;
@@ -212,19 +223,13 @@ RunVariant warm_updates(int updates) {
       for (int u = 1; u <= updates; ++u) {
         Dataset prefix = s.train;
         prefix.histories.resize(episodes * static_cast<std::size_t>(u) / static_cast<std::size_t>(updates));
-        const IohmmData data =
-            world_model_data(prefix, s.problem.num_actions, s.problem.num_observations, s.problem.rewards);
+        const IohmmData data = world_data(s, prefix);
         const double t0 = process_cpu_seconds();
         current = current ? kernel.resume(data, *current->snapshot(), rng) : kernel.start(data, rng);
         const RunResult run = run_chain(*current, schedule, rng);
         if (u < updates) continue;
         cpu += process_cpu_seconds() - t0;
-        add_trace(out, run.stats, schedule.burn_in);
-        for (const HdpSample& smp : run.samples) {
-          const IpomdpSample m = to_ipomdp_sample(smp, s.problem, options.sampler);
-          out.models.push_back(m.pomdp);
-          out.states.push_back(m.num_instantiated);
-        }
+        add_run(out, s, run, schedule.burn_in, options.sampler);
       }
     }
     out.cpu_per_chain = cpu / c.chains;
@@ -243,7 +248,7 @@ VariantRun finite_true_states(const Setup& s, const Config& c) {
   o.states = s.truth.num_states();
   o.emission_prior = defaults.sampler.emission_prior;
   const FiniteGibbsKernel kernel(o);
-  const IohmmData data = world_model_data(s.train, s.problem.num_actions, s.problem.num_observations, s.problem.rewards);
+  const IohmmData data = world_data(s, s.train);
   const RunSchedule schedule{4 * c.burnin, 50, 10};
   VariantRun out;
   const double t0 = process_cpu_seconds();
@@ -251,12 +256,7 @@ VariantRun finite_true_states(const Setup& s, const Config& c) {
     Rng rng = make_rng(c.seed + 2, {static_cast<std::uint64_t>(chain)});
     const auto ch = kernel.start(data, rng);
     const RunResult run = run_chain(*ch, schedule, rng);
-    add_trace(out, run.stats, schedule.burn_in);
-    for (const HdpSample& smp : run.samples) {
-      const IpomdpSample m = to_ipomdp_sample(smp, s.problem, defaults.sampler);
-      out.models.push_back(m.pomdp);
-      out.states.push_back(m.num_instantiated);
-    }
+    add_run(out, s, run, schedule.burn_in, defaults.sampler);
   }
   out.cpu_per_chain = (process_cpu_seconds() - t0) / c.chains;
   out.sweeps_per_second = schedule.total_sweeps() / out.cpu_per_chain;
