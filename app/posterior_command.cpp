@@ -81,6 +81,9 @@ nlohmann::json sampler_json(const BeamSamplerOptions& s) {
           {"hyper_iterations", s.hyper_iterations}};
 }
 
+/// R̂ of the log likelihood at or above which `ppi posterior` warns that the chains disagree.
+constexpr double kAgreeingRhat = 1.05;
+
 /// The trace of the retained draws only (the sweeps that produced a sample).
 ChainDraws retained(const std::vector<ChainTrace>& traces, const RunSchedule& sch, const std::vector<double> ChainTrace::*field) {
   ChainDraws out;
@@ -292,6 +295,12 @@ Action add_posterior_command(CLI::App& app, const GlobalOptions& g) {
       say(g, fmt::format("schedule     {} chains × ({} burn-in + {} samples × thin {}) sweeps, seed {}\n", o->chains,
                          o->burnin, o->samples, o->thin, g.seed));
       say(g, "\n" + format_summary_table(rows) + "\n");
+      // The chains' agreement on the log likelihood (rows[1]): issue 10's criterion, R̂ < 1.05.
+      if (const SummaryRow& ll = rows[1]; std::isfinite(ll.rhat) && ll.rhat >= kAgreeingRhat)
+        say(g, fmt::format("warning      the chains disagree on the log likelihood (R_hat {:.2f} >= {:.2f}): some have not reached "
+                           "the posterior yet; run longer (--burnin: the world-model chains of docs/results/posterior.md "
+                           "needed about 5000 sweeps)\n",
+                           ll.rhat, kAgreeingRhat));
       if (max_state_hits > 0) say(g, fmt::format("warning      the K_max guard fired in {} sweeps\n", max_state_hits));
       if (truncation_hits > 0)
         say(g, fmt::format("warning      the chains used all {} states of the truncation in {} sweeps: raise --truncation\n",

@@ -164,7 +164,7 @@ double ess(const ChainDraws& in) {
   rho_hat[0] = rho_even;
   rho_hat[1] = rho_odd;
   std::size_t t = 1;
-  while (t < n - 5 && rho_even + rho_odd > 0) {
+  while (t + 5 < n && rho_even + rho_odd > 0) {  // (n − 5 would wrap for n < 5: size_t)
     rho_even = rho(t + 1);
     rho_odd = rho(t + 2);
     if (rho_even + rho_odd >= 0) {
@@ -257,10 +257,12 @@ nlohmann::json to_json(const SummaryRow& row) {
 
 std::string format_summary_table(const std::vector<SummaryRow>& rows) {
   auto cell = [](double v, int prec) { return std::isfinite(v) ? fmt::format("{:.{}f}", v, prec) : std::string("nan"); };
-  std::string out = fmt::format("{:<12}{:>11}{:>10}{:>10}{:>11}{:>11}{:>11}{:>9}{:>9}{:>8}\n", "", "Mean", "MCSE", "StdDev",
+  std::size_t w = 12;  // the name column: the longest name and a space
+  for (const auto& r : rows) w = std::max(w, r.name.size() + 1);
+  std::string out = fmt::format("{:<{}}{:>11}{:>10}{:>10}{:>11}{:>11}{:>11}{:>9}{:>9}{:>8}\n", "", w, "Mean", "MCSE", "StdDev",
                                 "5%", "50%", "95%", "ESS_bulk", "ESS_tail", "R_hat");
   for (const auto& r : rows)
-    out += fmt::format("{:<12}{:>11}{:>10}{:>10}{:>11}{:>11}{:>11}{:>9}{:>9}{:>8}\n", r.name, cell(r.mean, 3),
+    out += fmt::format("{:<{}}{:>11}{:>10}{:>10}{:>11}{:>11}{:>11}{:>9}{:>9}{:>8}\n", r.name, w, cell(r.mean, 3),
                        cell(r.mcse_mean, 3), cell(r.sd, 3), cell(r.q5, 3), cell(r.q50, 3), cell(r.q95, 3),
                        cell(r.ess_bulk, 0), cell(r.ess_tail, 0), cell(r.rhat, 3));
   return out;

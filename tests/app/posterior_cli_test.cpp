@@ -113,6 +113,18 @@ TEST_CASE("ppi posterior model: samples, trace, summary, identical across --thre
   const RunResult pt = run_ppi(common + "--replicas 3 --hottest 0.3");
   CHECK(pt.status == 0);
   CHECK(run_ppi(common + "--replicas 3 --split-merge 2").status == 2);
+
+  // Chains that disagree are said to: no burn-in, each sample straight from its random start.
+  const RunResult raw = run_ppi("posterior model " + data + " --problem builtin:tiger --burnin 0 --samples 8 --thin 1 --chains 4 --seed 5 --json");
+  REQUIRE(raw.status == 0);
+  const auto raw_ll = nlohmann::json::parse(raw.out)["quantities"][1];
+  REQUIRE(raw_ll["name"] == "log_likelihood");
+  const RunResult said = run_ppi("posterior model " + data + " --problem builtin:tiger --burnin 0 --samples 8 --thin 1 --chains 4 --seed 5");
+  REQUIRE(said.status == 0);
+  const bool disagree = raw_ll["rhat"].get<double>() >= 1.05;
+  CHECK(disagree);  // from 4 random starts after 8 sweeps
+  CHECK((said.out.find("the chains disagree on the log likelihood") != std::string::npos) == disagree);
+  CHECK(raw.out.find("warning") == std::string::npos);  // --json prints the object only
 }
 
 TEST_CASE("ppi posterior policy on expert data from a saved BPI policy", "[cli]") {

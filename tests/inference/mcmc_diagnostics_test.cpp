@@ -85,6 +85,20 @@ TEST_CASE("degenerate inputs give NaN, never a crash", "[diagnostics]") {
   CHECK(j["mean"] == 2.0);
 }
 
+TEST_CASE("ESS of short chains stays within the draws", "[diagnostics]") {
+  // 4 to 11 draws per chain: the autocorrelation sum stops before lag n − 5 even when that is
+  // negative (it once wrapped around as an unsigned number and wrote past the end: `ppi posterior
+  // --samples 8 --burnin 0` crashed). Strongly autocorrelated draws keep the pair sums positive.
+  for (int n = 4; n <= 11; ++n) {
+    const ChainDraws c = ar1_chains(4, n, 0.95, 40 + static_cast<std::uint64_t>(n));
+    const double e = ess(c), b = bulk_ess(c);
+    CHECK((std::isnan(e) || (e > 0 && std::isfinite(e))));
+    CHECK((std::isnan(b) || (b > 0 && std::isfinite(b))));
+    const SummaryRow r = summarize("x", c);
+    CHECK(r.draws_per_chain == n);
+  }
+}
+
 TEST_CASE("summary row: quantiles, table", "[diagnostics]") {
   ChainDraws d = {{1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11}};
   CHECK(pooled_quantile(d, 0.5) == 6.0);
@@ -102,6 +116,15 @@ TEST_CASE("summary row: quantiles, table", "[diagnostics]") {
   const std::string t = format_summary_table({r});
   CHECK(t.find("R_hat") != std::string::npos);
   CHECK(t.find("log_joint") != std::string::npos);
+  // A name longer than the default column still leaves every line the same length (columns aligned).
+  SummaryRow longer = r;
+  longer.name = "a_rather_long_quantity_name";
+  const std::string t2 = format_summary_table({r, longer});
+  std::vector<std::size_t> lengths;
+  for (std::size_t b = 0, e; (e = t2.find('\n', b)) != std::string::npos; b = e + 1) lengths.push_back(e - b);
+  REQUIRE(lengths.size() == 3);
+  CHECK(lengths[0] == lengths[1]);
+  CHECK(lengths[1] == lengths[2]);
   // Ranks: ties share their average rank, and the normalised draws are symmetric.
   const ChainDraws z = rank_normalize({{1, 2, 2, 3}});
   CHECK(z[0][1] == z[0][2]);
