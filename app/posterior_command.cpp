@@ -81,9 +81,6 @@ nlohmann::json sampler_json(const BeamSamplerOptions& s) {
           {"hyper_iterations", s.hyper_iterations}};
 }
 
-/// R̂ of the log likelihood at or above which `ppi posterior` warns that the chains disagree.
-constexpr double kAgreeingRhat = 1.05;
-
 /// The trace of the retained draws only (the sweeps that produced a sample).
 ChainDraws retained(const std::vector<ChainTrace>& traces, const RunSchedule& sch, const std::vector<double> ChainTrace::*field) {
   ChainDraws out;

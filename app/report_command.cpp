@@ -2,6 +2,7 @@
 // (report/report.hpp); `--samples` draws one update's posterior pictures (report/posterior_plots.hpp).
 #include <fmt/format.h>
 
+#include <cmath>
 #include <iostream>
 
 #include "app/command.hpp"
@@ -51,10 +52,24 @@ Action add_report_command(CLI::App& app, const GlobalOptions& g) {
         std::cerr << fmt::format("ppi: error: {}\n", e.what());
         return kExitRuntime;
       }
-      if (g.json)
-        emit_json({{"files", {stem.string() + ".png", stem.string() + ".svg"}}, {"trial", o->trial}, {"update", update}});
-      else
+      const report::ChainAgreement agree = report::chain_agreement(run, trace, update);
+      const SummaryRow& ll = agree.world_log_likelihood;
+      if (g.json) {
+        nlohmann::json j = {{"files", {stem.string() + ".png", stem.string() + ".svg"}}, {"trial", o->trial}, {"update", update}};
+        if (ll.chains > 0) j["chains"] = {to_json(ll), to_json(agree.world_log_joint)};
+        emit_json(j);
+      } else {
         say(g, fmt::format("Wrote {0}.png and {0}.svg (trial {1}, update {2}).\n", stem.string(), o->trial, update));
+        if (ll.chains > 0) {
+          say(g, fmt::format("\nThe world model's chains, {} × {} sweeps after the burn-in:\n", ll.chains, ll.draws_per_chain));
+          say(g, format_summary_table({ll, agree.world_log_joint}));
+          if (std::isfinite(ll.rhat) && ll.rhat >= kAgreeingRhat)
+            say(g, fmt::format("warning: the chains disagree on the log likelihood (R_hat {:.2f} >= {:.2f}): this update's samples "
+                               "are not all from the posterior yet; a longer burn-in helps (infer {{ burnin = N; }}, "
+                               "docs/results/posterior.md)\n",
+                               ll.rhat, kAgreeingRhat));
+        }
+      }
       return kExitOk;
     }
     std::vector<std::filesystem::path> dirs(o->dirs.begin(), o->dirs.end());

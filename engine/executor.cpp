@@ -71,6 +71,7 @@ SweepRecord record_of(const InferenceState& st) {
   if (st.has_world()) {
     r.world_states = st.world_stats().num_states;
     r.world_log_joint = st.world_stats().log_joint;
+    r.world_log_likelihood = st.world_stats().log_likelihood;
     r.world_alpha = st.world_stats().alpha0;
     r.world_gamma = st.world_stats().gamma;
   }

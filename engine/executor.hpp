@@ -37,6 +37,7 @@ struct SweepRecord {
   double temperature = 1;
   int world_states = -1;             ///< K of M after the sweep (-1: M not set)
   double world_log_joint = 0;
+  double world_log_likelihood = std::nan("");  ///< the world kernel's log likelihood (NaN: M not set)
   int policy_nodes = -1;             ///< K of π_e (-1: π_e not set)
   double policy_log_joint = 0;
   double world_alpha = std::nan(""), world_gamma = std::nan("");    ///< M's α0 and γ (NaN: M not set)

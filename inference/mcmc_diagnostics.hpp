@@ -60,6 +60,9 @@ struct SummaryRow {
 };
 
 SummaryRow summarize(const std::string& name, const ChainDraws& chains);
+/// R̂ (rank-normalised split) at or above which ppi says that chains disagree: issue 10's goal
+/// asks for less on the log likelihood (docs/results/posterior.md).
+constexpr double kAgreeingRhat = 1.05;
 /// JSON object of a row (NaN written as null).
 nlohmann::json to_json(const SummaryRow& row);
 /// A fixed-width text table, one line per row, with a header, like CmdStan's stansummary.

@@ -4,14 +4,34 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 
 #include "runtime/diagnostic.hpp"
 
 namespace ppi::report {
-namespace {
 
-}  // namespace
+ChainAgreement chain_agreement(const RunRecord& run, const std::vector<SweepPoint>& trace, int update) {
+  std::map<int, std::pair<std::vector<double>, std::vector<double>>> by_chain;  // chain → (log likelihood, log joint)
+  for (const SweepPoint& p : trace)
+    if (p.update == update && p.sweep > run.burnin && p.world_states >= 0 && std::isfinite(p.world_log_likelihood)) {
+      auto& [ll, lj] = by_chain[p.chain];
+      ll.push_back(p.world_log_likelihood);
+      lj.push_back(p.world_log_joint);
+    }
+  ChainAgreement out;
+  if (by_chain.empty()) return out;
+  std::size_t n = std::numeric_limits<std::size_t>::max();
+  for (const auto& [c, draws] : by_chain) n = std::min(n, draws.first.size());
+  ChainDraws ll, lj;
+  for (const auto& [c, draws] : by_chain) {
+    ll.emplace_back(draws.first.begin(), draws.first.begin() + static_cast<std::ptrdiff_t>(n));
+    lj.emplace_back(draws.second.begin(), draws.second.begin() + static_cast<std::ptrdiff_t>(n));
+  }
+  out.world_log_likelihood = summarize("world_log_likelihood", ll);
+  out.world_log_joint = summarize("world_log_joint", lj);
+  return out;
+}
 
 int last_update(const std::vector<SweepPoint>& trace) {
   int u = 0;

@@ -201,6 +201,7 @@ std::vector<SweepPoint> read_trace(const RunRecord& run, int trial) {
     p.world_states = static_cast<int>(number(row, "world_states", where, -1));
     p.policy_nodes = static_cast<int>(number(row, "policy_nodes", where, -1));
     p.world_log_joint = number(row, "world_log_joint", where);
+    p.world_log_likelihood = number(row, "world_log_likelihood", where);
     p.policy_log_joint = number(row, "policy_log_joint", where);
     p.world_alpha = number(row, "world_alpha", where);
     p.world_gamma = number(row, "world_gamma", where);

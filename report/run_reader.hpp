@@ -72,6 +72,7 @@ struct SweepPoint {
   long long sweep = 0;
   int world_states = -1, policy_nodes = -1;
   double world_log_joint = 0, policy_log_joint = 0;
+  double world_log_likelihood = 0;  ///< NaN: not set (or a trace written before ppi had the column)
   double world_alpha = 0, world_gamma = 0, policy_alpha = 0, policy_gamma = 0;  ///< NaN: not set
 };
 

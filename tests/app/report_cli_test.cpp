@@ -57,6 +57,16 @@ TEST_CASE("ppi report --samples draws one update's posterior pictures", "[cli][r
   const std::string svg = slurp(d / "run" / "posterior-trial-2-update-1.svg");
   CHECK_THAT(svg, Catch::Contains("instantiated states / nodes") && Catch::Contains("log joint") &&
                       Catch::Contains("alpha0 and gamma") && Catch::Contains("effective sample size"));
+  // Whether the update's world-model chains agree, from the trace's log likelihood.
+  CHECK_THAT(r.out, Catch::Contains("The world model's chains") && Catch::Contains("world_log_likelihood") &&
+                        Catch::Contains("R_hat"));
+  const auto j = run_ppi("report --samples " + (d / "run").string() + " --trial 2 --update 1 --json");
+  REQUIRE(j.status == 0);
+  const auto chains = nlohmann::json::parse(j.out)["chains"];
+  REQUIRE(chains.size() == 2);
+  CHECK(chains[0]["name"] == "world_log_likelihood");
+  CHECK(chains[0]["draws_per_chain"].get<int>() > 0);
+  CHECK(chains[1]["name"] == "world_log_joint");
   // The last update by default; an update that is not there is named.
   CHECK(run_ppi("report --samples " + (d / "run").string() + " -q").status == 0);
   const auto bad = run_ppi("report --samples " + (d / "run").string() + " --update 99");
