@@ -257,8 +257,7 @@ Action add_posterior_command(CLI::App& app, const GlobalOptions& g) {
         const ChainTrace& t = traces[c];
         for (std::size_t i = 0; i < static_cast<std::size_t>(t.size()); ++i)
           csv += fmt::format("{},{},{},{},{},{},{}\n", c, t.sweep[i], t.log_joint[i], t.log_likelihood[i],
-                             static_cast<int>(t.states[i]),
-                             t.alpha0[i], t.gamma[i]);
+                             static_cast<int>(t.states[i]), t.alpha0[i], t.gamma[i]);
       }
       write_file_atomic(dir / "trace.csv", csv);
       const nlohmann::json meta = {

@@ -42,9 +42,10 @@ const std::vector<std::string> kNoteColumns = {"mh_accept", "log_f", "policy_val
 std::string trace_rows(const UpdateTrace& t) {
   std::string out;
   for (const SweepRecord& r : t.sweeps) {
-    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}", t.trial, t.update, r.chain, r.phase, r.sweep, num(r.temperature),
-                       r.world_states, num(r.world_log_joint), num(r.world_log_likelihood), r.policy_nodes, num(r.policy_log_joint), num(r.world_alpha),
-                       num(r.world_gamma), num(r.policy_alpha), num(r.policy_gamma));
+    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}", t.trial, t.update, r.chain, r.phase, r.sweep,
+                       num(r.temperature), r.world_states, num(r.world_log_joint), num(r.world_log_likelihood), r.policy_nodes,
+                       num(r.policy_log_joint), num(r.world_alpha), num(r.world_gamma), num(r.policy_alpha),
+                       num(r.policy_gamma));
     std::string extra;
     for (const std::string& c : kNoteColumns) {
       const auto it = r.notes.find(c);
@@ -64,8 +65,7 @@ std::string trace_rows(const UpdateTrace& t) {
 std::string trace_header() {
   std::string h =
       "trial,update,chain,phase,sweep,temperature,world_states,world_log_joint,world_log_likelihood,policy_nodes,policy_log_joint,"
-      "world_alpha,"
-      "world_gamma,policy_alpha,policy_gamma";
+      "world_alpha,world_gamma,policy_alpha,policy_gamma";
   for (const std::string& c : kNoteColumns) {
     h += ',';
     h += c;
