@@ -168,14 +168,13 @@ Action add_posterior_command(CLI::App& app, const GlobalOptions& g) {
       opt.truncation = o->truncation;
       opt.split_merge = o->split_merge;
       opt.initial_states = o->initial_states;
-      if (o->initial_states > 0) opt.sampler.initial_states = o->initial_states;
       opt.tempering = o->tempering;
       try {
         opt.validate();
       } catch (const std::invalid_argument& e) {
         throw UsageError(e.what());
       }
-      options = sampler_json(opt.sampler);
+      options = sampler_json(opt.beam_options());
       options["kernel"] = to_string(opt.kernel);
       if (opt.kernel == WorldKernel::weak_limit) {
         options["truncation"] = opt.truncation;
@@ -292,7 +291,7 @@ Action add_posterior_command(CLI::App& app, const GlobalOptions& g) {
                          o->burnin, o->samples, o->thin, g.seed));
       say(g, "\n" + format_summary_table(rows) + "\n");
       // The chains' agreement on the log likelihood (rows[1]): issue 10's criterion, R̂ < 1.05.
-      if (const SummaryRow& ll = rows[1]; std::isfinite(ll.rhat) && ll.rhat >= kAgreeingRhat)
+      if (const SummaryRow& ll = rows[1]; chains_disagree(ll))
         say(g, fmt::format("warning      the chains disagree on the log likelihood (R_hat {:.2f} >= {:.2f}): some have not reached "
                            "the posterior yet; run longer (--burnin: the world-model chains of docs/results/posterior.md "
                            "needed about 5000 sweeps)\n",

@@ -2,7 +2,6 @@
 // (report/report.hpp); `--samples` draws one update's posterior pictures (report/posterior_plots.hpp).
 #include <fmt/format.h>
 
-#include <cmath>
 #include <iostream>
 
 #include "app/command.hpp"
@@ -63,7 +62,7 @@ Action add_report_command(CLI::App& app, const GlobalOptions& g) {
         if (ll.chains > 0) {
           say(g, fmt::format("\nThe world model's chains, {} × {} sweeps after the burn-in:\n", ll.chains, ll.draws_per_chain));
           say(g, format_summary_table({ll, agree.world_log_joint}));
-          if (std::isfinite(ll.rhat) && ll.rhat >= kAgreeingRhat)
+          if (chains_disagree(ll))
             say(g, fmt::format("warning: the chains disagree on the log likelihood (R_hat {:.2f} >= {:.2f}): this update's samples "
                                "are not all from the posterior yet; a longer burn-in helps (infer {{ burnin = N; }}, "
                                "docs/results/posterior.md)\n",

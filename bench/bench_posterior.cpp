@@ -180,7 +180,7 @@ void add_run(VariantRun& out, const Setup& s, const RunResult& run, int burn_in,
 RunVariant warm_started(int burn_in) {
   return [burn_in](const Setup& s, const Config& c) {
     const IpomdpOptions options;  // the default kernel: weak limit, K = 30
-    const FiniteGibbsKernel kernel(weak_limit_options(options.sampler, options.truncation, options.split_merge));
+    const auto kernel = world_kernel(options);
     Dataset half = s.train;
     half.histories.resize(half.histories.size() / 2);
     const IohmmData first = world_data(s, half);
@@ -190,10 +190,10 @@ RunVariant warm_started(int burn_in) {
     double cpu = 0;
     for (int chain = 0; chain < c.chains; ++chain) {
       Rng rng = make_rng(c.seed + 2, {static_cast<std::uint64_t>(chain)});
-      const auto before = kernel.start(first, rng);
+      const auto before = kernel->start(first, rng);
       run_chain(*before, RunSchedule{c.burnin, 50, 10}, rng);
       const double t0 = process_cpu_seconds();
-      const auto resumed = kernel.resume(all, *before->snapshot(), rng);
+      const auto resumed = kernel->resume(all, *before->snapshot(), rng);
       const RunResult run = run_chain(*resumed, schedule, rng);
       cpu += process_cpu_seconds() - t0;
       add_run(out, s, run, burn_in, options.sampler);
@@ -212,7 +212,7 @@ RunVariant warm_started(int burn_in) {
 RunVariant warm_updates(int updates) {
   return [updates](const Setup& s, const Config& c) {
     const IpomdpOptions options;
-    const FiniteGibbsKernel kernel(weak_limit_options(options.sampler, options.truncation, options.split_merge));
+    const auto kernel = world_kernel(options);
     const RunSchedule schedule{c.burnin, 50, 10};
     VariantRun out;
     double cpu = 0;
@@ -225,7 +225,7 @@ RunVariant warm_updates(int updates) {
         prefix.histories.resize(episodes * static_cast<std::size_t>(u) / static_cast<std::size_t>(updates));
         const IohmmData data = world_data(s, prefix);
         const double t0 = process_cpu_seconds();
-        current = current ? kernel.resume(data, *current->snapshot(), rng) : kernel.start(data, rng);
+        current = current ? kernel->resume(data, *current->snapshot(), rng) : kernel->start(data, rng);
         const RunResult run = run_chain(*current, schedule, rng);
         if (u < updates) continue;
         cpu += process_cpu_seconds() - t0;

@@ -92,15 +92,13 @@ IpomdpOptions ipomdp_options_of(const ResolvedCall& prior) {
   o.emission_prior.assign(2, 1.0);
   o.emission_prior[kObservationChannel] = to_dirichlet(prior.at("observations"));
   o.emission_prior[kRewardChannel] = to_dirichlet(prior.at("rewards"));
-  const int initial_states = static_cast<int>(prior.integer("initial_states"));  // 0: each kernel's own default
-  if (initial_states > 0) o.initial_states = initial_states;
   o.max_states = static_cast<int>(prior.integer("max_states"));
   IpomdpOptions w;
   w.sampler = o;
   w.kernel = parse_world_kernel(prior.word("sampler"));
   w.truncation = static_cast<int>(prior.integer("truncation"));
   w.split_merge = static_cast<int>(prior.integer("split_merge"));
-  w.initial_states = initial_states;
+  w.initial_states = static_cast<int>(prior.integer("initial_states"));  // 0: each kernel's own default
   w.tempering.replicas = static_cast<int>(prior.integer("replicas"));
   w.tempering.hottest = prior.number("hottest");
   return w;
@@ -271,12 +269,12 @@ void register_priors(Registry& r) {
   ipomdp.kernels = {{"posterior", "sample_world"}};
   ipomdp.validate = [](const ResolvedCall& c) {  // the sampler's moves must fit together (IpomdpOptions::validate)
     std::vector<Problem> out;
+    const IpomdpOptions o = ipomdp_options_of(c);
     try {
-      ipomdp_options_of(c).validate();
+      o.validate();
     } catch (const std::invalid_argument& e) {
-      const IpomdpOptions o = ipomdp_options_of(c);
       const bool start = o.kernel == WorldKernel::weak_limit ? o.initial_states > o.truncation
-                                                              : o.sampler.initial_states > o.sampler.max_states;
+                                                              : o.beam_options().initial_states > o.sampler.max_states;
       const char* param = start ? "initial_states" : o.split_merge > 0 ? "split_merge" : "replicas";
       out.push_back({param, e.what()});
     }

@@ -111,13 +111,19 @@ WorldKernel parse_world_kernel(std::string_view name) {
   throw UsageError(fmt::format("unknown world-model sampler '{}' (choose beam or weak_limit)", name));
 }
 
+BeamSamplerOptions IpomdpOptions::beam_options() const {
+  BeamSamplerOptions o = sampler;
+  if (initial_states > 0) o.initial_states = initial_states;
+  return o;
+}
+
 void IpomdpOptions::validate() const {
   if (kernel != WorldKernel::weak_limit && (split_merge > 0 || tempering.replicas > 1))
     throw std::invalid_argument("split_merge and replicas (--split-merge, --replicas) are moves of the weak-limit sampler: "
                                 "choose sampler = weak_limit (--sampler weak_limit)");
-  if (kernel == WorldKernel::beam && sampler.initial_states > sampler.max_states)
+  if (kernel == WorldKernel::beam && beam_options().initial_states > sampler.max_states)
     throw std::invalid_argument(fmt::format("initial_states ({}) is more than max_states ({}), the beam sampler's guard",
-                                            sampler.initial_states, sampler.max_states));
+                                            beam_options().initial_states, sampler.max_states));
   if (kernel == WorldKernel::weak_limit && initial_states > truncation)
     throw std::invalid_argument(fmt::format("initial_states ({}) is more than the truncation's {} states: the weak-limit "
                                             "start labels every position with one of the first initial_states states",
@@ -129,7 +135,7 @@ void IpomdpOptions::validate() const {
 
 std::unique_ptr<PriorKernel> world_kernel(const IpomdpOptions& options) {
   options.validate();
-  if (options.kernel == WorldKernel::beam) return std::make_unique<BeamKernel>(options.sampler);
+  if (options.kernel == WorldKernel::beam) return std::make_unique<BeamKernel>(options.beam_options());
   FiniteGibbsOptions o = weak_limit_options(options.sampler, options.truncation, options.split_merge, options.initial_states);
   if (options.tempering.replicas > 1) return std::make_unique<TemperedGibbsKernel>(std::move(o), options.tempering);
   return std::make_unique<FiniteGibbsKernel>(std::move(o));
@@ -141,7 +147,7 @@ IpomdpPosterior sample_ipomdp_posterior(const Dataset& data, const IpomdpProblem
   const auto convert = [&](const HdpSample& s) { return to_ipomdp_sample(s, problem, options.sampler); };
   if (options.kernel == WorldKernel::weak_limit)
     return convert_run<IpomdpSample>(world_kernel(options)->sample_posterior(iohmm, options.schedule, rng, callbacks), convert);
-  BeamSampler sampler(std::move(iohmm), options.sampler);
+  BeamSampler sampler(std::move(iohmm), options.beam_options());
   return convert_run<IpomdpSample>(run_beam_sampler(sampler, options.schedule, rng, callbacks), convert);
 }
 

@@ -60,12 +60,14 @@ struct IpomdpOptions {
   WorldKernel kernel = WorldKernel::weak_limit;
   int truncation = 30;  ///< weak_limit: the number of states K of the truncation (≥ 2× the states the chains use)
   int split_merge = 0;  ///< weak_limit: split–merge proposals per sweep (finite_gibbs.hpp)
-  /// weak_limit: K0 of the random start, labels uniform over K0 states (0: all `truncation`);
-  /// the beam sampler's K0 is sampler.initial_states.
+  /// K0 of the random start, labels uniform over K0 states; 0: the kernel's default (the beam
+  /// sampler sampler.initial_states, the weak limit all `truncation` states).
   int initial_states = 0;
   TemperingOptions tempering;  ///< weak_limit: replicas > 1 runs parallel tempering (tempering.hpp)
   RunSchedule schedule;  ///< burn-in 500, 50 samples, thin 10
 
+  /// The beam sampler's settings: `sampler` with K0 = initial_states when that is set.
+  BeamSamplerOptions beam_options() const;
   /// Throws std::invalid_argument when the settings do not fit together: split–merge or replicas
   /// with the beam sampler, split–merge with replicas > 1, a start with more states than the
   /// truncation (weak limit) or max_states (beam).

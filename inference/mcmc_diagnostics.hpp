@@ -15,6 +15,7 @@
 // constants). Inputs containing a non-finite value give NaN.
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -63,6 +64,8 @@ SummaryRow summarize(const std::string& name, const ChainDraws& chains);
 /// R̂ (rank-normalised split) at or above which ppi says that chains disagree: issue 10's goal
 /// asks for less on the log likelihood (docs/results/posterior.md).
 constexpr double kAgreeingRhat = 1.05;
+/// The row's R̂ is known and at least kAgreeingRhat.
+inline bool chains_disagree(const SummaryRow& row) { return std::isfinite(row.rhat) && row.rhat >= kAgreeingRhat; }
 /// JSON object of a row (NaN written as null).
 nlohmann::json to_json(const SummaryRow& row);
 /// A fixed-width text table, one line per row, with a header, like CmdStan's stansummary.

@@ -10,6 +10,7 @@
 #include <catch2/catch.hpp>
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "inference/ipomdp_posterior.hpp"
 #include "runtime/simulator.hpp"
@@ -230,6 +231,24 @@ TEST_CASE("expert and agent histories both enter the world model", "[ipomdp]") {
     CHECK(std::isfinite(s.log_joint));
     CHECK(s.rvals == prob.rewards.values());
   }
+}
+
+TEST_CASE("initial_states is K0 of either kernel's start, 0 its own default, checked against the kernel's bound", "[ipomdp]") {
+  IpomdpOptions o;
+  const int beam_default = o.sampler.initial_states;
+  CHECK(o.beam_options().initial_states == beam_default);
+  o.initial_states = 7;
+  CHECK(o.beam_options().initial_states == 7);
+  CHECK(o.sampler.initial_states == beam_default);  // the prior's own settings are left alone
+  o.kernel = WorldKernel::beam;
+  CHECK_NOTHROW(o.validate());
+  o.initial_states = o.sampler.max_states + 1;
+  CHECK_THROWS_AS(o.validate(), std::invalid_argument);
+  o.kernel = WorldKernel::weak_limit;
+  o.initial_states = o.truncation + 1;
+  CHECK_THROWS_AS(o.validate(), std::invalid_argument);
+  o.initial_states = o.truncation;
+  CHECK_NOTHROW(o.validate());
 }
 
 TEST_CASE("recovery: tiger from random actions", "[ipomdp][slow]") {
