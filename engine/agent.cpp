@@ -5,17 +5,12 @@
 #include <limits>
 #include <stdexcept>
 
+#include "engine/greedy.hpp"
+
 namespace ppi {
 namespace {
 
 constexpr double kNegInf = -std::numeric_limits<double>::infinity();
-
-int argmax_lowest(const Eigen::VectorXd& v) {
-  int best = 0;
-  for (int i = 1; i < v.size(); ++i)
-    if (v[i] > v[best]) best = i;
-  return best;
-}
 
 int uniform_action(Rng& rng, int actions) {
   return std::min(static_cast<int>(uniform01(rng) * actions), actions - 1);
@@ -88,8 +83,8 @@ void SampleAgent::begin_episode() {
   for (PolicyTracker& p : policies_) p.reset();
 }
 
-int SampleAgent::preferred(int i) const {
-  return models_.empty() ? policies_[static_cast<std::size_t>(i)].best_action() : models_[static_cast<std::size_t>(i)].best_action();
+int SampleAgent::preferred(int i, Rng& rng) const {
+  return models_.empty() ? policies_[static_cast<std::size_t>(i)].best_action(rng) : models_[static_cast<std::size_t>(i)].best_action(rng);
 }
 
 Eigen::VectorXd SampleAgent::mean_scores() const {
@@ -105,16 +100,16 @@ int SampleAgent::act(const ActionRule& rule, Rng& rng) const {
   if (is_random()) return uniform_action(rng, actions_);
   switch (rule.kind) {
     case ActionRule::Kind::weighted_sample:
-      if (!rule.per_episode) return preferred(sample_index(rng, weights_, 1.0));
+      if (!rule.per_episode) return preferred(sample_index(rng, weights_, 1.0), rng);
       // Drawn at the first step of the episode; kept while its weight stays positive.
       if (episode_sample_ < 0 || weights_[static_cast<std::size_t>(episode_sample_)] == 0)
         episode_sample_ = sample_index(rng, weights_, 1.0);
-      return preferred(episode_sample_);
+      return preferred(episode_sample_, rng);
     case ActionRule::Kind::greedy_mean:
-      return argmax_lowest(mean_scores());
+      return greedy_action(mean_scores(), rng);
     case ActionRule::Kind::epsilon_greedy:
       if (uniform01(rng) < rule.epsilon) return uniform_action(rng, actions_);
-      return argmax_lowest(mean_scores());
+      return greedy_action(mean_scores(), rng);
     case ActionRule::Kind::forward_search: {
       if (models_.empty()) throw std::invalid_argument("forward_search acts with world-model samples; this approach acts with controllers (set act_with = models)");
       std::vector<SearchModel> search;

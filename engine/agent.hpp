@@ -69,7 +69,7 @@ class SampleAgent {
   SampleAgent() = default;
   void set_log_weights(std::vector<double> log_weights);
   Eigen::VectorXd mean_scores() const;
-  int preferred(int sample) const;
+  int preferred(int sample, Rng& rng) const;
 
   int actions_ = 0;
   std::vector<ModelTracker> models_;

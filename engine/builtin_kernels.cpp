@@ -7,6 +7,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "engine/greedy.hpp"
 #include "engine/model_tracker.hpp"
 #include "inference/coupling.hpp"
 #include "inference/em.hpp"
@@ -129,25 +130,25 @@ class GibbsPolicy : public Kernel {
     chain_ = state.start_chain(*prior_, FactorRole::policy_prior, rng);
     if (!chain_->accepts_pseudo_counts())
       throw std::logic_error("the policy prior's posterior kernel does not take pseudo-counts, which gibbs_policy needs");
-    state.set_policy(chain_->parameters(), chain_->stats());
+    state.set_policy(chain_->draw(rng), chain_->stats());
   }
   void sweep(InferenceState& state, Rng& rng) override {
-    const IpomdpProblem& p = state.problem();
     if (state.has_world()) {
-      const HdpParameters params = chain_->parameters();
+      // π is the chain's draw with the prior's tail instantiated after the chain's K nodes; the
+      // counts reach the chain's nodes, and the tail is drawn afresh from the prior after the sweep
+      // (nodes without data carry no counts from one sweep to the next).
+      const int K = chain_->parameters().K;
       const IpomdpSample* world = state.world().get();
       std::shared_ptr<const ImprovedPolicy> improved = state.improved_policy(world);
-      if (!improved)
-        improved = std::make_shared<const ImprovedPolicy>(
-            improve_in_model(to_fsc(params, p.num_actions, p.num_observations), world->pomdp, bpi_));
-      chain_->set_pseudo_counts(ifsc_pseudo_counts(improved->fsc, params.K, state.temperature));
+      if (!improved) improved = std::make_shared<const ImprovedPolicy>(improve_in_model(state.policy()->fsc, world->pomdp, bpi_));
+      chain_->set_pseudo_counts(ifsc_pseudo_counts(improved->fsc, K, state.temperature));
       state.note("policy_value", improved->value_before);
       state.note("improved_value", improved->value_after);
     }
     for (int r = 0; r < sweeps_; ++r) chain_->sweep(rng);
     IterationStats st = chain_->stats();
     st.iteration = static_cast<int>(state.sweep);
-    state.set_policy(chain_->parameters(), st);
+    state.set_policy(chain_->draw(rng), st);
   }
   void end(InferenceState& state) override {
     if (chain_) state.finish_chain(FactorRole::policy_prior, *chain_);
@@ -212,12 +213,7 @@ class MhWorld : public Kernel {
 double soft_greedy_probability(const Eigen::VectorXd& q, int action, double epsilon) {
   const int A = static_cast<int>(q.size());
   if (action < 0 || action >= A) throw std::invalid_argument(fmt::format("action {} is out of range (|A| = {})", action, A));
-  const double top = q.maxCoeff();
-  const double tol = 1e-9 * std::max(1.0, q.cwiseAbs().maxCoeff());
-  int ties = 0;
-  for (int a = 0; a < A; ++a) ties += q[a] >= top - tol ? 1 : 0;
-  const bool greedy = q[action] >= top - tol;
-  return (greedy ? (1 - epsilon) / ties : 0.0) + epsilon / A;
+  return (is_greedy(q, action) ? (1 - epsilon) / greedy_count(q) : 0.0) + epsilon / A;
 }
 
 std::unique_ptr<Kernel> make_baum_welch(const KernelContext& c) { return std::make_unique<BaumWelch>(c); }

@@ -64,9 +64,9 @@ class PriorStep : public Kernel {
     IterationStats st = chain_->stats();
     st.iteration = static_cast<int>(state.sweep);
     if (target_ == FactorRole::world_prior)
-      state.set_world(chain_->parameters(), st);
+      state.set_world(chain_->draw(rng), st);
     else
-      state.set_policy(chain_->parameters(), st);
+      state.set_policy(chain_->draw(rng), st);
   }
 
  private:

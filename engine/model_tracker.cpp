@@ -2,15 +2,10 @@
 
 #include <stdexcept>
 
+#include "engine/greedy.hpp"
+
 namespace ppi {
 namespace {
-
-int argmax_lowest(const Eigen::VectorXd& v) {
-  int best = 0;
-  for (int i = 1; i < v.size(); ++i)
-    if (v[i] > v[best]) best = i;
-  return best;
-}
 
 /// q(n') ← Σ_n q(n) w(n) η(n'|n, a, o), with w = ψ(a|·) when it leaves mass, else 1.
 /// Returns Σ_n q(n) ψ(a|n).
@@ -44,7 +39,7 @@ Eigen::VectorXd ModelTracker::scores() const {
   return (nodes_.transpose() * plan_->controller->psi()).transpose();
 }
 
-int ModelTracker::best_action() const { return argmax_lowest(scores()); }
+int ModelTracker::best_action(Rng& rng) const { return greedy_action(scores(), rng); }
 
 double ModelTracker::observe(int action, int observation, int reward_symbol) {
   const Pomdp& m = model_->pomdp;
@@ -72,7 +67,7 @@ void PolicyTracker::reset() { nodes_ = fsc_->start(); }
 
 Eigen::VectorXd PolicyTracker::scores() const { return (nodes_.transpose() * fsc_->psi()).transpose(); }
 
-int PolicyTracker::best_action() const { return argmax_lowest(scores()); }
+int PolicyTracker::best_action(Rng& rng) const { return greedy_action(scores(), rng); }
 
 double PolicyTracker::observe(int action, int observation) { return advance_nodes(*fsc_, nodes_, action, observation); }
 

@@ -8,6 +8,7 @@
 
 #include "inference/ipomdp_posterior.hpp"
 #include "inference/planning/plan_chain.hpp"
+#include "runtime/rng.hpp"
 
 namespace ppi {
 
@@ -21,8 +22,8 @@ class ModelTracker {
   /// Preferred-action scores at the current belief: Q(b, ·) when the plan has a value function
   /// (C4), otherwise the controller's action distribution Σ_n q(n) ψ(·|n).
   Eigen::VectorXd scores() const;
-  /// argmax of scores(), lowest index on ties.
-  int best_action() const;
+  /// An argmax of scores(), ties broken uniformly at random (greedy.hpp).
+  int best_action(Rng& rng) const;
   /// What happened after `action`: returns P(o, r | b, a) under the model (r as a symbol of the
   /// model's table, < 0 to ignore the reward) and moves the belief and the node distribution on.
   /// When the probability is 0 the belief restarts from what the observation alone says
@@ -52,7 +53,8 @@ class PolicyTracker {
   void reset();
   /// The action distribution Σ_n q(n) ψ(·|n).
   Eigen::VectorXd scores() const;
-  int best_action() const;
+  /// An argmax of scores(), ties broken uniformly at random (greedy.hpp).
+  int best_action(Rng& rng) const;
   /// After the world answered `observation` to `action`: returns Σ_n q(n) ψ(a|n) and moves q on
   /// (conditioned on the action, then η(·|n, a, o)). When the controller gives the action
   /// probability 0, q moves on unconditioned (the probability 0 goes to the caller's weights).

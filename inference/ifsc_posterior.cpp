@@ -13,6 +13,14 @@ BeamSamplerOptions ifsc_default_options() {
   return o;
 }
 
+PriorTailOptions ifsc_default_tail() {
+  PriorTailOptions t;
+  t.horizon = 50;
+  t.tolerance = 0.01;
+  t.max_added = 200;
+  return t;
+}
+
 Fsc to_fsc(const HdpParameters& p, int num_actions, int num_observations) {
   const int K = p.K, N = K + 1;
   if (static_cast<int>(p.transitions.size()) != num_observations || p.emissions.size() != 1 ||
@@ -41,16 +49,18 @@ IfscSample to_ifsc_sample(const HdpSample& sample, int num_actions, int num_obse
 
 IfscPosterior sample_ifsc_posterior(const Dataset& data, int num_actions, int num_observations, const IfscOptions& options,
                                     Rng& rng, const RunCallbacks& callbacks) {
+  options.tail.validate();
   BeamSampler sampler(policy_data(data, num_actions, num_observations), options.sampler);
-  return convert_run<IfscSample>(run_beam_sampler(sampler, options.schedule, rng, callbacks),
-                                 [&](const HdpSample& s) { return to_ifsc_sample(s, num_actions, num_observations); });
+  RunResult run = run_beam_sampler(sampler, options.schedule, rng, callbacks);
+  for (HdpSample& s : run.samples) extend_tail(s.params, sampler.data().spec, options.sampler, options.tail, rng);
+  return convert_run<IfscSample>(std::move(run), [&](const HdpSample& s) { return to_ifsc_sample(s, num_actions, num_observations); });
 }
 
 PseudoCounts ifsc_pseudo_counts(const Fsc& fsc, int K, double scale) {
   const int N = fsc.num_nodes(), Z = fsc.num_observations();
-  if (N != K && N != K + 1)
-    throw std::invalid_argument("ifsc_pseudo_counts: the controller has " + std::to_string(N) + " nodes, expected " +
-                                std::to_string(K) + " or " + std::to_string(K + 1));
+  if (K < 0 || N < K)
+    throw std::invalid_argument("ifsc_pseudo_counts: the controller has " + std::to_string(N) + " nodes, fewer than the " +
+                                std::to_string(K) + " the counts are for");
   if (!(scale >= 0.0)) throw std::invalid_argument("ifsc_pseudo_counts: scale must be >= 0");
   const std::vector<Eigen::MatrixXd> eta = fsc.action_averaged_eta();
   PseudoCounts pc;
@@ -59,7 +69,7 @@ PseudoCounts ifsc_pseudo_counts(const Fsc& fsc, int K, double scale) {
   for (int o = 0; o < Z; ++o) {
     RowMatrix c = RowMatrix::Zero(K, K + 1);
     c.leftCols(K) = scale * eta[static_cast<std::size_t>(o)].topLeftCorner(K, K);
-    if (N == K + 1) c.col(K) = scale * eta[static_cast<std::size_t>(o)].col(K).head(K);
+    if (N > K) c.col(K) = scale * eta[static_cast<std::size_t>(o)].topRightCorner(K, N - K).rowwise().sum();
     pc.transitions.push_back(std::move(c));
   }
   return pc;

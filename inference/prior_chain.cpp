@@ -78,23 +78,41 @@ std::vector<std::vector<int>> continue_states(const IohmmData& data, const BeamS
   return out;
 }
 
-BeamChain::BeamChain(IohmmData data, BeamSamplerOptions options, Rng& rng) : sampler_(std::move(data), std::move(options)) {
+HdpParameters PriorChain::draw(Rng&) const { return parameters(); }
+
+BeamChain::BeamChain(IohmmData data, BeamSamplerOptions options, Rng& rng, PriorTailOptions tail)
+    : sampler_(std::move(data), std::move(options)), tail_(tail) {
+  tail_.validate();
   sampler_.initialise(rng);
 }
 
-BeamChain::BeamChain(IohmmData data, BeamSamplerOptions options, const BeamState& from, Rng& rng)
-    : sampler_(std::move(data), std::move(options)) {
+BeamChain::BeamChain(IohmmData data, BeamSamplerOptions options, const BeamState& from, Rng& rng, PriorTailOptions tail)
+    : sampler_(std::move(data), std::move(options)), tail_(tail) {
+  tail_.validate();
   sampler_.set_state({from.params, continue_states(sampler_.data(), from, rng)});
 }
 
 void BeamChain::sweep(Rng& rng) { sampler_.iterate(rng); }
 
+HdpParameters BeamChain::draw(Rng& rng) const {
+  HdpParameters p = sampler_.params();
+  tail_report_ = extend_tail(p, sampler_.data().spec, sampler_.options(), tail_, rng);
+  return p;
+}
+
+BeamKernel::BeamKernel(BeamSamplerOptions options, PriorTailOptions tail) : options_(std::move(options)), tail_(tail) {
+  tail_.validate();
+}
+
 std::unique_ptr<PriorChain> BeamKernel::start(const IohmmData& data, Rng& rng) const {
-  return std::make_unique<BeamChain>(data, options_, rng);
+  return std::make_unique<BeamChain>(data, options_, rng, tail_);
 }
 
 std::unique_ptr<PriorChain> BeamKernel::resume(const IohmmData& data, const BeamState& from, Rng& rng) const {
-  return std::make_unique<BeamChain>(data, options_, from, rng);
+  // A chain that had no data (a policy prior before the first demonstration) holds no state to
+  // continue from: it starts afresh.
+  if (from.params.K < 1) return start(data, rng);
+  return std::make_unique<BeamChain>(data, options_, from, rng, tail_);
 }
 
 }  // namespace ppi

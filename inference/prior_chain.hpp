@@ -14,6 +14,7 @@
 
 #include "inference/beam_sampler.hpp"
 #include "inference/iohmm_data.hpp"
+#include "inference/prior_tail.hpp"
 #include "runtime/rng.hpp"
 
 namespace ppi {
@@ -24,8 +25,13 @@ class PriorChain {
   virtual ~PriorChain() = default;
   /// One sweep: a transition that leaves the posterior invariant.
   virtual void sweep(Rng& rng) = 0;
-  /// The current draw, compact (K × (K + 1) transition blocks).
+  /// The current draw, compact (K × (K + 1) transition blocks), in the labels of the chain.
   virtual HdpParameters parameters() const = 0;
+  /// The current draw as the runtime uses it (to plan with, to act with, to weigh): parameters()
+  /// with as much of the prior's tail instantiated after the chain's K states as the kernel is set
+  /// to (prior_tail.hpp), which takes random draws from `rng`. The first K states are
+  /// parameters()'s. The default is parameters() and draws nothing.
+  virtual HdpParameters draw(Rng& rng) const;
   /// Diagnostics of the last sweep (iteration 0 before the first).
   virtual IterationStats stats() const = 0;
   /// Whether set_pseudo_counts is supported (approach #3's policy step needs it).
@@ -68,11 +74,14 @@ std::vector<std::vector<int>> continue_states(const IohmmData& data, const BeamS
 /// The beam sampler (HDP-IOHMM, §2.5) as a chain.
 class BeamChain : public PriorChain {
  public:
-  BeamChain(IohmmData data, BeamSamplerOptions options, Rng& rng);
+  BeamChain(IohmmData data, BeamSamplerOptions options, Rng& rng, PriorTailOptions tail = {});
   /// Continues from a snapshot (continue_states extends its sequences to `data`).
-  BeamChain(IohmmData data, BeamSamplerOptions options, const BeamState& from, Rng& rng);
+  BeamChain(IohmmData data, BeamSamplerOptions options, const BeamState& from, Rng& rng, PriorTailOptions tail = {});
   void sweep(Rng& rng) override;
   HdpParameters parameters() const override { return sampler_.params(); }
+  HdpParameters draw(Rng& rng) const override;
+  /// What the last draw() instantiated.
+  const TailReport& last_tail() const { return tail_report_; }
   IterationStats stats() const override { return sampler_.last_stats(); }
   bool accepts_pseudo_counts() const override { return true; }
   void set_pseudo_counts(PseudoCounts counts) override { sampler_.set_pseudo_counts(std::move(counts)); }
@@ -81,18 +90,23 @@ class BeamChain : public PriorChain {
 
  private:
   BeamSampler sampler_;
+  PriorTailOptions tail_;
+  mutable TailReport tail_report_;
 };
 
 /// The beam sampler's kernel: iPOMDP world models and iFSC policies alike, by its options.
 class BeamKernel : public PriorKernel {
  public:
-  explicit BeamKernel(BeamSamplerOptions options) : options_(std::move(options)) {}
+  /// `tail`: how draw() completes the chains' draws (the iFSC policy prior's policy samples).
+  explicit BeamKernel(BeamSamplerOptions options, PriorTailOptions tail = {});
   std::unique_ptr<PriorChain> start(const IohmmData& data, Rng& rng) const override;
   std::unique_ptr<PriorChain> resume(const IohmmData& data, const BeamState& from, Rng& rng) const override;
   const BeamSamplerOptions& options() const { return options_; }
+  const PriorTailOptions& tail() const { return tail_; }
 
  private:
   BeamSamplerOptions options_;
+  PriorTailOptions tail_;
 };
 
 }  // namespace ppi

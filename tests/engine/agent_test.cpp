@@ -1,7 +1,7 @@
-// The weighted-sample agent (engine/agent.hpp; algorithms.md §7): importance weights against
+// The weighted-sample agent (engine/agent.hpp; paper §3.3): importance weights against
 // independently computed forward-pass likelihoods (§7.4 test 3), exact zeros, the all-zero
 // fallback, the action rules (greedy_mean, weighted_sample frequencies, random, ε-greedy,
-// forward search at depth 0), policy agents, copies; and soft_greedy_probability (CHOICE C11,
+// forward search at depth 0), policy agents, copies; and soft_greedy_probability (ε-soft greedy,
 // engine/builtin_kernels.hpp).
 //
 // Statistical checks are chi-square goodness-of-fit tests with 2 degrees of freedom over a fixed set
@@ -27,6 +27,9 @@
 using namespace ppi;
 
 namespace {
+
+// Ties are broken at random; these scores have none, so the stream only needs to exist.
+Rng tie_rng = make_rng(7, {0x7e});
 
 constexpr int kListen = 0, kOpenLeft = 1, kOpenRight = 2;
 constexpr int kHearLeft = 0, kHearRight = 1;
@@ -260,9 +263,9 @@ TEST_CASE("agent: weighted_sample picks a model by weight and takes its preferre
   const RewardSymbolTable rewards = RewardSymbolTable::from_pomdp(domains::tiger());
   // Preferred actions at b0: open right (tiger surely left), open left, listen.
   std::vector<ModelTracker> models = trackers({tiger_with(0.85, 0.99), tiger_with(0.85, 0.01), tiger_with(0.85, 0.5)}, rewards);
-  REQUIRE(models[0].best_action() == kOpenRight);
-  REQUIRE(models[1].best_action() == kOpenLeft);
-  REQUIRE(models[2].best_action() == kListen);
+  REQUIRE(models[0].best_action(tie_rng) == kOpenRight);
+  REQUIRE(models[1].best_action(tie_rng) == kOpenLeft);
+  REQUIRE(models[2].best_action(tie_rng) == kListen);
   const std::vector<double> w = {0.5, 0.3, 0.2};
   const SampleAgent agent = SampleAgent::of_models(models, {std::log(w[0]), std::log(w[1]), std::log(w[2])}, rewards);
   const int draws = 20000;
@@ -470,4 +473,19 @@ TEST_CASE("soft greedy probability: an out-of-range action throws", "[agent][sof
   const Eigen::Vector3d q(1.0, 2.0, 3.0);
   CHECK_THROWS_AS(soft_greedy_probability(q, 3, 0.05), std::invalid_argument);
   CHECK_THROWS_AS(soft_greedy_probability(q, -1, 0.05), std::invalid_argument);
+}
+
+TEST_CASE("agent: equally good actions are chosen uniformly at random, by every rule", "[agent]") {
+  // A controller whose one node takes the three actions with equal probability: every score ties.
+  Eigen::MatrixXd psi = Eigen::MatrixXd::Constant(1, 3, 1.0 / 3);
+  const auto uniform = std::make_shared<const Fsc>(
+      Fsc::from_action_independent(psi, {Eigen::MatrixXd::Ones(1, 1), Eigen::MatrixXd::Ones(1, 1)}, Eigen::VectorXd::Ones(1)));
+  const SampleAgent agent = SampleAgent::of_policies({PolicyTracker(uniform)}, {});
+  for (ActionRule::Kind k : {ActionRule::Kind::weighted_sample, ActionRule::Kind::greedy_mean}) {
+    INFO(rule(k).name());
+    Rng rng = make_rng(61, {static_cast<std::uint64_t>(k)});
+    std::vector<int> counts(3, 0);
+    for (int i = 0; i < 6000; ++i) ++counts[static_cast<std::size_t>(agent.act(rule(k), rng))];
+    CHECK(chi_square(counts, {1.0 / 3, 1.0 / 3, 1.0 / 3}) < 18.4);  // 2 dof, p = 1e-4
+  }
 }

@@ -1,5 +1,5 @@
 // The agent's view of one sampled model (engine/model_tracker.hpp): the exact filter step of §7.2
-// (C9: observation and reward) against the forward-pass likelihood, recoveries from impossible
+// (by observation and reward) against the forward-pass likelihood, recoveries from impossible
 // observations, scores from the plan; PolicyTracker against FscNodeFilter. Also filter_step and
 // to_ipomdp_sample (inference/ipomdp_posterior.hpp), which the tracker is built on.
 #include "engine/model_tracker.hpp"
@@ -20,6 +20,9 @@
 using namespace ppi;
 
 namespace {
+
+// Ties are broken at random; these scores have none, so the stream only needs to exist.
+Rng tie_rng = make_rng(7, {0x7e});
 
 constexpr int kListen = 0, kOpenLeft = 1, kOpenRight = 2;
 constexpr int kHearLeft = 0, kHearRight = 1;
@@ -193,16 +196,16 @@ TEST_CASE("model tracker: scores are the plan's Q at the tracked belief", "[mode
       int best = 0;
       for (int a = 1; a < 3; ++a)
         if (expected[a] > expected[best]) best = a;
-      CHECK(track.best_action() == best);
+      CHECK(track.best_action(tie_rng) == best);
       track.observe(kListen, kHearLeft, rewards.find(-1.0));
       REQUIRE(filter_step(tiger, probs, b, kListen, kHearLeft, rewards.find(-1.0)) > 0);
       CHECK(track.belief().isApprox(b, 1e-14));
     }
     // After three growls on the left (b(left) ≈ 0.99), PBVI opens the right door.
-    if (std::string(planner) == "pbvi") CHECK(track.best_action() == kOpenRight);
+    if (std::string(planner) == "pbvi") CHECK(track.best_action(tie_rng) == kOpenRight);
     track.reset();
     CHECK(track.belief() == tiger.start);
-    CHECK(track.best_action() == kListen);
+    CHECK(track.best_action(tie_rng) == kListen);
   }
 }
 
@@ -218,7 +221,7 @@ TEST_CASE("model tracker: a controller-only plan scores by the node distribution
   sim.reset();
   for (int t = 0; t < 30; ++t) {
     CHECK(track.scores().isApprox(filter.action_distribution(), 1e-14));
-    const int a = track.best_action();
+    const int a = track.best_action(tie_rng);
     const StepResult r = sim.step(a);
     track.observe(a, r.observation, rewards.find(r.reward));
     REQUIRE(std::isfinite(filter.step(a, r.observation)));
@@ -255,7 +258,7 @@ TEST_CASE("policy tracker: the node distribution follows FscNodeFilter", "[model
     const std::vector<int> heard = {kHearLeft, kHearRight, kHearLeft, kHearLeft, kHearLeft, kHearRight, kHearRight, kHearLeft};
     for (int o : heard) {
       CHECK(track.scores().isApprox(filter.action_distribution(), 1e-14));
-      const int a = track.best_action();
+      const int a = track.best_action(tie_rng);
       CHECK(track.observe(a, o) == 1.0);
       filter.step(a, o);
     }
@@ -290,7 +293,7 @@ TEST_CASE("policy tracker: an action the controller never takes returns 0 and mo
   CHECK(track.scores().isApprox(Eigen::Vector3d(1, 0, 0)));  // node 2 listens
   // Hearing right again from node 2 leads to node 4, which opens left.
   CHECK(track.observe(kListen, kHearRight) == 1.0);
-  CHECK(track.best_action() == kOpenLeft);
+  CHECK(track.best_action(tie_rng) == kOpenLeft);
   CHECK(track.scores().allFinite());
 }
 

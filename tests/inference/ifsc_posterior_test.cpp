@@ -101,9 +101,15 @@ TEST_CASE("with no expert data the iFSC samples come from the prior", "[ifsc]") 
   const IfscPosterior post = sample_ifsc_posterior(d, 3, 2, o, rng);
   REQUIRE(post.samples.size() == 4);
   for (const auto& s : post.samples) {
-    CHECK(s.num_instantiated == 0);
-    CHECK(s.fsc.num_nodes() == 1);
+    // Nodes drawn from the prior's tail until the 50-step horizon rarely reaches the aggregate node.
+    CHECK(s.num_instantiated > 0);
+    CHECK(s.fsc.num_nodes() == s.num_instantiated + 1);
     CHECK_NOTHROW(s.fsc.validate());
+  }
+  SECTION("without the tail a sample is the aggregate node alone") {
+    o.tail.horizon = 0;
+    Rng r2 = make_rng(3);
+    for (const auto& s : sample_ifsc_posterior(d, 3, 2, o, r2).samples) CHECK(s.fsc.num_nodes() == 1);
   }
 }
 
@@ -119,6 +125,11 @@ TEST_CASE("App. 3 pseudo-counts from an aligned controller", "[ifsc]") {
   CHECK(pc.transitions[1](0, 1) == 10.0);
   CHECK(pc.transitions[0](1, 2) == 10.0);  // towards the aggregate node: the remainder column
   CHECK_THROWS_AS(ifsc_pseudo_counts(f, 5, 1.0), std::invalid_argument);
+  // For 1 sampler node, nodes 1 and 2 (a drawn tail and the aggregate) both go to the remainder.
+  const PseudoCounts one = ifsc_pseudo_counts(f, 1, 10.0);
+  CHECK(one.transitions[0].cols() == 2);
+  CHECK(one.transitions[0](0, 0) == 10.0);  // node 0 after observation 0 stays in node 0
+  CHECK(one.transitions[1](0, 1) == 10.0);  // after observation 1 it moves to node 1: the remainder
 
   // Round trip through a running sampler: its own controller (K + 1 nodes) gives aligned counts.
   Rng rng = make_rng(4);
@@ -140,7 +151,7 @@ TEST_CASE("App. 3 pseudo-counts from an aligned controller", "[ifsc]") {
 // resets the tiger and the controller), 40 expert episodes × 20 steps. With Van Gael's
 // hyperpriors (α ~ Ga(4,2), γ ~ Ga(3,6)) and the default 500 + 50×10 sweeps, seeds 1..5 give
 // median used nodes 2, 2, 3, 3, 3 and a held-out per-step action probability of 0.998–0.999.
-// With the C3 defaults the chain needs far longer: median 5 nodes after 500 sweeps, 2–4 after
+// With the default priors the chain needs far longer: median 5 nodes after 500 sweeps, 2–4 after
 // 5,000–10,000 (α_π drifts to ≈ 0.03 on deterministic data, the rows become near one-hot and the
 // slices rarely let the sampler merge duplicated nodes).
 TEST_CASE("recovery: a 2-node deterministic controller on tiger", "[ifsc]") {
@@ -163,7 +174,7 @@ TEST_CASE("recovery: a 2-node deterministic controller on tiger", "[ifsc]") {
 
 // The literal "listen until two consistent growls, then open the other door": with one action per
 // node it needs 5 nodes (start, heard-left, heard-right, open-right, open-left); opening resets.
-// With the C3 defaults and 60 episodes × 20 steps, seeds 1..5 give median 6, 5, 5, 5, 5 nodes and
+// With the default priors and 60 episodes × 20 steps, seeds 1..5 give median 6, 5, 5, 5, 5 nodes and
 // a per-step action probability of 0.9986–0.9990.
 TEST_CASE("recovery: the two-consistent-growls controller on tiger", "[ifsc]") {
   const Pomdp tiger = domains::tiger();

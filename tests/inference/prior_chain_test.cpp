@@ -73,3 +73,18 @@ TEST_CASE("warm start: the weak-limit sampler continues from a snapshot on more 
   const auto snap = FiniteGibbsKernel(weak_limit_options(ipomdp_default_options(), 6)).start(d, rng)->snapshot();
   CHECK(small.resume(d, *snap, rng)->snapshot()->params.K == 4);
 }
+
+TEST_CASE("warm start: a policy chain that had no data continues by starting afresh", "[prior_chain][warm_start]") {
+  // The iFSC before the first demonstration has no nodes; the next update has data to start on.
+  const BeamKernel kernel(ipomdp_default_options());
+  Rng rng = make_rng(8);
+  const BeamState empty;  // K = 0: what a chain on no episodes holds
+  REQUIRE(empty.params.K == 0);
+  CHECK_THROWS(continue_states(tiger_data(4, 1), empty, rng));
+  const IohmmData some = tiger_data(4, 1);
+  std::unique_ptr<PriorChain> resumed;
+  REQUIRE_NOTHROW(resumed = kernel.resume(some, empty, rng));
+  CHECK(resumed->parameters().K >= 1);
+  resumed->sweep(rng);
+  resumed->parameters().check(some.spec);
+}
