@@ -23,9 +23,11 @@ Action add_problems_command(CLI::App& app, const GlobalOptions& g) {
         else params.back()["choices"] = prm.choices;
         signature += fmt::format("{}{}={}", signature.empty() ? "" : ", ", prm.name, prm.default_value);
       }
-      const std::string ends = domains::builtin_episode_end(info.name, p).describe(p);
+      const std::string ends = domains::builtin_episode_end(info.name, p, EpisodeEndRule::task).describe(p);
+      const std::string ends_reset = domains::builtin_episode_end(info.name, p, EpisodeEndRule::reset).describe(p);
       list.push_back({{"name", info.name},
                       {"episode_end", ends},
+                      {"episode_end_reset", ends_reset},
                       {"states", p.num_states()},
                       {"actions", p.num_actions()},
                       {"observations", p.num_observations()},
@@ -35,7 +37,8 @@ Action add_problems_command(CLI::App& app, const GlobalOptions& g) {
       say(g, fmt::format("builtin:{:<{}} {:>6} states {:>3} actions {:>3} observations  {}\n", info.name, width,
                          p.num_states(), p.num_actions(), p.num_observations(), info.description));
       if (!signature.empty()) say(g, fmt::format("        {:<{}} parameters: {}\n", "", width, signature));
-      say(g, fmt::format("        {:<{}} an episode ends {}\n", "", width, ends));
+      say(g, fmt::format("        {:<{}} an episode ends {} (the task){}\n", "", width, ends,
+                         ends_reset == ends ? "" : fmt::format("; with episode_end = reset, {}", ends_reset)));
     }
     if (g.json) emit_json(list);
     return 0;

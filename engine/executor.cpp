@@ -221,6 +221,7 @@ InferenceResult run_inference(const InferenceProgram& program, const FactorGraph
   const auto t_planning = std::chrono::steady_clock::now();
   const int n = static_cast<int>(result.samples.size());
   if ((options.plan_samples || weighs) && !inputs->planners.empty()) {
+    const std::vector<PlannerSettings> chain = options.plan_controllers ? inputs->planners : acting_planners(inputs->planners);
     result.planned.assign(static_cast<std::size_t>(n), nullptr);
     parallel_for(n, options.threads, [&](int i) {
       const RecordedSample& r = result.samples[static_cast<std::size_t>(i)];
@@ -228,7 +229,7 @@ InferenceResult run_inference(const InferenceProgram& program, const FactorGraph
       const std::uint64_t seed = derive_seed(options.seed, {kPlanStream, static_cast<std::uint64_t>(i)});
       result.planned[static_cast<std::size_t>(i)] = guarded(
           "plan", [&] { return fmt::format("solving recorded sample {}", i + 1); },
-          [&] { return std::make_shared<const SolvedModel>(solve_plan_chain(r.world->pomdp, inputs->planners, seed)); });
+          [&] { return std::make_shared<const SolvedModel>(solve_plan_chain(r.world->pomdp, chain, seed)); });
     });
   }
   result.seconds_planning = seconds_since(t_planning);

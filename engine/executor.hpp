@@ -49,6 +49,9 @@ struct ExecutorOptions {
   int threads = 1;
   std::uint64_t seed = 0;     ///< chain c draws from make_rng(seed, {c}); solve i from derive_seed(seed, {kPlanStream, i})
   bool plan_samples = true;   ///< step 2; per-sample phases force it
+  /// Step 2 solves the whole plan chain, BPI's controller too (--save-samples writes it); otherwise
+  /// only acting_planners(), what the agent and the weights use.
+  bool plan_controllers = false;
   std::function<bool()> interrupted;  ///< polled before every sweep
   /// Warm starts: chain c continues from (*warm_start)[c] (InferenceResult::final_states of the
   /// update before); null or shorter: those chains start afresh.

@@ -164,7 +164,7 @@ Protocol Protocol::from(const ResolvedCall& c) {
   p.expert_until = formula_of(c.at("expert_until")).evaluate({{"N", static_cast<double>(p.iterations)}});
   p.act = action_rule_of(c.call("act"));
   p.test_act = action_rule_of(c.call("test_act"));
-  p.domain_episode_end = c.word("episode_end") == "domain";
+  p.episode_end = episode_end_rule_of(c.word("episode_end"));
   return p;
 }
 
@@ -193,14 +193,15 @@ double TrialRecord::final_reward() const { return updates.empty() ? random.test_
 ExperimentFailure::ExperimentFailure(int trial, int update, std::uint64_t seed, const std::string& what)
     : std::runtime_error(fmt::format("{} (trial {}, update {}, seed {})", what, trial, update, seed)), trial_(trial), update_(update) {}
 
-World make_world(const FactorGraph& graph, const Registry& registry, bool domain_episode_end) {
+World make_world(const FactorGraph& graph, const Registry& registry, EpisodeEndRule episode_end) {
   const ResolvedCall& env = graph.environment.value;
   const Entry* e = registry.find(EntryKind::environment, env.entry);
   if (!e || !e->make_environment) throw UsageError(fmt::format("environment '{}' cannot be built", env.entry));
   World w;
   w.pomdp = e->make_environment(env);
   w.pomdp.validate();
-  if (domain_episode_end && e->episode_end) w.episode_end = e->episode_end(env, w.pomdp);
+  if (e->episode_end) w.episode_end = e->episode_end(env, w.pomdp, episode_end);
+  else if (episode_end != EpisodeEndRule::cap) w.episode_end = EpisodeEnd::on_largest_reward(w.pomdp);
   w.description = format_call(env);
   return w;
 }
@@ -211,7 +212,7 @@ ExperimentResult run_experiment(const FactorGraph& graph, const InferenceProgram
                                 const ExperimentOptions& options, const ExperimentObserver& observer) {
   const auto t0 = std::chrono::steady_clock::now();
   const Protocol protocol = Protocol::from(graph.experiment);
-  const World world = make_world(graph, registry, protocol.domain_episode_end);
+  const World world = make_world(graph, registry, protocol.episode_end);
   const std::uint64_t seed = options.seed;
 
   std::vector<PlannerSettings> planners;
@@ -234,12 +235,8 @@ ExperimentResult run_experiment(const FactorGraph& graph, const InferenceProgram
   truth->num_instantiated = world.pomdp.num_states();
   // The ceiling is the true model's alpha-vector plan (the chain's PBVI or QMDP): BPI on the policy
   // graph of a large true model would cost minutes and does not change how the agent acts.
-  std::vector<PlannerSettings> value_planners;
-  for (const PlannerSettings& p : planners)
-    if (p.name != "bpi") value_planners.push_back(p);
-  if (value_planners.empty()) value_planners = planners;
-  const auto truth_plan =
-      std::make_shared<const SolvedModel>(solve_plan_chain(world.pomdp, value_planners, derive_seed(seed, {kReferenceStream})));
+  const auto truth_plan = std::make_shared<const SolvedModel>(
+      solve_plan_chain(world.pomdp, acting_planners(planners), derive_seed(seed, {kReferenceStream})));
   const SampleAgent true_agent = SampleAgent::of_models({ModelTracker(truth, truth_plan)}, {}, problem.rewards);
 
   std::vector<int> mine;  // 0-based indices of the trials this process runs
@@ -287,6 +284,7 @@ ExperimentResult run_experiment(const FactorGraph& graph, const InferenceProgram
         eo.threads = inner;
         eo.seed = derive_seed(seed, {t, kUpdateStream, static_cast<std::uint64_t>(u)});
         eo.plan_samples = !acts_with_policies(program);
+        eo.plan_controllers = options.keep_samples;
         eo.interrupted = stop;
         if (warm_start) eo.warm_start = &warm;
         eo.chains_only = chains_only;

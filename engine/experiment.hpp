@@ -45,7 +45,7 @@ struct Protocol {
   double expert_until = 1875;    ///< in interactions
   ActionRule act;                ///< training episodes
   ActionRule test_act;           ///< test episodes
-  bool domain_episode_end = true;
+  EpisodeEndRule episode_end = EpisodeEndRule::task;
 
   /// From the checked `experiment` call.
   static Protocol from(const ResolvedCall& experiment);
@@ -151,7 +151,7 @@ struct World {
 };
 
 /// Builds the environment of `graph` through its registry entry.
-World make_world(const FactorGraph& graph, const Registry& registry, bool domain_episode_end);
+World make_world(const FactorGraph& graph, const Registry& registry, EpisodeEndRule episode_end);
 
 /// Test episodes of a frozen agent (not added to any data): `protocol.test_episodes` episodes of
 /// at most `protocol.episode_cap` steps with `protocol.test_act`, each from the agent as it is

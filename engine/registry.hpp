@@ -320,9 +320,9 @@ struct Entry {
 
   /// Environments: builds the problem (`path` values hold the resolved file).
   std::function<Pomdp(const ResolvedCall&)> make_environment;
-  /// Environments: when an episode ends before the step cap, for the problem make_environment built
-  /// (empty: never).
-  std::function<EpisodeEnd(const ResolvedCall&, const Pomdp&)> episode_end;
+  /// Environments: when an episode ends before the step cap under a rule, for the problem
+  /// make_environment built (empty: never; no function: the problem's largest reward, unless cap).
+  std::function<EpisodeEnd(const ResolvedCall&, const Pomdp&, EpisodeEndRule)> episode_end;
   /// Planners: the planner settings of a checked call.
   std::function<PlannerSettings(const ResolvedCall&)> make_planner;
   /// Schedules: a_k at sweep k = 1, 2, ...

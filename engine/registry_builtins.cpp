@@ -1,6 +1,7 @@
 // The built-in entries of the registry. Every default below is taken from the option struct of
 // the algorithm it configures (PbviOptions, ipomdp_default_options(), RunSchedule, ...) so a
-// number lives in one place; the CHOICE ids refer to ../shared/design/algorithms.md §10.
+// number lives in one place. Where the paper leaves a point open, the help text says what ppi does;
+// docs/choices.md lists those choices with the paper's sentences.
 #include <fmt/format.h>
 
 #include <cmath>
@@ -113,7 +114,11 @@ std::unique_ptr<PriorKernel> make_beam_policy(const ResolvedCall& prior) {
   o.emission_prior.assign(1, to_dirichlet(prior.at("actions")));
   o.initial_states = static_cast<int>(prior.integer("initial_nodes"));
   o.max_states = static_cast<int>(prior.integer("max_nodes"));
-  return std::make_unique<BeamKernel>(o);
+  PriorTailOptions tail;
+  tail.horizon = static_cast<int>(prior.integer("horizon"));
+  tail.tolerance = prior.number("tolerance");
+  tail.max_added = static_cast<int>(prior.integer("tail_nodes"));
+  return std::make_unique<BeamKernel>(o, tail);
 }
 
 /// The finite priors' kernel: world-model layout (finite: transitions, observations, rewards) or
@@ -173,7 +178,9 @@ void register_environments(Registry& r) {
       }
       return domains::make_builtin(text);
     };
-    e.episode_end = [name = info.name](const ResolvedCall&, const Pomdp& pomdp) { return domains::builtin_episode_end(name, pomdp); };
+    e.episode_end = [name = info.name](const ResolvedCall&, const Pomdp& pomdp, EpisodeEndRule rule) {
+      return domains::builtin_episode_end(name, pomdp, rule);
+    };
     e.example = info.params.empty() ? fmt::format("environment t = {};", e.name)
                                     : fmt::format("environment t = {}({} = {});", e.name, info.params[0].name,
                                                   info.params[0].default_value);
@@ -198,7 +205,7 @@ void register_experts(Registry& r) {
   Entry optimal = entry("optimal", "the optimal policy of the true problem, from a planner, acted greedily",
                         {Param::reference("environment", EntryKind::environment, "the problem the expert knows")
                              .defaults_to_declaration(),
-                         Param::entry("planner", {EntryKind::planner}, "how the expert plans (CHOICE C19: PBVI)")
+                         Param::entry("planner", {EntryKind::planner}, "how the expert plans (by default PBVI on the true problem, acted greedily)")
                              .defaults_to(Value::of_call(call_of(EntryKind::planner, "pbvi", {})))},
                         "expert demo = optimal(tiger, pbvi(beliefs = 500, backups = 25));");
   r.register_expert(std::move(optimal));
@@ -239,18 +246,18 @@ void register_priors(Registry& r) {
   const BeamSamplerOptions w = ipomdp_default_options();
   Entry ipomdp = entry(
       "ipomdp", "the infinite POMDP: an HDP-IOHMM over world models with unboundedly many states (Doshi-Velez 2009)",
-      {concentration_param("alpha", "α0, concentration of every transition row around β (CHOICE C2)", w.alpha0),
-       concentration_param("gamma", "γ, concentration of the top-level state weights β (CHOICE C2)", w.gamma),
-       dirichlet_param("observations", "H_o, symmetric Dirichlet of the observation rows (CHOICE C2)",
+      {concentration_param("alpha", "α0, concentration of every transition row around β (the paper gives no value: ppi samples it)", w.alpha0),
+       concentration_param("gamma", "γ, concentration of the top-level state weights β (the paper gives no value: ppi samples it)", w.gamma),
+       dirichlet_param("observations", "H_o, symmetric Dirichlet of the observation rows",
                        w.channel_prior(kObservationChannel)),
-       dirichlet_param("rewards", "H_r, symmetric Dirichlet of the reward-symbol rows (CHOICE C2)", w.channel_prior(kRewardChannel)),
+       dirichlet_param("rewards", "H_r, symmetric Dirichlet of the reward-symbol rows", w.channel_prior(kRewardChannel)),
        Param::integer("initial_states", "K0 of the random initialisation; 0: the sampler's default (the beam sampler " +
                                             std::to_string(w.initial_states) + ", the weak limit every state of its truncation)")
            .range(0, kMaxDenseStates)
            .defaults_to(0),
        Param::integer("max_states", "K_max guard of the beam sampler's extension step").range(1, 1000000).defaults_to(w.max_states),
        Param::word("sampler", world_kernel_names(),
-                   "the posterior's MCMC kernel: the beam sampler, or blocked Gibbs on the weak-limit truncation of the same prior (issue 10)")
+                   "the posterior's MCMC kernel: the beam sampler, or blocked Gibbs on the weak-limit truncation of the same prior")
            .defaults_to(Value::of_word(to_string(IpomdpOptions{}.kernel))),
        Param::integer("truncation", "sampler = weak_limit: the number of states of the truncation (≥ 2× the states expected; "
                                     "memory grows as K²: 32 MB per action at the largest)")
@@ -295,13 +302,27 @@ void register_priors(Registry& r) {
   r.register_world_prior(std::move(finite));
 
   const BeamSamplerOptions p = ifsc_default_options();
+  const PriorTailOptions t = ifsc_default_tail();
   Entry ifsc = entry(
       "ifsc", "the infinite finite-state controller: the iPOMDP with observations in and actions out (paper §3.1)",
-      {concentration_param("alpha", "α_π, concentration of every node-transition row (CHOICE C3)", p.alpha0),
-       concentration_param("gamma", "γ_π, concentration of the top-level node weights (CHOICE C3)", p.gamma),
-       dirichlet_param("actions", "H_a, symmetric Dirichlet of each node's action distribution (CHOICE C3)", p.channel_prior(0)),
+      {concentration_param("alpha", "α_π, concentration of every node-transition row (as the world model's α0)", p.alpha0),
+       concentration_param("gamma", "γ_π, concentration of the top-level node weights (as the world model's γ)", p.gamma),
+       dirichlet_param("actions", "H_a, symmetric Dirichlet of each node's action distribution (small: nearly deterministic nodes)", p.channel_prior(0)),
        Param::integer("initial_nodes", "K0 of the random initialisation").range(1, 10000).defaults_to(p.initial_states),
-       Param::integer("max_nodes", "K_max guard of the beam sampler's extension step").range(1, 1000000).defaults_to(p.max_states)},
+       Param::integer("max_nodes", "K_max guard of the beam sampler's extension step").range(1, 1000000).defaults_to(p.max_states),
+       Param::integer("horizon",
+                      "steps over which a policy sample behaves as a draw from the prior: nodes are drawn from the prior's "
+                      "tail until a run this long reaches an undrawn node with probability at most `tolerance`; 0: no nodes "
+                      "beyond the sampler's (with no expert data, one node of uniform actions)")
+           .range(0, 100000)
+           .defaults_to(t.horizon),
+       Param::real("tolerance", "bound on the chance that a run of `horizon` steps reaches a node the policy sample does not hold")
+           .above(0)
+           .at_most(1)
+           .defaults_to(t.tolerance),
+       Param::integer("tail_nodes", "at most this many nodes drawn from the prior's tail per policy sample")
+           .range(0, kMaxDenseStates)
+           .defaults_to(t.max_added)},
       "policy pi ~ ifsc(alpha ~ gamma(1, 1), gamma ~ gamma(1, 1), actions ~ dirichlet(0.1));");
   ifsc.kernels = {{"posterior", "beam_policy"}};
   r.register_policy_prior(std::move(ifsc));
@@ -328,19 +349,19 @@ void register_couplings(Registry& r) {
   delta.kernels = {{"weight_plan", "importance_plan"}};
   r.register_coupling(std::move(delta));
 
-  Entry exp_value = entry("exp_value", "f_M(π) ∝ exp{a·V(π | M)}: experts prefer policies of high value (Eq. 8; a = 1/τ, CHOICE C12)",
+  Entry exp_value = entry("exp_value", "f_M(π) ∝ exp{a·V(π | M)}: experts prefer policies of high value (Eq. 8; a = 1/τ, 1 as in the paper)",
                           {scale_param("a: 1 reproduces the paper's exp{V}; larger values sharpen the preference")},
                           "policy pi ~ ifsc();\ncouple f(pi | M) = exp_value(scale = 1);\ninfer weighted_policy;");
   exp_value.kernels = {{"weight_policy", "weight_value"}, {"policy_step", "gibbs_policy"}, {"world_step", "mh_world"}};
   r.register_coupling(std::move(exp_value));
 
-  Entry smoothed = entry("smoothed", "f_M(π) ∝ exp{−a·(V(π | M) − V(plan(M) | M))²}: a smoothed δ(plan(M)) (§3 #3, sign fixed: CHOICE C15)",
+  Entry smoothed = entry("smoothed", "f_M(π) ∝ exp{−a·(V(π | M) − V(plan(M) | M))²}: a smoothed δ(plan(M)) (paper §3, approach #3, with the sign that makes it a smoothed delta)",
                          {scale_param("a: the temperature; as a grows f_M approaches δ(plan(M))")},
                          "schedule a = linear(from = 0.1, to = 10, sweeps = 500);\npolicy pi ~ ifsc();\ncouple f(pi | M) = smoothed(scale = a);");
   smoothed.kernels = {{"policy_step", "gibbs_policy"}, {"world_step", "mh_world"}};
   r.register_coupling(std::move(smoothed));
 
-  Entry counts = entry("counts", "f_M(π) as Dirichlet counts of plan(M) scaled by a, conjugate to the policy prior (Eq. 9, CHOICE C16)",
+  Entry counts = entry("counts", "f_M(π) as Dirichlet counts of plan(M) scaled by a, conjugate to the policy prior (Eq. 9; the counts are one BPI iteration from π in M)",
                        {scale_param("a: the weight of the counts of plan(M); as a grows f_M approaches δ(plan(M))")},
                        "schedule a = geometric(from = 0.1, to = 10, sweeps = 500);\npolicy pi ~ ifsc();\ncouple f(pi | M) = counts(scale = a);");
   counts.kernels = {{"policy_step", "gibbs_policy"}, {"world_step", "mh_world"}};
@@ -369,7 +390,7 @@ void register_schedules(Registry& r) {
   };
   r.register_schedule(std::move(linear));
 
-  Entry geometric = entry("geometric", "a_k from `from` to `to` in equal ratios over `sweeps` sweeps, then held (CHOICE C17)",
+  Entry geometric = entry("geometric", "a_k from `from` to `to` in equal ratios over `sweeps` sweeps, then held",
                           {Param::real("from", "a_1").above(0).defaults_to(0.1), Param::real("to", "a_k for k ≥ sweeps").above(0).defaults_to(10.0),
                            sweeps_param()},
                           "schedule a = geometric(from = 0.1, to = 10, sweeps = 500);");
@@ -403,13 +424,13 @@ void register_schedules(Registry& r) {
 void register_planners(Registry& r) {
   const PlannerSettings d;
   Entry pbvi = entry("pbvi", "point-based value iteration over a fixed belief set (Pineau, Gordon & Thrun 2003)",
-                     {Param::integer("beliefs", "size of the belief set expanded from b0 (CHOICE C6)").range(1, 10000000).defaults_to(d.pbvi.beliefs),
-                      Param::integer("backups", "backups; Γ_0 = the one-step rewards is the first (CHOICE C5)").range(1, 1000000).defaults_to(d.pbvi.backups),
+                     {Param::integer("beliefs", "size of the belief set expanded from b0 before the first backup").range(1, 10000000).defaults_to(d.pbvi.beliefs),
+                      Param::integer("backups", "backups; Γ_0 = the one-step rewards counts as the first").range(1, 1000000).defaults_to(d.pbvi.backups),
                       Param::real("tolerance", "stop once no belief's value changes by more (0: run every backup)").at_least(0).defaults_to(d.pbvi.tolerance),
-                      Param::word("expansion", belief_expansion_names(), "belief set: farthest successor ≥ 0.05 away (C6) or Pineau et al.'s SSEA")
+                      Param::word("expansion", belief_expansion_names(), "belief set: farthest successor ≥ 0.05 away (L1) or Pineau et al.'s SSEA")
                           .defaults_to(Value::of_word(to_string(d.pbvi.expansion))),
                       Param::real("prune", "after each backup drop vectors costing ≤ prune·max|Γ| at every belief (0: keep all)").at_least(0).defaults_to(d.pbvi.prune),
-                      Param::word("init", pbvi_init_names(), "Γ_0: the one-step rewards (C5; V_Γ is the backups-step value) or the blind policies' values (V_Γ is a lower bound on V*)")
+                      Param::word("init", pbvi_init_names(), "Γ_0: the one-step rewards (V_Γ is the backups-step value) or the blind policies' values (V_Γ is a lower bound on V*)")
                           .defaults_to(Value::of_word(to_string(d.pbvi.init)))},
                      "plan pbvi(beliefs = 500, backups = 25);");
   pbvi.make_planner = [](const ResolvedCall& c) {
@@ -463,12 +484,12 @@ void register_action_rules(Registry& r) {
                                             "draw a new sample at every step (the literal reading), or once per episode and follow it")
                                     .defaults_to(Value::of_word("step"))},
                                "experiment { act = weighted_sample(per = episode); }"));
-  r.register_action_rule(entry("greedy_mean", "the action with the best weighted mean score Σ_i w_i Q_i(b_i, a) (test episodes, CHOICE C10)", {},
+  r.register_action_rule(entry("greedy_mean", "the action with the best weighted mean score Σ_i w_i Q_i(b_i, a) (the test episodes' default)", {},
                                "experiment { test_act = greedy_mean; }"));
   r.register_action_rule(entry("epsilon_greedy", "greedy_mean, or a uniformly random action with probability epsilon",
                                {Param::real("epsilon", "probability of a uniformly random action").range(0, 1).defaults_to(0.1)},
                                "experiment { act = epsilon_greedy(epsilon = 0.1); }"));
-  Entry search = entry("forward_search", "stochastic forward search over the weighted models (Doshi-Velez 2009; algorithms.md §7.4)",
+  Entry search = entry("forward_search", "stochastic forward search over the weighted models (Doshi-Velez 2009)",
                        {Param::integer("depth", "D, the search depth (0: greedy on the weighted Q)").range(0, 20).defaults_to(4),
                         Param::integer("branching", "K, observations drawn per node (and root repetitions)").range(1, 1000).defaults_to(3)},
                        "experiment { act = forward_search(depth = 2, branching = 3); }");
@@ -509,7 +530,7 @@ void register_kernels(Registry& r) {
   baum_welch.make_kernel = make_baum_welch;
   r.register_kernel(std::move(baum_welch));
 
-  Entry importance_plan = entry("importance_plan", "weight each model by p(D_e^a | plan(M)), ε-soft greedy on its own belief track (Eq. 6, CHOICE C11)");
+  Entry importance_plan = entry("importance_plan", "weight each model by p(D_e^a | plan(M)), ε-soft greedy on its own belief track (Eq. 6)");
   importance_plan.example = "infer weighted_plan;";
   importance_plan.updates = "w(M)";
   importance_plan.given = "D_e^a, plan(M)";
@@ -523,7 +544,7 @@ void register_kernels(Registry& r) {
   weight_value.make_kernel = make_weight_value;
   r.register_kernel(std::move(weight_value));
 
-  Entry gibbs_policy = entry("gibbs_policy", "Gibbs step for π | M: the policy posterior with a_k-scaled counts of one BPI iteration from π in M (Eq. 9, C16)");
+  Entry gibbs_policy = entry("gibbs_policy", "Gibbs step for π | M: the policy posterior with a_k-scaled counts of one BPI iteration from π in M (Eq. 9)");
   gibbs_policy.example = "infer joint;";
   gibbs_policy.updates = "π_e";
   gibbs_policy.given = "D_e^a, f_M(π_e; a_k)";
@@ -548,7 +569,7 @@ std::vector<Param> sampling_settings() {
           Param::integer("chains", "independent chains, each from its own random start").range(1, 1024).defaults_to(1),
           Param::word("warm_start", {"off", "on"},
                       "on: each update's chains continue from where the previous update's stopped, new episodes "
-                      "appended (beyond the paper, which restarts: CHOICE C23)")
+                      "appended (beyond the paper, which restarts from random points)")
               .defaults_to(Value::of_word("off"))};
 }
 
@@ -567,7 +588,7 @@ void register_approaches(Registry& r) {
   r.register_approach(std::move(ipomdp));
 
   std::vector<Param> wp = sampling_settings();
-  wp.push_back(Param::real("epsilon", "ε of the ε-soft greedy action likelihood of plan(M) (CHOICE C11)").range(0, 1).defaults_to(0.05));
+  wp.push_back(Param::real("epsilon", "ε of the ε-soft greedy action likelihood of plan(M) (a deterministic plan would rule out every model at the expert's first deviation)").range(0, 1).defaults_to(0.05));
   Entry weighted_plan = entry("weighted_plan",
                               "approach #1: models from p(M | D), weighted by p(D_e^a | plan(M)) (uniform policy prior, Eq. 6)",
                               wp, "infer weighted_plan { burnin = 500; samples = 50; thin = 10; }");
@@ -601,12 +622,12 @@ void register_approaches(Registry& r) {
   r.register_approach(std::move(weighted_policy));
 
   std::vector<Param> js = sampling_settings();
-  js.push_back(Param::integer("pool", "P, the world-model samples the MH step proposes from (§8.3: at least 50)").range(1, 1e6).defaults_to(50));
+  js.push_back(Param::integer("pool", "P, the world-model samples the MH step proposes from (at least 50, so that the pool stands in for the world-model posterior)").range(1, 1e6).defaults_to(50));
   js.push_back(Param::integer("policy_sweeps", "R_π, iFSC beam iterations per Gibbs step").range(1, 1000).defaults_to(1));
-  // C27 changed: acting with the recorded controllers (algorithms.md's default) was measured to trap
-  // tiger trials in always-listen before the expert has shown much; the recorded models do not.
+  // Acting with the recorded models: acting with the recorded controllers traps tiger trials in
+  // always-listen before the expert has shown much (measured); the recorded models do not.
   js.push_back(Param::word("act_with", {"models", "policies"},
-                           "act with the recorded world models (planned) or the recorded controllers (CHOICE C27, changed)")
+                           "act with the recorded world models (planned) or the recorded controllers (each tracking its node)")
                    .defaults_to(Value::of_word("models")));
   Entry joint = entry("joint",
                       "approach #3: alternate a Gibbs step for π | M and an MH step for M | π, tempered by a schedule (Eqs. 9–10)",
@@ -615,7 +636,7 @@ void register_approaches(Registry& r) {
   joint.approach.policy = PolicyUse::sampled;
   joint.approach.default_policy = "ifsc";
   joint.approach.default_coupling = [](const Registry& r, const ResolvedCall& settings) {
-    // CHOICE C17: a geometric 0.1 → 10 over the burn-in, then constant.
+    // The tempering schedule: geometric from 0.1 to 10 over the burn-in, then constant.
     const Value schedule = Value::of_call(complete_call(r, EntryKind::schedule, "geometric",
                                                         {{"sweeps", Value::of_integer(std::max<long long>(1, settings.integer("burnin")))}}));
     return std::optional<ResolvedCall>(complete_call(r, EntryKind::coupling, "counts", {{"scale", schedule}}));
@@ -682,7 +703,7 @@ void register_experiment(Registry& r) {
        Param::integer("episode_cap", "steps after which an episode is cut").range(1, 1e7).defaults_to(50),
        Param::integer("test_episodes", "test episodes after every update").range(0, 1e7).defaults_to(50),
        Param::formula("expert_probability", {"n", "N"},
-                      "probability of asking for an expert trajectory at an episode start (n: experience so far; CHOICE C22)")
+                      "probability of asking for an expert trajectory at an episode start (n: experience so far; the paper's 0.5·n/N as written)")
            .range(0, 1)
            .defaults_to(Value::of_formula(Formula::apply(
                Formula::Op::div, {Formula::apply(Formula::Op::mul, {Formula::constant(0.5), Formula::var("n")}), Formula::var("N")}))),
@@ -691,11 +712,13 @@ void register_experiment(Registry& r) {
            .defaults_to(Value::of_formula(Formula::apply(Formula::Op::mul, {Formula::constant(0.75), Formula::var("N")}))),
        Param::entry("act", {EntryKind::action_rule}, "how the agent acts in its training episodes (§3.3)")
            .defaults_to(Value::of_call(call_of(EntryKind::action_rule, "weighted_sample", {{"per", Value::of_word("step"), false}}))),
-       Param::entry("test_act", {EntryKind::action_rule}, "how it acts in the test episodes (CHOICE C10)")
+       Param::entry("test_act", {EntryKind::action_rule}, "how it acts in the test episodes (greedy on the weighted mean, no exploration)")
            .defaults_to(Value::of_call(call_of(EntryKind::action_rule, "greedy_mean", {}))),
-       Param::word("episode_end", {"domain", "cap"},
-                   "domain: an episode also ends when the environment's task is achieved (its declared rule); cap: only at episode_cap")
-           .defaults_to(Value::of_word("domain"))},
+       Param::word("episode_end", episode_end_rule_words(),
+                   "task: an episode also ends when the task is achieved (tiger: the +10 open; a .POMDP file: a step "
+                   "paying its largest reward); reset: also when the problem resets without it (tiger: either open); "
+                   "cap: only at episode_cap")
+           .defaults_to(Value::of_word("task"))},
       "experiment { trials = 10; iterations = 2500; expert_probability = 0.5 * n / N; }");
   e.validate = check_experiment;
   r.register_settings(std::move(e));

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include <fmt/format.h>
+#include <stdexcept>
 
 namespace ppi {
 namespace {
@@ -18,6 +19,24 @@ std::string names(const std::vector<int>& ids, const std::vector<std::string>& t
 }
 
 }  // namespace
+
+const std::vector<std::string>& episode_end_rule_words() {
+  static const std::vector<std::string> words{"task", "reset", "cap"};
+  return words;
+}
+
+EpisodeEndRule episode_end_rule_of(const std::string& word) {
+  const auto& words = episode_end_rule_words();
+  const auto it = std::find(words.begin(), words.end(), word);
+  if (it == words.end()) throw std::invalid_argument(fmt::format("unknown episode end rule '{}'", word));
+  return static_cast<EpisodeEndRule>(it - words.begin());
+}
+
+EpisodeEnd EpisodeEnd::on_largest_reward(const Pomdp& pomdp) {
+  EpisodeEnd end;
+  if (pomdp.R.size() > 0) end.reward = pomdp.R.maxCoeff();
+  return end;
+}
 
 bool EpisodeEnd::ends(int action, int next_state, double r) const {
   if (std::find(actions.begin(), actions.end(), action) != actions.end()) return true;

@@ -23,6 +23,13 @@ Eigen::VectorXd SolvedModel::q_values(const Pomdp& pomdp, const Eigen::VectorXd&
   return q;
 }
 
+std::vector<PlannerSettings> acting_planners(const std::vector<PlannerSettings>& chain) {
+  std::vector<PlannerSettings> values;
+  for (const PlannerSettings& p : chain)
+    if (p.name != "bpi") values.push_back(p);
+  return values.empty() ? chain : values;
+}
+
 SolvedModel solve_plan_chain(const Pomdp& pomdp, const std::vector<PlannerSettings>& chain, std::uint64_t seed) {
   if (chain.empty()) throw UsageError("the plan chain is empty: name at least one planner");
   const auto t0 = std::chrono::steady_clock::now();

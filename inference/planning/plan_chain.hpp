@@ -49,4 +49,9 @@ struct SolvedModel {
 /// empty chain or an unknown planner.
 SolvedModel solve_plan_chain(const Pomdp& pomdp, const std::vector<PlannerSettings>& chain, std::uint64_t seed);
 
+/// The planners of `chain` whose result an agent acts with: the chain without its BPI steps when
+/// an alpha-vector planner (PBVI, QMDP) is in it, since acting then uses that planner's values and
+/// the controller would change nothing; else the whole chain.
+std::vector<PlannerSettings> acting_planners(const std::vector<PlannerSettings>& chain);
+
 }  // namespace ppi

@@ -239,13 +239,16 @@ Pomdp make_builtin(const std::string& text) {
 
 namespace ppi::domains {
 
-EpisodeEnd builtin_episode_end(const std::string& name, const Pomdp& pomdp) {
+EpisodeEnd builtin_episode_end(const std::string& name, const Pomdp& pomdp, EpisodeEndRule rule) {
   EpisodeEnd end;
+  if (rule == EpisodeEndRule::cap) return end;
   const auto index_of = [](const std::vector<std::string>& names, const std::string& n) {
     const auto it = std::find(names.begin(), names.end(), n);
     return it == names.end() ? -1 : static_cast<int>(it - names.begin());
   };
   if (name == "tiger") {
+    // The task is the open with the tiger behind the other door; the wrong open resets the problem.
+    if (rule == EpisodeEndRule::task) return EpisodeEnd::on_largest_reward(pomdp);
     for (const char* a : {"open-left", "open-right"})
       if (const int i = index_of(pomdp.action_names, a); i >= 0) end.actions.push_back(i);
   } else if (name == "gridworld" || name == "multicolored-gridworld" || name == "multicolored_gridworld") {

@@ -43,11 +43,13 @@ std::string builtin_constraint_error(const std::string& name, const std::map<std
 /// "did you mean" hint), an unknown or repeated parameter, or a value of the wrong kind or range.
 Pomdp make_builtin(const std::string& spec);
 
-/// When an episode of built-in `name` (the bare name, e.g. "rocksample") ends before the step cap,
-/// for the model `pomdp` built from it (algorithms.md §9; shared/problems/domains.md §0.2):
-/// tiger after opening a door; gridworld and the multicoloured gridworld on the +50 goal reward;
-/// follow on +10; tag on the +10 catch; image-search on the +500 find; rocksample on entering the
-/// exit state `st`; hallway and hallway2 on entering a goal cell; network, shuttle and beach never.
-EpisodeEnd builtin_episode_end(const std::string& name, const Pomdp& pomdp);
+/// When an episode of built-in `name` (the bare name, e.g. "rocksample") ends before the step cap
+/// under `rule`, for the model `pomdp` built from it (docs/choices.md, "When an episode ends"; shared/problems/domains.md
+/// §0.2). The task: tiger on the +10 open (the problem's largest reward); gridworld and the
+/// multicoloured gridworld on the +50 goal reward; follow on +10; tag on the +10 catch;
+/// image-search on the +500 find; rocksample on entering the exit state `st`; hallway and hallway2
+/// on entering a goal cell; network, shuttle and beach never. The resets add tiger's other open:
+/// under EpisodeEndRule::reset tiger ends after either open. EpisodeEndRule::cap: never.
+EpisodeEnd builtin_episode_end(const std::string& name, const Pomdp& pomdp, EpisodeEndRule rule = EpisodeEndRule::task);
 
 }  // namespace ppi::domains

@@ -17,7 +17,7 @@ namespace ppi::domains {
 /// the offset (ties to E/W): W if x < 3, E if x > 3, N if y < 3, S if y > 3 — and "out" with
 /// 0.2; "out" surely when lost. Rewards R(s, a): +10 at the centre, 0 on the inner ring, −1 on
 /// the border, −20 when lost. Start: cell (1,1) (a corner) with probability 1.
-/// CHOICES (domains.md §3): the .mat values (+10 centre, corner start) over the .m generator's
+/// Choices where the sources differ: the .mat values (+10 centre, corner start) over the .m generator's
 /// +1; one person (Ross's original follows one of two). Episodes: at most 50 steps, end on +10.
 Pomdp follow();
 

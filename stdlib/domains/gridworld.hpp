@@ -19,7 +19,7 @@ enum class GridworldVariant {
 /// obstacle stays. Observations (deterministic, next state): the adjacent walls,
 /// 1·S + 2·N + 4·E + 8·W blocked (see grid_navigation.hpp). Rewards R(s, a): +50 in the goal
 /// (5,5), −20 in the bad cells (3,3), (2,4), (1,5), −1 elsewhere. Start (1,1).
-/// CHOICES (domains.md §1): the 26th state is an absorbing terminal `done` that every action in
+/// Choices where the sources differ: the 26th state is an absorbing terminal `done` that every action in
 /// the goal reaches (paying +50), with reward 0 and the goal's wall code as its observation;
 /// for episodes that end on the +50 this equals the 25-state .mat. Goal reward 50 (the .mat)
 /// rather than 10 (the .m generator). Episodes in the paper: at most 50 steps, end on +50.

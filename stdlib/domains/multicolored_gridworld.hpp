@@ -20,7 +20,7 @@ enum class ColourMode {
 /// +50 goal (size, size), −20 at (3,3), (2,4), (1,5), −1 elsewhere, start (1,1), absorbing
 /// terminal `done` after the goal. Observation (deterministic except kRandom, next state):
 /// 4·(wall code) + colour, named e.g. "walls-NW-c0".
-/// CHOICES (domains.md §2): 5×5 + terminal to reach the paper's 26 states (Finale's stored model
+/// Choices where the sources differ: 5×5 + terminal to reach the paper's 26 states (Finale's stored model
 /// is 10×10; size = 10 rebuilds it plus the terminal); the colour rule (ColourMode, default
 /// kCell, whose map gives all 4 colours and differs between 4-neighbours); the terminal state
 /// emits what the goal cell would.

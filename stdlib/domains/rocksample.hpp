@@ -22,7 +22,7 @@ struct RockSampleLayout {
 ///   (7,8) start (0,3), rocks (2,0) (0,1) (3,1) (6,3) (2,4) (3,4) (5,5) (1,6), half-efficiency 20;
 ///   (10,10) start (0,5), rocks (0,3) (0,7) (1,8) (3,3) (3,8) (4,3) (5,8) (6,1) (9,3) (9,9),
 ///   half-efficiency 20 (η = 2^(−d/20)).
-/// * CHOICE for every other (n, k): start (0, ⌊n/2⌋) as in all of Smith's instances;
+/// * Chosen for every other (n, k): start (0, ⌊n/2⌋) as in all of Smith's instances;
 ///   half-efficiency distance 20 as in his later ones; rock i is the i-th cell drawn by a
 ///   partial Fisher–Yates shuffle of the cells other than the start (listed x-major:
 ///   index x·n + y), driven by std::mt19937 seeded with n — element j is swapped with element

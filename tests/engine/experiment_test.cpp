@@ -207,6 +207,56 @@ TEST_CASE("experiment: the protocol counts interactions, updates and expert step
   }
 }
 
+TEST_CASE("experiment: with no expert data the policy samples are draws from the policy prior", "[experiment]") {
+  // Without demonstrations the iFSC posterior is its prior: approach #2 weighs the world models by
+  // controllers drawn from g_π (several nodes, not one uniform node), and approach #3's f_M(π)
+  // is not identically 1, so its MH step for M | π rejects some proposals.
+  const Registry& registry = default_registry();
+  const std::vector<std::string> none = {"experiment.expert_probability=0", "experiment.iterations=240",
+                                         "experiment.update_every=100"};
+  SECTION("approach #2") {
+    Compiled c = compile("wp0.ppl", registry, none, "environment t = tiger;\ninfer weighted_policy;\n");
+    const TrialRecord t = run_experiment(c.graph, c.program, registry, {}).trials.at(0);
+    REQUIRE(t.updates.size() >= 2);
+    for (const UpdateRecord& u : t.updates) {
+      CHECK(u.expert_steps == 0);
+      CHECK(u.policy_nodes > 1);
+    }
+  }
+  SECTION("approach #3") {
+    Compiled c = compile("j0.ppl", registry, none, "environment t = tiger;\ninfer joint;\n");
+    const TrialRecord t = run_experiment(c.graph, c.program, registry, {}).trials.at(0);
+    REQUIRE(t.updates.size() >= 2);
+    double lowest = 1;
+    for (const UpdateRecord& u : t.updates) {
+      CHECK(u.policy_nodes > 1);
+      lowest = std::min(lowest, u.mh_acceptance);
+    }
+    CHECK(lowest < 1);
+  }
+}
+
+TEST_CASE("experiment: keeping the samples (and so BPI's controllers) changes no number", "[experiment]") {
+  const Registry& registry = default_registry();
+  Compiled c = compile("keep.ppl", registry, {}, "environment t = tiger;\ninfer weighted_plan;\nplan pbvi(beliefs = 20, backups = 4), bpi(iterations = 1);\n");
+  ExperimentOptions plain, keep;
+  keep.keep_samples = true;
+  int controllers = 0;
+  ExperimentObserver seen;
+  seen.on_samples = [&](int, int, const InferenceResult& res) {
+    for (const auto& p : res.planned) controllers += p && p->controller ? 1 : 0;
+  };
+  const ExperimentResult a = run_experiment(c.graph, c.program, registry, plain);
+  const ExperimentResult b = run_experiment(c.graph, c.program, registry, keep, seen);
+  CHECK(controllers > 0);  // the saved plans carry the whole chain's result
+  REQUIRE(a.trials.at(0).updates.size() == b.trials.at(0).updates.size());
+  for (std::size_t u = 0; u < a.trials[0].updates.size(); ++u) {
+    CHECK(a.trials[0].updates[u].test_return.mean == b.trials[0].updates[u].test_return.mean);
+    CHECK(a.trials[0].updates[u].ess == b.trials[0].updates[u].ess);
+  }
+  CHECK(a.trials[0].cumulative_reward == b.trials[0].cumulative_reward);
+}
+
 TEST_CASE("experiment: the same seed gives the same numbers whatever the thread count", "[experiment]") {
   const Registry& registry = default_registry();
   Compiled c = compile("det.ppl", registry, {"experiment.trials=3"}, "environment t = tiger;\ninfer weighted_plan;\n");
@@ -283,11 +333,11 @@ TEST_CASE("experiment: warm_start = on continues each update's chains, reproduci
 
 TEST_CASE("experiment: every model ruling out the real observation is survived, no NaN", "[experiment]") {
   const Registry registry = registry_with_test_priors();
-  Compiled c = compile("blind.ppl", registry, {}, "environment t = tiger;\nworld M ~ blind_world();\ninfer ipomdp;\n");
+  Compiled c = compile("blind.ppl", registry, {"experiment.iterations=200"}, "environment t = tiger;\nworld M ~ blind_world();\ninfer ipomdp;\n");
   const ExperimentResult r = run_experiment(c.graph, c.program, registry, {});
   REQUIRE(r.trials.size() == 1);
   const TrialRecord& t = r.trials[0];
-  REQUIRE(t.updates.size() == 2);
+  REQUIRE(t.updates.size() >= 2);
   CHECK(t.updates[1].fallbacks > 0);  // the agent met growl-right while acting with blind models
   for (const UpdateRecord& u : t.updates) CHECK(finite_row(u));
 }

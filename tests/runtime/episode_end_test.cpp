@@ -52,9 +52,25 @@ void check_reward_rule(const std::string& name, double reward) {
 
 }  // namespace
 
-TEST_CASE("episode end: tiger ends after opening a door, not after listening", "[episode_end]") {
+TEST_CASE("episode end: tiger's task is the +10 open; the wrong open resets it and the episode goes on", "[episode_end]") {
   const Pomdp tiger = domains::make_builtin("tiger");
-  const EpisodeEnd end = domains::builtin_episode_end("tiger", tiger);
+  const EpisodeEnd end = domains::builtin_episode_end("tiger", tiger);  // the task: the default
+  const int listen = index_of(tiger.action_names, "listen");
+  const int left = index_of(tiger.action_names, "open-left");
+  const int tiger_left = index_of(tiger.state_names, "tiger-left");
+  REQUIRE(tiger_left >= 0);
+  CHECK(end.describe(tiger) == "on a reward of 10");
+  CHECK(end.ends(left, 0, tiger.R(1 - tiger_left, left)));   // open-left with the tiger on the right: +10
+  CHECK_FALSE(end.ends(left, 0, tiger.R(tiger_left, left)));  // with the tiger behind it: -100, go on
+  CHECK_FALSE(end.ends(listen, 0, -1.0));
+  CHECK(domains::builtin_episode_end("tiger", tiger, EpisodeEndRule::cap).describe(tiger) == "never (the step cap only)");
+  CHECK(episode_end_rule_of("reset") == EpisodeEndRule::reset);
+  CHECK_THROWS(episode_end_rule_of("domain"));
+}
+
+TEST_CASE("episode end: tiger with episode_end = reset ends after opening a door, not after listening", "[episode_end]") {
+  const Pomdp tiger = domains::make_builtin("tiger");
+  const EpisodeEnd end = domains::builtin_episode_end("tiger", tiger, EpisodeEndRule::reset);
   const int listen = index_of(tiger.action_names, "listen");
   const int left = index_of(tiger.action_names, "open-left");
   const int right = index_of(tiger.action_names, "open-right");

@@ -8,6 +8,8 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "inference/planning/fsc_evaluation.hpp"
 #include "inference/planning/pbvi.hpp"
@@ -69,7 +71,7 @@ TEST_CASE("plan chain: pbvi alone gives a value function acted on by one-step lo
   PbviOptions o = pbvi().pbvi;
   o.seed = 7;
   CHECK(*m.values == solve_pbvi(tiger, o).policy);
-  // q_values is the lookahead Q of C4 at any belief.
+  // q_values is the exact one-step lookahead Q at any belief.
   Rng rng = make_rng(21, {0xb1});
   for (int i = 0; i < 10; ++i) {
     const Eigen::VectorXd b = random_belief(rng, 2);
@@ -290,4 +292,23 @@ TEST_CASE("plan chain: the same seed gives the same solution", "[plan_chain]") {
   PbviOptions o = chain[0].pbvi;
   o.seed = 1234;
   CHECK(*a.values == solve_pbvi(shuttle, o).policy);
+}
+
+TEST_CASE("plan chain: what the agent acts with leaves out a BPI after an alpha-vector planner", "[plan_chain]") {
+  const auto names = [](const std::vector<PlannerSettings>& chain) {
+    std::vector<std::string> out;
+    for (const PlannerSettings& p : chain) out.push_back(p.name);
+    return out;
+  };
+  CHECK(names(acting_planners({pbvi(), bpi()})) == std::vector<std::string>{"pbvi"});
+  CHECK(names(acting_planners({qmdp(), bpi(), bpi()})) == std::vector<std::string>{"qmdp"});
+  CHECK(names(acting_planners({bpi(), bpi(2)})) == std::vector<std::string>{"bpi", "bpi"});  // BPI alone: its controller acts
+  // The values an agent acts with are those of the whole chain.
+  const Pomdp tiger = domains::make_builtin("tiger");
+  const SolvedModel whole = solve_plan_chain(tiger, {pbvi(), bpi()}, 7);
+  const SolvedModel acting = solve_plan_chain(tiger, acting_planners({pbvi(), bpi()}), 7);
+  REQUIRE(whole.controller);
+  CHECK_FALSE(acting.controller);
+  const Eigen::VectorXd b = tiger.start;
+  CHECK(whole.q_values(tiger, b) == acting.q_values(tiger, b));
 }
