@@ -23,6 +23,7 @@ namespace ppi::cli {
 /// Flags every subcommand accepts (before or after the subcommand name).
 struct GlobalOptions {
   std::uint64_t seed = 1;
+  bool seed_given = false;  ///< --seed was on the command line (a resume otherwise takes the run's own)
   int threads = 1;
   std::string out_dir;  ///< empty: write no files
   bool quiet = false;

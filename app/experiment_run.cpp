@@ -20,6 +20,7 @@
 #include "lang/ast_printer.hpp"
 #include "lang/lower.hpp"
 #include "lang/overrides.hpp"
+#include "lang/source.hpp"
 #include "report/report.hpp"
 #include "runtime/diagnostic.hpp"
 #include "runtime/output.hpp"
@@ -34,6 +35,36 @@ CompiledRun with_overrides(lang::CheckedSpec checked, FactorGraph graph, Inferen
   ProgramBuild rebuilt = build_inference_program(lowered, registry);
   if (!rebuilt.ok()) throw UsageError("the overridden settings do not give an inference program");
   return {std::move(checked), std::move(lowered), std::move(*rebuilt.program)};
+}
+
+ResumableRun read_resumable_run(const std::filesystem::path& dir) {
+  const auto text = read_file(dir / "run.json");
+  if (!text) throw UsageError(fmt::format("cannot resume '{}': it holds no run (no run.json)", dir.string()));
+  ResumableRun r;
+  r.dir = dir;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(*text);
+    if (j.value("format", "") != "ppi-run") throw std::runtime_error("no \"format\": \"ppi-run\"");
+    r.spec_path = j.at("spec_path").get<std::string>();
+    r.spec_text = j.at("spec").get<std::string>();
+    r.seed = j.at("seed").get<std::uint64_t>();
+    r.overrides = j.value("overrides", std::vector<std::string>{});
+  } catch (const std::exception& e) {
+    throw UsageError(fmt::format("cannot resume '{}': its run.json is not a ppi run ({})", dir.string(), e.what()));
+  }
+  return r;
+}
+
+lang::Compilation compile_recorded_spec(const ResumableRun& run, const SpecFlags& flags, const Registry& registry,
+                                        bool quiet_diagnostics) {
+  lang::CompileOptions options;
+  std::vector<std::filesystem::path> dirs(flags.problems.begin(), flags.problems.end());
+  options.check.search_path = lang::problem_search_path(dirs);
+  lang::Compilation c = lang::compile_text(run.spec_path, run.spec_text, registry, options);
+  if (!quiet_diagnostics && !c.diagnostics.empty())
+    std::cerr << fmt::format("in the spec recorded in {}:\n", (run.dir / "run.json").string()) << lang::render(c.sources, c.diagnostics)
+              << std::flush;
+  return c;
 }
 
 namespace {
@@ -54,6 +85,7 @@ RunInfo run_info(const RunRequest& rq, const GlobalOptions& g) {
   info.paper = c.program.paper;
   info.variant = rq.variant;
   info.environment = format_call(c.graph.environment.value);
+  info.problem = problem_name(c.graph.environment);
   info.seed = g.seed;
   info.threads = g.threads;
   info.ranks = Ranks::size();
@@ -64,7 +96,7 @@ RunInfo run_info(const RunRequest& rq, const GlobalOptions& g) {
   const Protocol protocol = Protocol::from(c.graph.experiment);
   set_protocol(info, protocol, c.graph.has_variable(kVarExpertObservations));
   info.time_limit = rq.time_limit;
-  const World w = make_world(c.graph, *rq.registry, protocol.domain_episode_end);
+  const World w = make_world(c.graph, *rq.registry, protocol.episode_end);
   info.episode_end = w.episode_end.describe(w.pomdp);
   return info;
 }
@@ -191,7 +223,7 @@ class OpenRun {
                      {"expert_steps", row.expert_steps},
                      {"test_return", row.test_return.mean},
                      {"test_return_ci95", row.test_return.ci95},
-                     {"cumulative_reward", row.cumulative_reward}};
+                     {"training_reward", row.cumulative_reward}};
     if (!rq_.cell.empty()) j["cell"] = rq_.cell;
     std::lock_guard<std::mutex> held(out_lock());  // lines come from trial threads and the receiver
     std::cout << j.dump() << std::endl;

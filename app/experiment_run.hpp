@@ -25,6 +25,21 @@ struct CompiledRun {
 CompiledRun with_overrides(lang::CheckedSpec checked, FactorGraph graph, InferenceProgram program, const Registry& registry,
                            const std::vector<std::string>& sets);
 
+/// What a run directory's run.json says about the run it holds, for `ppi infer --resume DIR`.
+struct ResumableRun {
+  std::filesystem::path dir;
+  std::string spec_path;               ///< the spec file as it was given
+  std::string spec_text;               ///< the resolved spec, --set overrides applied
+  std::uint64_t seed = 1;
+  std::vector<std::string> overrides;  ///< the --set assignments
+};
+/// Reads DIR/run.json. ppi::UsageError when DIR holds no run or its run.json is not one.
+ResumableRun read_resumable_run(const std::filesystem::path& dir);
+/// Compiles the run's recorded spec (includes and problem files resolve from its spec path, as
+/// they did) and prints its diagnostics like compile_spec.
+lang::Compilation compile_recorded_spec(const ResumableRun& run, const SpecFlags& flags, const Registry& registry,
+                                        bool quiet_diagnostics);
+
 /// What one run is asked to do.
 struct RunRequest {
   const CompiledRun* run = nullptr;

@@ -107,6 +107,7 @@ int main(int argc, char** argv) {
     std::cerr << "ppi: error: " << e.what() << "\n" << "Run 'ppi --help' for usage.\n";
     return kExitBadInput;
   }
+  g.seed_given = app.get_option("--seed")->count() > 0;
   // Under mpirun only infer and sweep spread their work over the ranks; any other command runs on
   // rank 0 alone. The other ranks print nothing (rank 0 says it all).
   const bool spread = app.got_subcommand("infer") || app.got_subcommand("sweep");

@@ -73,7 +73,7 @@ Action add_solve_command(CLI::App& app, const GlobalOptions& g) {
       ->capture_default_str();
   app.add_option_function<std::string>(
          "--expansion", [o](const std::string& name) { o->planner.pbvi.expansion = parse_belief_expansion(name); },
-         "PBVI: how the belief set grows: farthest (C6, successors >= 0.05 apart) or ssea (Pineau et al. 2003)")
+         "PBVI: how the belief set grows: farthest (successors >= 0.05 apart in L1, the farthest first) or ssea (Pineau et al. 2003)")
       ->check(CLI::IsMember(belief_expansion_names()))
       ->default_str(to_string(pbvi.expansion));
   app.add_option_function<std::string>(

@@ -1,5 +1,5 @@
 #pragma once
-// Checkpoints of `ppi infer` (issue 12): after every update of every trial, the trial's whole
+// Checkpoints of `ppi infer`: after every update of every trial, the trial's whole
 // state at that update boundary, so that `ppi infer SPEC --resume DIR` continues a killed run and
 // ends with results byte-identical to a run that was never stopped. What is saved: the histories
 // so far, the three random streams (world, expert, agent actions) as Boost.Random's text state,

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "engine/registry.hpp"
 #include "runtime/build_info.hpp"
 #include "runtime/diagnostic.hpp"
 #include "runtime/output.hpp"
@@ -224,6 +225,7 @@ void RunDirectory::write_run_json(const std::string& status, const std::string& 
                       {"approach", info_.approach},
                       {"paper", info_.paper},
                       {"environment", info_.environment},
+                      {"problem", info_.problem},
                       {"episode_end", info_.episode_end},
                       {"seed", info_.seed},
                       {"threads", info_.threads},
@@ -255,7 +257,7 @@ void RunDirectory::write_run_json(const std::string& status, const std::string& 
 std::string RunDirectory::curves_csv(const std::vector<UpdateRecord>& rows) {
   std::string out =
       "trial,update,n,expert_steps,expert_episodes,test_return_mean,test_return_ci95,test_discounted_mean,"
-      "test_discounted_ci95,test_episodes,cumulative_reward,samples,ess,mh_acceptance,world_states,policy_nodes,fallbacks\n";
+      "test_discounted_ci95,test_episodes,training_reward,samples,ess,mh_acceptance,world_states,policy_nodes,fallbacks\n";
   for (const UpdateRecord& r : rows)
     out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.trial, r.update, r.n, r.expert_steps,
                        r.expert_episodes, num(r.test_return.mean), num(r.test_return.ci95), num(r.test_discounted.mean),
@@ -293,41 +295,62 @@ void RunDirectory::update(const UpdateRecord& row, const std::string& trace_rows
   write_run_json("running", "");
 }
 
+std::string problem_name(const DataSource& environment) {
+  if (environment.value.entry == "pomdp" && !environment.name.empty()) return environment.name;
+  const std::string call = format_call(environment.value);
+  return call.ends_with("()") ? call.substr(0, call.size() - 2) : call;
+}
+
+double test_curve_area(const TrialRecord& trial) {
+  double area = 0;
+  for (const UpdateRecord& u : trial.updates) area += u.test_return.mean;
+  return area;
+}
+
+double reference_curve_area(const TrialRecord& trial, const ReferenceRecord& reference) {
+  return static_cast<double>(trial.updates.size()) * reference.test_return.mean;
+}
+
 nlohmann::json RunDirectory::summary_json(const RunInfo& info, const std::vector<TrialRecord>& trials) {
-  std::vector<double> cum, fin, rc, rf, tc, tf;
+  // Per policy (the agent, random, the true model's plan): cumulative, training and final reward.
+  struct Columns {
+    std::vector<double> cumulative, training, final_reward;
+    nlohmann::json add(double c, double t, double f) {
+      cumulative.push_back(c);
+      training.push_back(t);
+      final_reward.push_back(f);
+      return {{"cumulative_reward", c}, {"training_reward", t}, {"final_reward", f}};
+    }
+    nlohmann::json stats() const {
+      return {{"cumulative_reward", to_json(MeanCi::of(cumulative))},
+              {"training_reward", to_json(MeanCi::of(training))},
+              {"final_reward", to_json(MeanCi::of(final_reward))}};
+    }
+  } agent, random, true_model;
   nlohmann::json per = nlohmann::json::array();
   for (const TrialRecord& t : trials) {
-    cum.push_back(t.cumulative_reward);
-    fin.push_back(t.final_reward());
-    rc.push_back(t.random.cumulative_reward);
-    rf.push_back(t.random.test_return.mean);
-    tc.push_back(t.true_model.cumulative_reward);
-    tf.push_back(t.true_model.test_return.mean);
-    per.push_back({{"trial", t.trial},
-                   {"cumulative_reward", t.cumulative_reward},
-                   {"final_reward", t.final_reward()},
-                   {"updates", t.updates.size()},
-                   {"agent_steps", t.agent_steps},
-                   {"agent_episodes", t.agent_episodes},
-                   {"expert_steps", t.expert_steps},
-                   {"expert_episodes", t.expert_episodes},
-                   {"random", {{"cumulative_reward", t.random.cumulative_reward}, {"final_reward", t.random.test_return.mean}}},
-                   {"true_model",
-                    {{"cumulative_reward", t.true_model.cumulative_reward}, {"final_reward", t.true_model.test_return.mean}}}});
+    nlohmann::json row = agent.add(test_curve_area(t), t.cumulative_reward, t.final_reward());
+    row["trial"] = t.trial;
+    row["updates"] = t.updates.size();
+    row["agent_steps"] = t.agent_steps;
+    row["agent_episodes"] = t.agent_episodes;
+    row["expert_steps"] = t.expert_steps;
+    row["expert_episodes"] = t.expert_episodes;
+    row["random"] = random.add(reference_curve_area(t, t.random), t.random.cumulative_reward, t.random.test_return.mean);
+    row["true_model"] =
+        true_model.add(reference_curve_area(t, t.true_model), t.true_model.cumulative_reward, t.true_model.test_return.mean);
+    per.push_back(std::move(row));
   }
-  const auto pair = [](const std::vector<double>& c, const std::vector<double>& f) {
-    return nlohmann::json{{"cumulative_reward", to_json(MeanCi::of(c))}, {"final_reward", to_json(MeanCi::of(f))}};
-  };
   nlohmann::json j = {{"format", "ppi-summary"},
-                      {"version", 1},
+                      {"version", 2},
                       {"approach", info.approach},
                       {"paper", info.paper},
                       {"environment", info.environment},
                       {"seed", info.seed},
                       {"trials", trials.size()},
-                      {"agent", pair(cum, fin)},
-                      {"random", pair(rc, rf)},
-                      {"true_model", pair(tc, tf)},
+                      {"agent", agent.stats()},
+                      {"random", random.stats()},
+                      {"true_model", true_model.stats()},
                       {"per_trial", per}};
   return j;
 }

@@ -4,7 +4,9 @@
 //                  status (running, complete, interrupted, time_limit, failed), the protocol's
 //                  size (trials, interactions, update interval), seconds per phase
 //   curves.csv     one row per trial × update (the learning curves)
-//   summary.json   Table 1's columns for this approach beside the random and true-model policies
+//   summary.json   Table 1's columns for this approach beside the random and true-model policies:
+//                  the cumulative reward (the area under the test curve), the training reward
+//                  and the final reward
 //   (the report of report/report.hpp — table.md, table.csv, curves.png/.svg, report.html — is
 //   written by ppi infer when the run ends)
 //   trace/trial-T.csv          every sweep of every update of trial T (kernels' figures)
@@ -36,6 +38,7 @@ struct RunInfo {
   std::string paper;      ///< "approach #3 (joint model-policy inference)"
   std::string variant;    ///< a sweep cell's variant ("pbvi.beliefs=100"): a column of its own in Table 1
   std::string environment;
+  std::string problem;    ///< Table 1's row: a built-in's call ("tiger"), a file environment's declared name
   std::string episode_end;
   std::string command_line;
   std::vector<std::string> overrides;  ///< --set assignments (already in spec_text)
@@ -51,6 +54,11 @@ struct RunInfo {
   nlohmann::json program;  ///< InferenceProgram::to_json()
   nlohmann::json graph;    ///< FactorGraph::to_json()
 };
+
+/// Table 1's row for a run on `environment`: a built-in problem by its call ("tiger",
+/// "rocksample(n = 5, k = 7)"), a problem read from a file by the name the spec declares it under
+/// (`environment cheese = pomdp("cheese.95.POMDP");` is "cheese").
+std::string problem_name(const DataSource& environment);
 
 /// Fills the protocol's size into `info` (has_expert: the graph has expert data).
 void set_protocol(RunInfo& info, const Protocol& protocol, bool has_expert);
@@ -113,6 +121,13 @@ class RunDirectory {
   std::string finished_;
   double seconds_total_ = 0;
 };
+
+/// Table 1's cumulative reward of a trial: the area under its test curve, the sum over the trial's
+/// updates of the mean undiscounted test return (0 for a trial without updates).
+double test_curve_area(const TrialRecord& trial);
+/// The same for one of the trial's reference policies (random, the true model's plan): they do not
+/// learn, so their test curve is flat at their test mean over the trial's updates.
+double reference_curve_area(const TrialRecord& trial, const ReferenceRecord& reference);
 
 /// The default run directory: runs/<spec file stem>-<local time YYYYmmdd-HHMMSS>.
 std::filesystem::path default_run_directory(const std::string& spec_path);

@@ -101,9 +101,7 @@ ReportOutput write_report(const std::vector<fs::path>& dirs, const fs::path& out
   html += fmt::format("<p>{} run{} · written by ppi {} · Table 1 layout (Doshi-Velez, Wingate, Roy &amp; Tenenbaum 2010)</p>\n",
                       runs.size(), runs.size() == 1 ? "" : "s", PPI_VERSION);
   html += "<h2>Rewards</h2>\n" + r.table.html();
-  html += "<p>Mean ± 95% CI over trials (Student's t); the best approach of each line in bold (random and the true model's "
-          "plan are references). Cumulative reward: the agent's training rewards summed over a trial. Final reward: the mean "
-          "undiscounted test return after the last update.</p>\n";
+  html += "<p>" + text::html_escaped(kTableFootnote) + "</p>\n";
   if (!r.table.notes.empty()) {
     html += "<p class=\"note\">Not finished:</p><ul>";
     for (const auto& n : r.table.notes) html += "<li class=\"note\">" + text::html_escaped(n) + "</li>";

@@ -36,6 +36,16 @@ std::string trial_counts(const std::map<std::string, TableCell>& line, const std
   return s;
 }
 
+/// The statistic of the values that are known (a cumulative reward read from an old run directory
+/// whose curves.csv lacks some rows is NaN); no cell when none is.
+TableCell cell_of(const std::vector<double>& values) {
+  std::vector<double> known;
+  for (double v : values)
+    if (!std::isnan(v)) known.push_back(v);
+  if (known.empty()) return {};
+  return {MeanCi::of(known), true};
+}
+
 }  // namespace
 
 std::string format_mean_ci(const MeanCi& m, std::string_view pm) {
@@ -70,7 +80,7 @@ std::string ResultsTable::best(const std::map<std::string, TableCell>& line, con
 
 ResultsTable build_table(const std::vector<RunRecord>& runs) {
   ResultsTable t;
-  std::map<std::string, std::map<std::string, std::vector<double>>> cum, fin;
+  std::map<std::string, std::map<std::string, std::vector<double>>> cum, train, fin;
   // Reference trials keyed by (seed, trial) so runs sharing a seed count them once.
   std::map<std::string, std::map<std::pair<std::uint64_t, int>, TrialOutcome>> refs;
   std::set<std::string> approaches;
@@ -80,6 +90,7 @@ ResultsTable build_table(const std::vector<RunRecord>& runs) {
     approaches.insert(r.column());
     for (const TrialOutcome& o : r.complete) {
       cum[p][r.column()].push_back(o.cumulative);
+      train[p][r.column()].push_back(o.training);
       fin[p][r.column()].push_back(o.final_reward);
       refs[p][{r.seed, o.trial}] = o;
     }
@@ -96,44 +107,57 @@ ResultsTable build_table(const std::vector<RunRecord>& runs) {
   t.columns.push_back("random");
   t.columns.push_back("true_model");
   for (const std::string& p : t.problems) {
-    for (const auto& [a, v] : cum[p]) t.cumulative[p][a] = {MeanCi::of(v), true};
-    for (const auto& [a, v] : fin[p]) t.final_reward[p][a] = {MeanCi::of(v), true};
-    std::vector<double> rc, rf, tc, tf;
+    for (const auto& [a, v] : cum[p])
+      if (const TableCell c = cell_of(v); c.present) t.cumulative[p][a] = c;
+    for (const auto& [a, v] : train[p]) t.training[p][a] = cell_of(v);
+    for (const auto& [a, v] : fin[p]) t.final_reward[p][a] = cell_of(v);
+    std::vector<double> rc, rt, rf, tc, tt, tf;
     for (const auto& [k, o] : refs[p]) {
       rc.push_back(o.random_cumulative);
+      rt.push_back(o.random_training);
       rf.push_back(o.random_final);
       tc.push_back(o.true_cumulative);
+      tt.push_back(o.true_training);
       tf.push_back(o.true_final);
     }
     if (!rc.empty()) {
-      t.cumulative[p]["random"] = {MeanCi::of(rc), true};
-      t.final_reward[p]["random"] = {MeanCi::of(rf), true};
-      t.cumulative[p]["true_model"] = {MeanCi::of(tc), true};
-      t.final_reward[p]["true_model"] = {MeanCi::of(tf), true};
+      if (const TableCell c = cell_of(rc); c.present) t.cumulative[p]["random"] = c;
+      t.training[p]["random"] = cell_of(rt);
+      t.final_reward[p]["random"] = cell_of(rf);
+      if (const TableCell c = cell_of(tc); c.present) t.cumulative[p]["true_model"] = c;
+      t.training[p]["true_model"] = cell_of(tt);
+      t.final_reward[p]["true_model"] = cell_of(tf);
     }
   }
   return t;
 }
 
 /// How one output format writes the table's lines: the start of a problem's first line (name, trial
-/// counts) and of its second, a cell (the statistic, whether it is the line's best), a missing
+/// counts) and of each later one (the line's label: "training reward", "final"), a cell (the statistic, whether it is the line's best), a missing
 /// cell, the end of a line.
 struct LineFormat {
   std::function<std::string(const std::string& problem, const std::string& trials)> first;
-  std::function<std::string(const std::string& problem)> second;
+  std::function<std::string(const std::string& problem, const std::string& label)> next;
   std::function<std::string(const MeanCi& m, bool best)> cell;
   std::string missing, end;
 };
 
 std::string ResultsTable::lines(const LineFormat& f) const {
+  using Metric = std::map<std::string, std::map<std::string, TableCell>>;
+  const std::vector<std::pair<const Metric*, std::string>> metrics = {
+      {&cumulative, "cumulative"}, {&training, "training reward"}, {&final_reward, "final"}};
   std::string out;
   const std::map<std::string, TableCell> none;
+  const auto line_of = [&](const Metric& metric, const std::string& p) -> const std::map<std::string, TableCell>& {
+    const auto it = metric.find(p);
+    return it == metric.end() ? none : it->second;
+  };
   for (const std::string& p : problems)
-    for (const auto* metric : {&cumulative, &final_reward}) {
-      const auto it = metric->find(p);
-      const auto& line = it == metric->end() ? none : it->second;
+    for (const auto& [metric, label] : metrics) {
+      const auto& line = line_of(*metric, p);
       const std::string top = best(line, columns);
-      out += metric == &cumulative ? f.first(p, trial_counts(line, columns)) : f.second(p);
+      // Every complete trial has a final reward: the trial counts come from that line.
+      out += metric == &cumulative ? f.first(p, trial_counts(line_of(final_reward, p), columns)) : f.next(p, label);
       for (const auto& c : columns) {
         const auto cell = line.find(c);
         out += cell == line.end() || !cell->second.present ? f.missing : f.cell(cell->second.stat, c == top);
@@ -152,12 +176,10 @@ std::string ResultsTable::markdown() const {
   }
   out += "\n" + rule + "\n";
   out += lines({[](const std::string& p, const std::string& n) { return fmt::format("| {} | {} | cumulative |", p, n); },
-                [](const std::string&) { return std::string("| | | final |"); },
+                [](const std::string&, const std::string& label) { return fmt::format("| | | {} |", label); },
                 [](const MeanCi& m, bool top) { return top ? " **" + format_mean_ci(m) + "** |" : " " + format_mean_ci(m) + " |"; },
                 " — |", "\n"});
-  out += "\nMean ± 95% CI over trials (Student's t); the best approach of each line in bold (random and the true model's plan "
-         "are references, not ranked). Cumulative reward: the agent's training rewards summed over a trial (CHOICE C21). "
-         "Final reward: the mean undiscounted return of the test episodes after the last update (C20).\n";
+  out += "\n" + std::string(kTableFootnote) + "\n";
   if (!notes.empty()) {
     out += "\nNot finished:\n\n";
     for (const auto& n : notes) out += "- " + n + "\n";
@@ -170,7 +192,7 @@ std::string ResultsTable::csv() const {
   for (const auto& c : columns) out += fmt::format(",{0}_mean,{0}_ci95,{0}_trials", c);
   out += "\n";
   out += lines({[](const std::string& p, const std::string&) { return p + ",cumulative"; },
-                [](const std::string& p) { return p + ",final"; },
+                [](const std::string& p, const std::string& label) { return p + "," + label; },
                 [](const MeanCi& m, bool) { return fmt::format(",{},{},{}", m.mean, m.ci95, m.n); }, ",,,0", "\n"});
   return out;
 }
@@ -190,7 +212,7 @@ std::string ResultsTable::latex() const {
   for (const auto& c : columns) out += " & " + tex(heading(c));
   out += " \\\\\n\\midrule\n";
   out += lines({[&](const std::string& p, const std::string& n) { return fmt::format("{} & {} & cumulative", tex(p), tex(n)); },
-                [](const std::string&) { return std::string(" & & final"); },
+                [](const std::string&, const std::string& label) { return " & & " + label; },
                 [](const MeanCi& m, bool top) {
                   const std::string body = format_mean_ci(m, " \\pm ");
                   return top ? " & $\\mathbf{" + body + "}$" : " & $" + body + "$";
@@ -207,7 +229,9 @@ std::string ResultsTable::html() const {
   out += lines({[](const std::string& p, const std::string& n) {
                   return fmt::format("<tr class=\"first\"><td>{}</td><td>{}</td><td>cumulative</td>", text::html_escaped(p), text::html_escaped(n));
                 },
-                [](const std::string&) { return std::string("<tr><td></td><td></td><td>final</td>"); },
+                [](const std::string&, const std::string& label) {
+                  return "<tr><td></td><td></td><td>" + text::html_escaped(label) + "</td>";
+                },
                 [](const MeanCi& m, bool top) {
                   const std::string shown = text::html_escaped(format_mean_ci(m));
                   return top ? "<td><b>" + shown + "</b></td>" : "<td>" + shown + "</td>";

@@ -1,6 +1,7 @@
 #pragma once
-// The paper's Table 1 from any mix of run directories: a row per problem (two lines: cumulative and
-// final reward), a column per approach in the paper's order (iPOMDP, App. 1, App. 2, App. 3, EM,
+// The paper's Table 1 from any mix of run directories: a row per problem (three lines: the
+// cumulative reward, the area under the test curve as in the paper; the training reward, the
+// agent's training rewards summed; the final reward), a column per approach in the paper's order (iPOMDP, App. 1, App. 2, App. 3, EM,
 // then any other approach), then the random and true-model policies; mean ± 95% CI over trials
 // (Student's t), the best approach of each line in bold (the references are not ranked). Runs of
 // the same problem and approach pool their complete trials; the reference policies' trials are
@@ -24,8 +25,8 @@ struct TableCell {
 struct ResultsTable {
   std::vector<std::string> problems;  ///< in the order first seen
   std::vector<std::string> columns;   ///< approach keys, then "random", "true_model"
-  /// [problem][column]: cumulative and final reward.
-  std::map<std::string, std::map<std::string, TableCell>> cumulative, final_reward;
+  /// [problem][column]: cumulative (area under the test curve), training and final reward.
+  std::map<std::string, std::map<std::string, TableCell>> cumulative, training, final_reward;
   std::vector<std::string> notes;  ///< what did not finish, per run
 
   /// The column's heading: "iPOMDP", "App. 1", …, "random", "true model".
@@ -45,6 +46,15 @@ struct ResultsTable {
 };
 
 ResultsTable build_table(const std::vector<RunRecord>& runs);
+
+/// What the table's numbers are, in words (below table.md's table and report.html's).
+inline constexpr std::string_view kTableFootnote =
+    "Mean ± 95% CI over trials (Student's t); the best approach of each line in bold (random and the true model's plan "
+    "are references, not ranked). Cumulative reward, the paper's Table 1 column: the area under the test curve, the mean "
+    "undiscounted test return summed over a trial's updates (a reference policy does not learn: its test mean times the "
+    "trial's updates). Training reward: the agent's own rewards summed over its training interactions. Final reward: the "
+    "mean undiscounted return of the test episodes after the last update. The design choices behind these numbers are "
+    "listed in ppi's docs/choices.md.";
 
 /// "-3291 ± 738", "3.46 ± 1.85": three significant digits of the larger of the mean and the CI,
 /// both to the same place (the mean alone with one trial); `pm` separates them.

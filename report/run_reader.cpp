@@ -68,6 +68,7 @@ std::vector<std::map<std::string, std::string>> read_csv_rows(const std::string&
 }
 
 std::string RunRecord::problem() const {
+  if (!problem_name.empty()) return problem_name;
   if (environment.size() > 2 && environment.ends_with("()")) return environment.substr(0, environment.size() - 2);
   return environment;
 }
@@ -127,6 +128,7 @@ RunRecord read_run(const fs::path& dir) {
     r.approach = r.run.at("approach").get<std::string>();
     r.variant = r.run.value("variant", std::string());
     r.environment = r.run.at("environment").get<std::string>();
+    r.problem_name = r.run.value("problem", std::string());
     r.status = r.run.at("status").get<std::string>();
     r.seed = r.run.at("seed").get<std::uint64_t>();
     const nlohmann::json& p = r.run.at("protocol");
@@ -153,7 +155,9 @@ RunRecord read_run(const fs::path& dir) {
       c.expert_steps = static_cast<long long>(number(row, "expert_steps", where, 0));
       c.test_return = number(row, "test_return_mean", where);
       c.test_return_ci95 = number(row, "test_return_ci95", where, 0);
-      c.cumulative_reward = number(row, "cumulative_reward", where);
+      // Run directories whose summary.json is version 1 call the column cumulative_reward.
+      c.training_reward = row.count("training_reward") ? number(row, "training_reward", where)
+                                                        : number(row, "cumulative_reward", where);
       c.samples = static_cast<int>(number(row, "samples", where, 0));
       c.ess = number(row, "ess", where);
       c.world_states = number(row, "world_states", where, -1);
@@ -167,15 +171,37 @@ RunRecord read_run(const fs::path& dir) {
     const fs::path name = dir / "summary.json";
     try {
       const nlohmann::json s = nlohmann::json::parse(*summary);
+      // A summary without training_reward holds the training sum as its cumulative_reward; the
+      // area under the test curve then comes from the trial's rows of curves.csv (NaN when some
+      // are missing).
       for (const nlohmann::json& t : s.at("per_trial")) {
         TrialOutcome o;
         o.trial = t.at("trial").get<int>();
-        o.cumulative = t.at("cumulative_reward").get<double>();
         o.final_reward = t.at("final_reward").get<double>();
-        o.random_cumulative = t.at("random").at("cumulative_reward").get<double>();
         o.random_final = t.at("random").at("final_reward").get<double>();
-        o.true_cumulative = t.at("true_model").at("cumulative_reward").get<double>();
         o.true_final = t.at("true_model").at("final_reward").get<double>();
+        if (t.contains("training_reward")) {
+          o.cumulative = t.at("cumulative_reward").get<double>();
+          o.training = t.at("training_reward").get<double>();
+          o.random_cumulative = t.at("random").at("cumulative_reward").get<double>();
+          o.random_training = t.at("random").at("training_reward").get<double>();
+          o.true_cumulative = t.at("true_model").at("cumulative_reward").get<double>();
+          o.true_training = t.at("true_model").at("training_reward").get<double>();
+        } else {
+          o.training = t.at("cumulative_reward").get<double>();
+          o.random_training = t.at("random").at("cumulative_reward").get<double>();
+          o.true_training = t.at("true_model").at("cumulative_reward").get<double>();
+          const long long updates = t.value("updates", -1LL);
+          double area = 0;
+          long long rows = 0;
+          for (const CurvePoint& c : r.curves)
+            if (c.trial == o.trial) area += c.test_return, ++rows;
+          const double nan = std::numeric_limits<double>::quiet_NaN();
+          const bool known = rows == updates;
+          o.cumulative = known ? area : nan;
+          o.random_cumulative = known ? static_cast<double>(rows) * o.random_final : nan;
+          o.true_cumulative = known ? static_cast<double>(rows) * o.true_final : nan;
+        }
         r.complete.push_back(o);
       }
     } catch (const std::exception& e) {

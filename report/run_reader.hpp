@@ -17,18 +17,21 @@ struct CurvePoint {
   int trial = 0, update = 0;
   long long n = 0, expert_steps = 0;
   double test_return = 0, test_return_ci95 = 0;
-  double cumulative_reward = 0;
+  double training_reward = 0;  ///< the agent's training rewards so far
   int samples = 0;
   double ess = 0;
   double world_states = -1, policy_nodes = -1;  ///< -1: not sampled
 };
 
-/// A complete trial's two numbers of Table 1, and its reference policies'.
+/// A complete trial's numbers of Table 1, and its reference policies'. Cumulative: the area under
+/// the test curve (the sum over updates of the mean test return; NaN when neither summary.json nor
+/// curves.csv gives it). Training: the rewards of the N training interactions summed. Final: the
+/// test mean after the last update.
 struct TrialOutcome {
   int trial = 0;
-  double cumulative = 0, final_reward = 0;
-  double random_cumulative = 0, random_final = 0;
-  double true_cumulative = 0, true_final = 0;
+  double cumulative = 0, training = 0, final_reward = 0;
+  double random_cumulative = 0, random_training = 0, random_final = 0;
+  double true_cumulative = 0, true_training = 0, true_final = 0;
 };
 
 /// Everything a report needs from one run directory.
@@ -36,6 +39,7 @@ struct RunRecord {
   std::filesystem::path dir;
   nlohmann::json run;  ///< run.json as written
   std::string approach, environment, status;
+  std::string problem_name;  ///< run.json's "problem" ("" in a run directory written without it)
   std::string variant;  ///< a sweep cell's variant ("pbvi.beliefs=100"); empty otherwise
   std::uint64_t seed = 0;
   int trials_planned = 0;

@@ -10,6 +10,7 @@
 #include <sys/wait.h>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "app/app_runner.hpp"
 
@@ -55,7 +56,7 @@ TEST_CASE("ppi infer: writes the run directory, every file parses", "[cli][infer
   CHECK(run["approach"] == "ipomdp");
   CHECK_THAT(run["spec"].get<std::string>(), Catch::Contains("experiment {"));
   CHECK_THAT(run["command_line"].get<std::string>(), Catch::Contains("--seed 5"));
-  CHECK(run["episode_end"] == "after open-left or open-right");
+  CHECK(run["episode_end"] == "on a reward of 10");  // the task: tiger's +10 open
   CHECK(run.contains("started"));
   CHECK(run.contains("finished"));
   CHECK(run["seconds"]["total"].get<double>() > 0);
@@ -73,6 +74,23 @@ TEST_CASE("ppi infer: writes the run directory, every file parses", "[cli][infer
   CHECK(summary["agent"]["final_reward"]["n"] == 2);
   CHECK(summary["random"]["cumulative_reward"]["mean"].get<double>() < 0);
   CHECK(summary["per_trial"].size() == 2);
+  // Table 1's cumulative reward is the area under the test curve: the trial's test means summed.
+  {
+    std::istringstream rows(curves);
+    std::string row;
+    std::getline(rows, row);
+    CHECK_THAT(row, Catch::Contains(",training_reward,"));
+    double area = 0;
+    while (std::getline(rows, row)) {
+      std::vector<std::string> f;
+      std::stringstream fields(row);
+      for (std::string x; std::getline(fields, x, ',');) f.push_back(x);
+      if (f[0] != "1") continue;
+      area += std::stod(f[5]);  // test_return_mean
+    }
+    CHECK(summary["per_trial"][0]["cumulative_reward"].get<double>() == Approx(area));
+    CHECK(summary["per_trial"][0]["training_reward"].is_number());  // the training interactions' rewards summed
+  }
   // The report of the run: the same code as ppi report.
   CHECK_THAT(slurp(dir / "table.md"), Catch::Contains("| tiger | 2 | cumulative | **"));
   CHECK_THAT(slurp(dir / "table.csv"), Catch::StartsWith("problem,reward,ipomdp_mean,ipomdp_ci95,ipomdp_trials,random_mean"));
@@ -158,9 +176,10 @@ TEST_CASE("ppi infer --plugin: a user kernel runs exactly like a built-in", "[cl
   const auto r = run_ppi("infer --plugin " + kPlugin + " " + kSource + "/examples/custom_kernel/sticky.ppl --out " + dir.string() + " -q");
   INFO(r.err);
   REQUIRE(r.status == 0);
-  CHECK(lines(slurp(dir / "curves.csv")) == 1 + 2);  // 1 trial, updates at n = 100 and 200
+  const int updates = lines(slurp(dir / "curves.csv")) - 1;  // 1 trial, updates at the episode ends after n = 100, 200
+  CHECK(updates >= 1);
   const std::string trace = slurp(dir / "trace" / "trial-1.csv");
-  CHECK(lines(trace) == 1 + 2 * 30);  // 20 burn-in + 5 × 2 sweeps of sticky_gibbs per update
+  CHECK(lines(trace) == 1 + updates * 30);  // 20 burn-in + 5 × 2 sweeps of sticky_gibbs per update
   CHECK_THAT(slurp(dir / "run.json"), Catch::Contains("sticky_gibbs"));
   fs::remove_all(dir);
 }
@@ -345,4 +364,44 @@ TEST_CASE("ppi infer --resume refuses another spec, seed or a complete run's sec
   CHECK(missing.status == 2);
   CHECK_THAT(missing.err, Catch::Contains("it holds no run"));
   fs::remove_all(dir);
+}
+
+TEST_CASE("ppi infer --resume DIR alone takes the spec, overrides and seed from DIR's run.json", "[cli][infer]") {
+  const fs::path ref = fresh("resume_alone_ref"), dir = fresh("resume_alone");
+  const std::string spec = example("tiger.ppl");
+  REQUIRE(run_ppi("infer " + spec + " --out " + ref.string() + kResumeRun + " --seed 5").status == 0);
+  REQUIRE(run_and_kill("infer " + spec + " --out " + dir.string() + kResumeRun + " --seed 5", 1.0) == 128 + SIGKILL);
+  REQUIRE(fs::exists(dir / "run.json"));
+  const auto seed = run_ppi("infer --resume " + dir.string() + " --seed 7 -q");
+  CHECK(seed.status == 2);
+  CHECK_THAT(seed.err, Catch::Contains("it was run with --seed 5, not 7"));
+  const auto other = run_ppi("infer --resume " + dir.string() + " --set experiment.test_episodes=5 -q");
+  CHECK(other.status == 2);
+  CHECK_THAT(other.err, Catch::Contains("a different spec"));
+  const auto resumed = run_ppi("infer --resume " + dir.string() + " --threads 2 -q");
+  INFO(resumed.err);
+  REQUIRE(resumed.status == 0);
+  for (const char* f : {"curves.csv", "summary.json", "table.md", "trace/trial-1.csv", "trace/trial-2.csv"}) {
+    INFO(f);
+    CHECK(slurp(dir / f) == slurp(ref / f));
+  }
+  const auto run = nlohmann::json::parse(slurp(dir / "run.json"));
+  CHECK(run["seed"] == 5);
+  CHECK(run["overrides"] == nlohmann::json::parse(slurp(ref / "run.json"))["overrides"]);
+  CHECK(run_ppi("infer -q").status == 2);  // neither a spec nor a run to resume
+  fs::remove_all(ref);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("ppi infer on a problem file names its Table 1 row by the spec's declaration", "[cli][infer]") {
+  const fs::path dir = fresh("file_row"), spec = fresh("file_row_spec.ppl");
+  const std::string problem = std::string(PPI_PROBLEMS_DIR) + "/cheese.95.POMDP";
+  std::ofstream(spec) << "environment cheese = pomdp(\"" << problem << "\");\nexpert demo = optimal(cheese);\ninfer ipomdp;\n";
+  const auto r = run_ppi("infer " + spec.string() + " --out " + dir.string() + kTiny + " -q");
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  CHECK(nlohmann::json::parse(slurp(dir / "run.json"))["problem"] == "cheese");
+  CHECK_THAT(slurp(dir / "table.md"), Catch::Contains("| cheese | 2 | cumulative |"));
+  fs::remove_all(dir);
+  fs::remove(spec);
 }

@@ -1,6 +1,8 @@
 // Table 1 from run records (report/results_table.hpp): pooling, ranking, references, formats.
 #include <catch2/catch.hpp>
 
+#include <cmath>
+
 #include "report/results_table.hpp"
 
 using namespace ppi;
@@ -22,10 +24,13 @@ RunRecord run(const std::string& approach, const std::string& env, std::uint64_t
     TrialOutcome o;
     o.trial = static_cast<int>(i) + 1;
     o.cumulative = cumulative[i];
+    o.training = 10 * cumulative[i];
     o.final_reward = finals[i];
     o.random_cumulative = -100.0 * (i + 1);
+    o.random_training = -1000.0 * (i + 1);
     o.random_final = -50;
     o.true_cumulative = 500;
+    o.true_training = 5000;
     o.true_final = 8 + static_cast<double>(i);
     r.complete.push_back(o);
   }
@@ -91,6 +96,34 @@ TEST_CASE("Table 1 as CSV and LaTeX", "[report]") {
   CHECK_THAT(tex, Catch::Contains("\\begin{tabular}{llrrrr}") && Catch::Contains("App. 1 & random & true model") &&
                       Catch::Contains("$\\mathbf{-150 \\pm 635}$") && Catch::Contains("\\bottomrule"));
   CHECK_THAT(t.html(), Catch::Contains("<td><b>-150 ± 635</b></td>"));
+}
+
+TEST_CASE("Table 1 shows the training reward on a line of its own below the cumulative reward", "[report]") {
+  const ResultsTable t = build_table({run("joint", "tiger()", 1, {-200, -100}, {3, 4}), run("ipomdp", "tiger()", 1, {-3000, -3500}, {3.5, 3.0})});
+  const std::string md = t.markdown();
+  const std::string cumulative = "| tiger | 2 | cumulative | -3250 ± 3177 | **-150 ± 635** | -150 ± 635 | 500 ± 0 |\n";
+  const std::string training = "| | | training reward | -32500 ± 31766 | **-1500 ± 6353** | -1500 ± 6353 | 5000 ± 0 |\n";
+  const std::string final_line = "| | | final | 3.25 ± 3.18 | **3.50 ± 6.35** | -50.0 ± 0.0 | 8.50 ± 6.35 |\n";
+  CHECK_THAT(md, Catch::Contains(cumulative + training + final_line));
+  CHECK(t.training.at("tiger").at("ipomdp").stat.mean == Approx(-32500));
+  CHECK_THAT(t.csv(), Catch::Contains("\ntiger,cumulative,-3250,") && Catch::Contains("\ntiger,training reward,-32500,") &&
+                          Catch::Contains("\ntiger,final,3.25,"));
+  CHECK_THAT(t.latex(), Catch::Contains(" & & training reward & $-32500 \\pm 31766$"));
+  CHECK_THAT(t.html(), Catch::Contains("<tr><td></td><td></td><td>training reward</td><td>-32500 ± 31766</td>"));
+}
+
+TEST_CASE("Table 1's footnote says in words what each line is", "[report]") {
+  const std::string md = build_table({run("joint", "tiger()", 1, {-200, -100}, {3, 4})}).markdown();
+  CHECK_THAT(md, Catch::Contains("Cumulative reward, the paper's Table 1 column: the area under the test curve"));
+  CHECK_THAT(md, Catch::Contains("Training reward: the agent's own rewards summed over its training interactions"));
+  CHECK_THAT(md, !Catch::Contains("CHOICE") && !Catch::Contains("C21") && !Catch::Contains("C20"));
+}
+
+TEST_CASE("Table 1 leaves a cumulative reward it cannot know blank and still counts the trials", "[report]") {
+  RunRecord r = run("joint", "tiger()", 1, {-200, -100}, {3, 4});
+  for (TrialOutcome& o : r.complete) o.cumulative = o.random_cumulative = o.true_cumulative = std::nan("");
+  const std::string md = build_table({r}).markdown();
+  CHECK_THAT(md, Catch::Contains("| tiger | 2 | cumulative | — | — | — |\n| | | training reward | **-1500 ± 6353** |"));
 }
 
 TEST_CASE("mean ± CI shows three significant digits", "[report]") {

@@ -2,6 +2,7 @@
 #include <catch2/catch.hpp>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -64,6 +65,77 @@ TEST_CASE("a run directory reads back as what finished", "[report]") {
   CHECK(trace[0].world_alpha == 1.5);
   CHECK(std::isnan(trace[0].policy_alpha));
   CHECK_THROWS_AS(read_trace(r, 2), UsageError);
+  fs::remove_all(d);
+}
+
+TEST_CASE("a run's summary gives each trial's cumulative reward (the test curve's area) and its training reward", "[report]") {
+  const fs::path d = scratch("summary");
+  put(d / "run.json", kRunJson);
+  put(d / "summary.json", R"json({"format": "ppi-summary", "version": 2, "per_trial": [{"trial": 1, "updates": 2,
+    "cumulative_reward": -14.5, "training_reward": -900, "final_reward": 5.5,
+    "random": {"cumulative_reward": -90, "training_reward": -3000, "final_reward": -45},
+    "true_model": {"cumulative_reward": 38, "training_reward": 400, "final_reward": 19}}]})json");
+  const RunRecord r = read_run(d);
+  REQUIRE(r.complete.size() == 1);
+  const TrialOutcome& o = r.complete[0];
+  CHECK(o.cumulative == -14.5);
+  CHECK(o.training == -900);
+  CHECK(o.final_reward == 5.5);
+  CHECK(o.random_cumulative == -90);
+  CHECK(o.random_training == -3000);
+  CHECK(o.true_cumulative == 38);
+  CHECK(o.true_training == 400);
+  fs::remove_all(d);
+}
+
+TEST_CASE("an older summary without the training reward reads its sum as that, the area from curves.csv", "[report]") {
+  const fs::path d = scratch("old_summary");
+  put(d / "run.json", kRunJson);
+  put(d / "curves.csv", std::string(kCurvesHeader) + "1,1,100,5,2,-20,3,-15,2,4,-700,10,10,,4,,0\n"
+                                                     "1,2,201,9,3,5.5,1,4,1,4,-900,10,9.5,,4.5,3,0\n"
+                                                     "2,1,100,0,0,-30,3,-15,2,4,-800,10,10,,4,,0\n");
+  // Trial 2 says it made 2 updates but curves.csv holds one of them: its area is not known.
+  put(d / "summary.json", R"json({"format": "ppi-summary", "version": 1, "per_trial": [
+    {"trial": 1, "updates": 2, "cumulative_reward": -900, "final_reward": 5.5,
+     "random": {"cumulative_reward": -3000, "final_reward": -45}, "true_model": {"cumulative_reward": 400, "final_reward": 19}},
+    {"trial": 2, "updates": 2, "cumulative_reward": -950, "final_reward": 1,
+     "random": {"cumulative_reward": -3100, "final_reward": -44}, "true_model": {"cumulative_reward": 410, "final_reward": 18}}]})json");
+  const RunRecord r = read_run(d);
+  REQUIRE(r.complete.size() == 2);
+  const TrialOutcome& o = r.complete[0];
+  CHECK(o.training == -900);
+  CHECK(o.cumulative == Approx(-14.5));
+  CHECK(o.random_training == -3000);
+  CHECK(o.random_cumulative == Approx(-90));
+  CHECK(o.true_training == 400);
+  CHECK(o.true_cumulative == Approx(38));
+  CHECK(r.curves[0].training_reward == -700);  // the column's older name
+  CHECK(r.complete[1].training == -950);
+  CHECK(std::isnan(r.complete[1].cumulative));
+  CHECK(std::isnan(r.complete[1].random_cumulative));
+  fs::remove_all(d);
+}
+
+TEST_CASE("curves.csv's training_reward column reads as the training reward so far", "[report]") {
+  const fs::path d = scratch("training_column");
+  put(d / "run.json", kRunJson);
+  std::string header = kCurvesHeader;
+  header.replace(header.find("cumulative_reward"), 17, "training_reward");
+  put(d / "curves.csv", header + "1,1,100,5,2,-20,3,-15,2,4,-700,10,10,,4,,0\n");
+  const RunRecord r = read_run(d);
+  REQUIRE(r.curves.size() == 1);
+  CHECK(r.curves[0].training_reward == -700);
+  fs::remove_all(d);
+}
+
+TEST_CASE("a run's Table 1 row is run.json's problem name when it has one", "[report]") {
+  const fs::path d = scratch("problem_name");
+  std::string run = kRunJson;
+  const std::string tiger = "\"environment\": \"tiger()\"";
+  run.replace(run.find(tiger), tiger.size(),
+              "\"environment\": \"pomdp(file = \\\"/data/cheese.95.POMDP\\\")\", \"problem\": \"cheese\"");
+  put(d / "run.json", run);
+  CHECK(read_run(d).problem() == "cheese");
   fs::remove_all(d);
 }
 
