@@ -114,7 +114,7 @@ int main(int argc, char** argv) {
       if (quick && approach == "joint") apply_override(graph, registry, "infer.pool=10");
       const InferenceProgram program = *build_inference_program(graph, registry).program;
       const Protocol protocol = Protocol::from(graph.experiment);
-      const World world = make_world(graph, registry, true);
+      const World world = make_world(graph, registry, EpisodeEndRule::task);
       const Expert expert = make_expert(graph.expert.value, registry, world.pomdp, 7);
       auto inputs = std::make_shared<InferenceInputs>();
       inputs->data = make_data(world, expert, steps, 11);

@@ -1,7 +1,7 @@
-// Benchmark: PBVI, 500 beliefs × 25 backups (Γ_0 = R̄ + 24 backups, CHOICE C5) on hallway,
+// Benchmark: PBVI, 500 beliefs × 25 backups (Γ_0 = R̄ + 24 backups) on hallway,
 // hallway2, RockSample(4,4) and TagAvoid.
 //
-// For each problem: expand the belief set once (C6, seed 0), then time
+// For each problem: expand the belief set once (farthest successors ≥ 0.05 apart, seed 0), then time
 //   * fast:  ppi::PbviBackup (the matrix formulation of inference/planning/pbvi.cpp), set-up
 //            included, best of 3 runs;
 //   * naive: the NAIVE REFERENCE below, a straightforward belief-by-belief scalar-loop PBVI
@@ -47,7 +47,7 @@ using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 // ------------------------------------------------------------------------------------------
-// NAIVE REFERENCE: the textbook PBVI backup (algorithms.md §5.1), one belief at a time with
+// NAIVE REFERENCE: the textbook PBVI backup (Pineau, Gordon & Thrun 2003), one belief at a time with
 // scalar loops, as a straightforward implementation (and AI-Toolbox's) does it:
 //   for each (a, o): project every vector, g_{a,o}^k(s) = γ Σ_{s'} T[a](s,s') O[a](s',o) α_k(s')
 //                    (the sparse rows of T are used), then for each belief b take

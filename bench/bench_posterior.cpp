@@ -6,7 +6,7 @@
 //     builtin:P --policy random --episodes 100 --steps 25`, held-out the same with --seed S+1 and
 //     --episodes 200;
 //   * the sampler as `ppi --seed S+2 posterior model TRAIN --problem builtin:P --chains C` runs it
-//     (run_ipomdp_chains, IpomdpOptions with the C2 defaults): burn-in B, then 50 samples
+//     (run_ipomdp_chains, IpomdpOptions with the default priors): burn-in B, then 50 samples
 //     thinned by 10 (B = 500: the paper's 1000 sweeps per update); a variant changes the options;
 //   * the score: every model of a variant is written as a .POMDP file and scored by
 //     `ppi --json score DIR --histories HELD --train TRAIN --reference builtin:P`: held-out
@@ -239,7 +239,7 @@ RunVariant warm_updates(int updates) {
 }
 
 /// The parameter-noise reference: the posterior of a finite model with the true number of states
-/// (gibbs_finite, symmetric Dir(1) start and transition rows, the C2 emission priors), chains of
+/// (gibbs_finite, symmetric Dir(1) start and transition rows, the default emission priors), chains of
 /// 4× the burn-in + 50 × 10. Its per-sample share is what posterior samples of a model of the
 /// right size give at this much data, mixing aside.
 VariantRun finite_true_states(const Setup& s, const Config& c) {
@@ -281,7 +281,7 @@ VariantRun em_true_states(const Setup& s, const Config& c) {
 /// THE VARIANTS: one line each. Add a sampler configuration here to get its row in every table.
 const std::vector<Variant>& variants() {
   static const std::vector<Variant> list = {
-      {"beam", "beam (C2 defaults)", sampler([](IpomdpOptions& o) { o.kernel = WorldKernel::beam; })},
+      {"beam", "beam (default priors)", sampler([](IpomdpOptions& o) { o.kernel = WorldKernel::beam; })},
       {"beam-k20", "beam, K0 = 20", sampler([](IpomdpOptions& o) { o.kernel = WorldKernel::beam, o.sampler.initial_states = 20; })},
       // Longer references (not run by default): do chains from 5 and from 20 states meet?
       {"beam-long", "beam, 10× burn-in", sampler([](IpomdpOptions& o) { o.kernel = WorldKernel::beam, o.schedule.burn_in *= 10; }), false},
@@ -473,7 +473,7 @@ Dataset read_histories(const fs::path& file) {
 
 /// The same table for the iFSC policy posterior: expert histories of the true problem's PBVI
 /// policy (`ppi solve`, 500 × 25, then `ppi simulate --policy ... --source expert`), 100 episodes to
-/// train on and 200 held out; `ppi posterior policy`'s sampler (run_ifsc_chains, C3 defaults) with
+/// train on and 200 held out; `ppi posterior policy`'s sampler (run_ifsc_chains, default priors) with
 /// the same schedule; held-out log p(a | history) per step of every sampled controller by
 /// `ppi score --policies`. The ceiling is 0 (the expert is deterministic given its history); the
 /// floor its one-node controller of the training actions.

@@ -1,10 +1,10 @@
 // Benchmark: PBVI on the small models the agent meets (issue 9, "Small models are the inner
 // loop"). At every update the agent solves 50 sampled world models with PBVI, 500 beliefs × 25
-// backups (Γ_0 = R̄ + 24 backups, CHOICE C5); experts are planned on the true problems.
+// backups (Γ_0 = R̄ + 24 backups); experts are planned on the true problems.
 //
 // The models are drawn here the way the agent draws them: random-policy histories of a true
 // problem (40 episodes × 25 steps, as `ppi simulate --policy random` writes them), then the
-// iPOMDP beam sampler (`ppi posterior model`, inference/chains.hpp) with the C2 defaults,
+// iPOMDP beam sampler (`ppi posterior model`, inference/chains.hpp) with the default priors,
 // 200 burn-in sweeps, then one sample every 10 sweeps. Sources: tiger, network, shuttle and
 // gridworld data (4–10 states with the aggregate new state, up to 16 observations); plus the
 // true network (7 states), whose 500 × 25 AI-Toolbox solves in 0.02–0.05 s on this machine.

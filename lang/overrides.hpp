@@ -2,7 +2,7 @@
 // `--set BLOCK.NAME=VALUE` on a checked spec: the settings of `experiment`, `infer` and the
 // planners of the `plan` chain, checked as the spec's own values are (engine/overrides.hpp), then
 // the defaults that depend on them filled in again: the approach's default coupling, whose
-// tempering schedule spans the burn-in (CHOICE C17), follows an overridden `infer.burnin`. Lower
+// tempering schedule spans the burn-in (geometric from 0.1 to 10), follows an overridden `infer.burnin`. Lower
 // the spec again afterwards (lang::lower) to get its graph and program.
 #include <string>
 #include <vector>

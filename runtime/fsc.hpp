@@ -2,11 +2,11 @@
 // Finite-state controllers (FSCs): the policy representation of the iFSC prior (paper §3.1) and of
 // Bounded Policy Iteration (Poupart & Boutilier 2003).
 //
-// Naming (algorithms.md §1.1): ψ(a|n) is the action distribution of node n (the paper's π(a|n));
+// Naming: ψ(a|n) is the action distribution of node n (the paper's π(a|n));
 // η(n'|n,a,o) is the node transition (the paper's β(n'|n,o)). User-facing output (the JSON form)
 // uses the paper's names "pi" and "beta".
 //
-// Time order within one step (algorithms.md §1.1): a_t ~ ψ(·|n_t), the world answers o_t,
+// Time order within one step: a_t ~ ψ(·|n_t), the world answers o_t,
 // then n_{t+1} ~ η(·|n_t, a_t, o_t).
 #include <Eigen/Core>
 #include <nlohmann/json_fwd.hpp>
@@ -25,7 +25,7 @@ namespace ppi {
 /// η is stored per (action, observation) as an N×N row-stochastic matrix, so both forms fit:
 /// the iFSC form η(n'|n,o) (the same matrix for every action; build it with
 /// `from_action_independent`) and BPI's η(n'|n,a,o). `action_averaged` collapses the second to
-/// the first with CHOICE C8: η̃(n'|n,o) = Σ_a ψ(a|n) η(n'|n,a,o).
+/// the first by averaging over the node's actions: η̃(n'|n,o) = Σ_a ψ(a|n) η(n'|n,a,o).
 ///
 /// Invariants (checked by validate()): every ψ row, every η row and the start distribution are
 /// probability vectors (finite, non-negative, sum 1), including η rows of actions a node never
@@ -64,7 +64,7 @@ class Fsc {
   void set_eta_all_actions(int o, const Eigen::MatrixXd& m);
   /// True when η(n'|n,a,o) does not depend on a within `tol` (the iFSC form).
   bool action_independent(double tol = 0.0) const;
-  /// CHOICE C8: per o, η̃(n'|n,o) = Σ_a ψ(a|n) η(n'|n,a,o). Rows stay stochastic.
+  /// Averaging over the node's actions, per o: η̃(n'|n,o) = Σ_a ψ(a|n) η(n'|n,a,o). Rows stay stochastic.
   std::vector<Eigen::MatrixXd> action_averaged_eta() const;
   /// This controller with η replaced by action_averaged_eta() (the form the iFSC sampler takes).
   Fsc action_averaged() const;
@@ -103,7 +103,7 @@ class Fsc {
 };
 
 /// The node belief P(n_t | a_{1:t-1}, o_{1:t-1}) tracked along a history by the scaled forward pass
-/// of algorithms.md §3.2. Holds a reference: the Fsc must outlive the filter.
+/// of the action likelihood. Holds a reference: the Fsc must outlive the filter.
 class FscNodeFilter {
  public:
   explicit FscNodeFilter(const Fsc& fsc);
@@ -127,7 +127,7 @@ class FscNodeFilter {
   bool impossible_ = false;
 };
 
-/// log p(a_{1:L} | o_{1:L}, FSC) by the scaled forward pass (algorithms.md §3.2); −∞ when some
+/// log p(a_{1:L} | o_{1:L}, FSC) by the scaled forward pass over nodes; −∞ when some
 /// action has probability zero. Throws std::invalid_argument on length mismatch or bad indices.
 double action_log_likelihood(const Fsc& fsc, const std::vector<int>& actions, const std::vector<int>& observations);
 double action_log_likelihood(const Fsc& fsc, const History& history);

@@ -13,7 +13,7 @@ using TransitionMatrix = Eigen::SparseMatrix<double, Eigen::RowMajor>;
 /// Column-major because planners consume one observation column at a time.
 using ObservationMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor>;
 
-/// A finite POMDP {S, A, O, T, Ω, R, γ, b0} (paper §2). Conventions (algorithms.md §1.1):
+/// A finite POMDP {S, A, O, T, Ω, R, γ, b0} (paper §2). Conventions (the paper's, and the iPOMDP code's):
 /// r_t = R(s_t, a_t), s_{t+1} ~ T[a](s_t, ·), o_t ~ O[a](s_{t+1}, ·).
 /// Both T and O are sparse so large problems (tag, image-search) need no dense S×S storage.
 struct Pomdp {

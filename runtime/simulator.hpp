@@ -5,7 +5,7 @@
 
 namespace ppi {
 
-/// What the world returns for one action (algorithms.md §1.1 order: r from s_t, then s', then o).
+/// What the world returns for one action (in the order r from s_t, then s', then o).
 struct StepResult {
   int observation = 0;
   double reward = 0.0;

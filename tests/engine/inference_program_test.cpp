@@ -85,7 +85,7 @@ TEST_CASE("program: approach #3 has a pool phase, then Gibbs and MH steps temper
   const auto& mh = p.phases[1].steps.at(1);
   CHECK(mh.kernel == "mh_world");
   CHECK(mh.given == std::vector<std::string>{"D_a", "D_e^{o,r}", "f_M(π_e; a_k)"});
-  // The tempering endpoints of CHOICE C17: a_1 = 0.1, held at 10 from the end of the schedule.
+  // The tempering schedule's endpoints: a_1 = 0.1, held at 10 from the end of the schedule.
   CHECK(p.temperature == "a = geometric(from = 0.1, to = 10, sweeps = 500); a_1 = 0.1, a_1000 = 10");
 }
 

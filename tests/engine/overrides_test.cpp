@@ -193,7 +193,7 @@ TEST_CASE("overrides: two settings that fit together are accepted in either orde
 }
 
 TEST_CASE("overrides: the joint approach's default schedule follows an overridden burn-in", "[overrides]") {
-  // CHOICE C17: with no `couple` statement the joint approach's coupling is counts with
+  // With no `couple` statement the joint approach's coupling is counts with
   // a = geometric(0.1 → 10) over the burn-in (sweeps = burnin). Overriding infer.burnin keeps the
   // schedule in step with it, so a reaches 10 at the end of a shortened burn-in too.
   FactorGraph g = compile(R"(

@@ -111,7 +111,7 @@ TEST_CASE("registry: schedules hit their end points exactly and are held after",
   const auto at = [&](const char* name, std::vector<std::pair<std::string, Value>> args, long long k) {
     return scale_at(r, Value::of_call(complete_call(r, EntryKind::schedule, name, std::move(args))), k);
   };
-  // algorithms.md §8.3: a_1 = 0.1 and a_500 = 10 exactly.
+  // The tempering endpoints: a_1 = 0.1 and a_500 = 10 exactly.
   CHECK(at("geometric", {}, 1) == 0.1);
   CHECK(at("geometric", {}, 500) == 10);
   CHECK(at("geometric", {}, 10000) == 10);
@@ -225,12 +225,12 @@ TEST_CASE("registry: the reference in text, JSON and markdown lists every entry"
   CHECK(j[0]["kind"] == "environment");
   CHECK(registry_text(r, {"pbvi"}) == "planners:\n  pbvi(beliefs = 500, backups = 25, tolerance = 0, expansion = farthest, prune = 1e-05, init = reward)\n"
                                        "      point-based value iteration over a fixed belief set (Pineau, Gordon & Thrun 2003)\n"
-                                       "      beliefs: whole number in [1, 10000000], default 500: size of the belief set expanded from b0 (CHOICE C6)\n"
-                                       "      backups: whole number in [1, 1000000], default 25: backups; Γ_0 = the one-step rewards is the first (CHOICE C5)\n"
+                                       "      beliefs: whole number in [1, 10000000], default 500: size of the belief set expanded from b0 before the first backup\n"
+                                       "      backups: whole number in [1, 1000000], default 25: backups; Γ_0 = the one-step rewards counts as the first\n"
                                        "      tolerance: number ≥ 0, default 0: stop once no belief's value changes by more (0: run every backup)\n"
-                                       "      expansion: one of farthest, ssea, default farthest: belief set: farthest successor ≥ 0.05 away (C6) or Pineau et al.'s SSEA\n"
+                                       "      expansion: one of farthest, ssea, default farthest: belief set: farthest successor ≥ 0.05 away (L1) or Pineau et al.'s SSEA\n"
                                        "      prune: number ≥ 0, default 1e-05: after each backup drop vectors costing ≤ prune·max|Γ| at every belief (0: keep all)\n"
-                                       "      init: one of reward, blind, default reward: Γ_0: the one-step rewards (C5; V_Γ is the backups-step value) or the blind policies' values (V_Γ is a lower bound on V*)\n");
+                                       "      init: one of reward, blind, default reward: Γ_0: the one-step rewards (V_Γ is the backups-step value) or the blind policies' values (V_Γ is a lower bound on V*)\n");
 }
 
 TEST_CASE("docs: the registry reference in docs/language.md is the current `ppi kernels --markdown`", "[registry][docs]") {

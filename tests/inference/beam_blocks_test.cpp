@@ -1,4 +1,4 @@
-// Building blocks of the beam sampler (algorithms.md §11.3):
+// Building blocks of the beam sampler:
 //  * the §1.3 stick split: after instantiating a state, every split row (P0, the old rows and
 //    the new state's row) is marginally Dir(α0 β') for the new β' — compared per coordinate with
 //    direct Dir(α0 β') draws by a two-sample Kolmogorov–Smirnov test, p > 1e-4 each (13
@@ -123,7 +123,7 @@ TEST_CASE("gamma Escobar-West update is calibrated (SBC) and falls back to the p
   Rng rng = make_rng(33);
   const double shape = 2.0, rate = 1.0;
   const int tables = 30, replicates = 200, L = 49, thin = 10;
-  // extra = 1 is Van Gael's K + 1 count (C25): the negative control must fail calibration.
+  // extra = 1 is Van Gael's K + 1 count (ppi counts K): the negative control must fail calibration.
   auto sbc = [&](int extra) {
     std::vector<int> ranks;
     for (int r = 0; r < replicates; ++r) {

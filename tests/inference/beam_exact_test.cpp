@@ -1,4 +1,4 @@
-// Exact posterior by enumeration (algorithms.md §11.2). With α0 and γ fixed, the posterior over
+// Exact posterior by enumeration. With α0 and γ fixed, the posterior over
 // state sequences, as restricted-growth strings (RGS), is p(S | Y) ∝ p(S) p(Y | S) with the CRF
 // marginal p(S) and the collapsed likelihood p(Y | S) computed by brute force over table counts.
 //  1. The p(S) routine is first validated against the forward (lazy stick-breaking) simulator

@@ -1,5 +1,5 @@
 // Geweke (2004) joint-distribution test of the whole beam-sampler kernel, hyperparameters
-// included (algorithms.md §11.1).
+// included (Geweke 2004).
 //
 //  * Marginal-conditional simulator: (α0, γ) from their Ga(2, 2) priors, then β, rows and states
 //    lazily by stick-breaking, then the outputs (sample_prior). The inputs are fixed.

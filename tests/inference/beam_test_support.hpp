@@ -1,6 +1,6 @@
 #pragma once
 // Test-only helpers for the beam-sampler tests: restricted-growth strings, the exact CRF marginal
-// p(S) and collapsed likelihood p(Y | S) of algorithms.md §11.2, χ² and total-variation
+// p(S) and collapsed likelihood p(Y | S) of the exact-enumeration test, χ² and total-variation
 // comparisons, and small synthetic models.
 #include <boost/math/distributions/chi_squared.hpp>
 #include <cmath>
@@ -70,7 +70,7 @@ inline std::vector<std::vector<double>> stirling_first(int nmax) {
 }
 
 /// The exact CRF marginal p(S | α0, γ) of §11.2 (transition rows and β integrated out), with the
-/// start restaurant (C1 iii) or a fixed start (one top-level table for state s_1 = 0).
+/// start restaurant (π0 ~ DP(α0, β)) or a fixed start (one top-level table for state s_1 = 0).
 inline double crf_probability(const IohmmData& data, const std::vector<std::vector<int>>& S, double alpha0, double gamma,
                               bool fixed_start) {
   const int X = data.spec.num_inputs;

@@ -1,5 +1,5 @@
-// The coupling factor f_M(π) of approach #3's MH step (inference/coupling.hpp; algorithms.md §8.3,
-// CHOICEs C15/C16): scale 0 is f ≡ 1, exp_value is a·V(π|M), the MH log ratio between two
+// The coupling factor f_M(π) of approach #3's MH step (inference/coupling.hpp; paper
+// Eqs. 9–10): scale 0 is f ≡ 1, exp_value is a·V(π|M), the MH log ratio between two
 // hand-built tiger models with hand-computed controller values, smoothed ≤ 0 with 0 at a
 // BPI-optimal controller, and counts maximised by π_M itself (Gibbs' inequality).
 #include "inference/coupling.hpp"
@@ -83,7 +83,7 @@ TEST_CASE("coupling: exp_value is exactly scale times the exact controller value
       CHECK(coupling_log_factor(CouplingForm::exp_value, scale, pi, 3, tiger, BpiOptions{}) == scale * fsc_value(pi, tiger));
     }
   }
-  // The analytic tiger.95 values (algorithms.md §6.1): always-listen −1/(1−γ) = −20,
+  // The analytic tiger.95 values: always-listen −1/(1−γ) = −20,
   // always-open-left (0.5·10 + 0.5·(−100))/(1−γ) = −900.
   CHECK(coupling_log_factor(CouplingForm::exp_value, 1.0, always(kListen), 1, tiger, {}) == Approx(-20.0).epsilon(1e-12));
   CHECK(coupling_log_factor(CouplingForm::exp_value, 1.0, always(kOpenLeft), 1, tiger, {}) == Approx(-900.0).epsilon(1e-12));

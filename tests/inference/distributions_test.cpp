@@ -1,5 +1,5 @@
 // Moments of the log-space Gamma/Beta/Dirichlet draws and of the Chinese-restaurant-table draw
-// (algorithms.md §11.3). Every statistical check is a z-test |z| < 5 on a sample mean with its
+// Every statistical check is a z-test |z| < 5 on a sample mean with its
 // exact standard error: under a correct sampler each check fails with probability ≈ 5.7e-7, and
 // the ~70 checks of this file together with probability < 1e-4. Seeds are fixed.
 #include <boost/math/special_functions/digamma.hpp>

@@ -1,4 +1,4 @@
-// Tests of the EM (Baum–Welch) baseline, algorithms.md §4.
+// Tests of the EM (Baum–Welch) baseline (paper §4).
 #include <catch2/catch.hpp>
 
 #include <array>

@@ -6,7 +6,7 @@
 //    of every emission row, pseudo-counts included as part of the prior). The chain's frequencies
 //    over S must match: total variation below a bound, a Pearson χ² p-value above 1e-4 on thinned
 //    draws, and batch-means |z| < 4.5 per sequence of probability ≥ 0.005.
-//  * Geweke (algorithms.md §11.1): forward (marginal-conditional) simulator written here vs the
+//  * Geweke (2004): forward (marginal-conditional) simulator written here vs the
 //    successive-conditional chain (one sweep, then the outputs redrawn), label-invariant
 //    statistics, |z| > 4 fails; a wrong emission prior in the kernel must be caught.
 //  * Pseudo-counts, invariants, validation, reproducibility and the stats.

@@ -1,4 +1,4 @@
-// Stochastic forward search (inference/forward_search.hpp, algorithms.md §7.4).
+// Stochastic forward search (inference/forward_search.hpp, Doshi-Velez 2009).
 //
 //  * With branching ≥ |O| every observation is used, and the root scores equal an independently
 //    written brute-force expectimax over the weighted model mixture (Q_i at the leaves), depth

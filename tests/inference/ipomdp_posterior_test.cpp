@@ -2,7 +2,7 @@
 // predictive likelihood, and recovery of known models.
 //
 // Recovery thresholds were measured over seeds 1..6 (fixed seeds here, so the tests are
-// deterministic): tiger (2,500 random-action steps, C2 defaults, 500 + 50×10 sweeps): held-out
+// deterministic): tiger (2,500 random-action steps, default priors, 500 + 50×10 sweeps): held-out
 // posterior-predictive log-likelihood within 0.2–0.7 % of the true model's, median K 2–4 (truth 2);
 // threshold 2 %. 4-state IO-HMM (1,000 steps; Van Gael's hyperpriors α0 ~ Ga(4,2), γ ~ Ga(3,6),
 // 2,000 burn-in): within 1.8–4.5 %, median K 4–5 (truth 4); threshold 5 %. Longer chains keep

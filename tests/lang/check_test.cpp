@@ -109,7 +109,7 @@ TEST_CASE("check: an empty spec is the paper's default experiment, every default
   CHECK(s.policy->value.entry == "ifsc");
   REQUIRE(s.coupling);
   CHECK(s.coupling->value.entry == "counts");
-  // C17: the default schedule is geometric 0.1 -> 10 over the burn-in.
+  // The default schedule is geometric 0.1 -> 10 over the burn-in.
   const Value& scale = s.coupling->value.at("scale");
   REQUIRE(scale.type == Value::Type::call);
   CHECK(scale.call->entry == "geometric");

@@ -112,7 +112,7 @@ TEST_CASE("deterministic and action-independent constructors", "[fsc]") {
   CHECK(f.eta(0, 1) == e1);
 }
 
-TEST_CASE("action averaging (C8) collapses η(n'|n,a,o) to η(n'|n,o)", "[fsc]") {
+TEST_CASE("action averaging collapses η(n'|n,a,o) to η(n'|n,o)", "[fsc]") {
   const Fsc f = random_fsc(3, 3, 2, 2);
   CHECK_FALSE(f.action_independent(1e-12));
   const auto avg = f.action_averaged_eta();

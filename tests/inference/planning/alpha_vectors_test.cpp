@@ -31,7 +31,7 @@ TEST_CASE("Alpha vectors: value, best index and action, ties to the lowest index
   CHECK_THROWS_AS(g.value(Eigen::Vector3d(1, 0, 0)), std::invalid_argument);
 }
 
-TEST_CASE("Q(b,a) is the exact one-step lookahead (C4)", "[planning][pbvi]") {
+TEST_CASE("Q(b,a) is the exact one-step lookahead", "[planning][pbvi]") {
   const Pomdp m = random_pomdp(12, 6, 3, 4, 0.4);
   const PbviResult r = solve_pbvi(m, PbviOptions{100, 8, 0, 1});
   Rng rng = make_rng(3);

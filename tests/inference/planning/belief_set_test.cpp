@@ -85,7 +85,7 @@ void check_valid(const BeliefSet& B, const Pomdp& m) {
 
 }  // namespace
 
-TEST_CASE("Belief expansion: b0 first, probability vectors, at least 0.05 apart (C6)", "[planning][pbvi]") {
+TEST_CASE("Belief expansion: b0 first, probability vectors, at least 0.05 apart", "[planning][pbvi]") {
   const Pomdp m = random_pomdp(4, 10, 3, 4, 0.5);
   Rng rng = make_rng(1);
   BeliefExpansionOptions o;

@@ -185,7 +185,7 @@ TEST_CASE("BPI: column generation reaches the full LP's optimum", "[bpi]") {
   CHECK(b.trace[0].value > b.initial_value);
 }
 
-TEST_CASE("BPI: zero iterations, the paper's one iteration, and C8 averaging", "[bpi]") {
+TEST_CASE("BPI: zero iterations, the paper's one iteration, and averaging over actions", "[bpi]") {
   const Pomdp p = domains::tiger();
   const Fsc f = random_fsc(5, 3, 3, 2);
   BpiOptions none;

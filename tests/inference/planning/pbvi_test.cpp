@@ -51,7 +51,7 @@ TEST_CASE("PBVI options are validated with a readable UsageError", "[pbvi][plann
   CHECK_NOTHROW(validate(PbviOptions{}));
 }
 
-TEST_CASE("PBVI with one backup returns Gamma_0 = the reward vectors (C5)", "[pbvi][planning]") {
+TEST_CASE("PBVI with one backup returns Gamma_0 = the reward vectors", "[pbvi][planning]") {
   const Pomdp tiger = domains::tiger();
   PbviOptions o;
   o.backups = 1;
@@ -77,7 +77,7 @@ TEST_CASE("PBVI on tiger, 25 backups: regression value and simulated return", "[
   const Pomdp tiger = domains::tiger();
   const PbviResult r = solve_pbvi(tiger, PbviOptions{});
   CHECK(r.backups_done == 25);
-  // Regression value (recorded at the first implementation, seed 0, 5 beliefs): the C6 set keeps
+  // Regression value (recorded at the first implementation, seed 0, 5 beliefs): the farthest-successor set keeps
   // only beliefs 0.05 apart, so this is a little below the exact horizon-25 value.
   INFO("V25(b0) = " << r.value_at_start);
   CHECK(r.value_at_start == Approx(13.41455).margin(1e-4));

@@ -56,7 +56,7 @@ inline Eigen::VectorXd random_belief(Rng& rng, int S, bool sparse = false) {
   return b / b.sum();
 }
 
-/// The textbook PBVI backup (algorithms.md §5.1), one belief at a time: project every vector,
+/// The textbook PBVI backup (Pineau, Gordon & Thrun 2003), one belief at a time: project every vector,
 /// g_{a,o}^k = γ T_a diag(O_a(·,o)) α_k, then per belief take argmax_k g·b, sum over o, pick
 /// argmax_a, keep the distinct results. Ties as pbvi.hpp defines them: the lowest k within
 /// γ·τ·P(o|b,a) of the best, the lowest a within τ, τ = pbvi_tie_tolerance(Γ).
