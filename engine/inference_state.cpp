@@ -65,8 +65,9 @@ const std::shared_ptr<const IpomdpSample>& InferenceState::world() const {
   return world_model_;
 }
 
-void InferenceState::set_policy(HdpParameters params, const IterationStats& stats) {
+void InferenceState::set_policy(HdpParameters params, const IterationStats& stats, std::function<void(HdpParameters&)> complete) {
   policy_params_ = std::move(params);
+  policy_complete_ = std::move(complete);
   policy_.reset();
   improved_.clear();
   policy_stats_ = stats;
@@ -75,6 +76,7 @@ void InferenceState::set_policy(HdpParameters params, const IterationStats& stat
 const std::shared_ptr<const IfscSample>& InferenceState::policy() const {
   if (!policy_) {
     if (!policy_params_) throw std::logic_error("the expert's policy π_e has not been drawn yet (no step of the program sets it)");
+    complete_policy();
     HdpSample draw;
     draw.params = *policy_params_;
     draw.iteration = policy_stats_.iteration;
@@ -102,7 +104,15 @@ void InferenceState::remember_improved_policy(const IpomdpSample* world, std::sh
 
 const HdpParameters& InferenceState::policy_parameters() const {
   if (!policy_params_) throw std::logic_error("the expert's policy π_e has not been drawn by a chain yet");
+  complete_policy();
   return *policy_params_;
+}
+
+void InferenceState::complete_policy() const {
+  if (!policy_complete_) return;
+  const auto complete = std::move(policy_complete_);
+  policy_complete_ = nullptr;
+  complete(*policy_params_);
 }
 
 std::unique_ptr<PriorChain> InferenceState::start_chain(const PriorKernel& prior, FactorRole role, Rng& rng) const {

@@ -4,6 +4,7 @@
 // pool, the samples recorded so far, where the program is (phase, sweep k, a_k), and the sweep's
 // diagnostics. Kernels (engine/kernel.hpp) read and write it; the executor (engine/executor.hpp)
 // owns it, one per chain.
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -79,7 +80,10 @@ class InferenceState {
   const IterationStats& world_stats() const { return world_stats_; }
 
   // ---- the expert's policy π_e --------------------------------------------------------------
-  void set_policy(HdpParameters params, const IterationStats& stats);
+  /// π_e = `params`; `complete`, when given, fills in what the draw leaves to its prior (the tail
+  /// of the stick-breaking construction, PriorChain::complete) the first time π_e is read, so a
+  /// sweep whose π_e nothing reads (one not recorded) does not pay for it.
+  void set_policy(HdpParameters params, const IterationStats& stats, std::function<void(HdpParameters&)> complete = {});
   bool has_policy() const { return policy_params_.has_value() || policy_ != nullptr; }
   /// π_e as a finite controller (§3.3). std::logic_error when no kernel has set π_e yet.
   const std::shared_ptr<const IfscSample>& policy() const;
@@ -133,7 +137,9 @@ class InferenceState {
   std::optional<HdpParameters> world_params_;
   mutable std::shared_ptr<const IpomdpSample> world_model_;
   IterationStats world_stats_;
-  std::optional<HdpParameters> policy_params_;
+  mutable std::optional<HdpParameters> policy_params_;
+  mutable std::function<void(HdpParameters&)> policy_complete_;
+  void complete_policy() const;
   mutable std::shared_ptr<const IfscSample> policy_;
   IterationStats policy_stats_;
   std::vector<std::pair<const IpomdpSample*, std::shared_ptr<const ImprovedPolicy>>> improved_;

@@ -56,17 +56,26 @@ class PriorStep : public Kernel {
     chain_ = state.start_chain(*prior_, target_, rng);
   }
   void end(InferenceState& state) override {
-    if (chain_) state.finish_chain(target_, *chain_);
+    if (!chain_) return;
+    if (target_ == FactorRole::policy_prior && state.has_policy()) (void)state.policy();  // completes it while the chain lives
+    state.finish_chain(target_, *chain_);
   }
   void sweep(InferenceState& state, Rng& rng) override {
     if (!chain_) throw std::logic_error("PriorStep::sweep before begin");
     chain_->sweep(rng);
     IterationStats st = chain_->stats();
     st.iteration = static_cast<int>(state.sweep);
-    if (target_ == FactorRole::world_prior)
+    if (target_ == FactorRole::world_prior) {
       state.set_world(chain_->draw(rng), st);
-    else
-      state.set_policy(chain_->draw(rng), st);
+      return;
+    }
+    // The policy's tail is drawn only if this sweep's π_e is read (a recorded sweep), from a stream
+    // of its own seeded here, so the numbers do not depend on which sweeps are read.
+    const std::uint64_t tail_seed = rng();
+    state.set_policy(chain_->parameters(), st, [chain = chain_.get(), tail_seed](HdpParameters& p) {
+      Rng tail_rng = make_rng(tail_seed);
+      chain->complete(p, tail_rng);
+    });
   }
 
  private:

@@ -78,7 +78,13 @@ std::vector<std::vector<int>> continue_states(const IohmmData& data, const BeamS
   return out;
 }
 
-HdpParameters PriorChain::draw(Rng&) const { return parameters(); }
+HdpParameters PriorChain::draw(Rng& rng) const {
+  HdpParameters p = parameters();
+  complete(p, rng);
+  return p;
+}
+
+void PriorChain::complete(HdpParameters&, Rng&) const {}
 
 BeamChain::BeamChain(IohmmData data, BeamSamplerOptions options, Rng& rng, PriorTailOptions tail)
     : sampler_(std::move(data), std::move(options)), tail_(tail) {
@@ -94,10 +100,8 @@ BeamChain::BeamChain(IohmmData data, BeamSamplerOptions options, const BeamState
 
 void BeamChain::sweep(Rng& rng) { sampler_.iterate(rng); }
 
-HdpParameters BeamChain::draw(Rng& rng) const {
-  HdpParameters p = sampler_.params();
-  tail_report_ = extend_tail(p, sampler_.data().spec, sampler_.options(), tail_, rng);
-  return p;
+void BeamChain::complete(HdpParameters& draw, Rng& rng) const {
+  tail_report_ = extend_tail(draw, sampler_.data().spec, sampler_.options(), tail_, rng);
 }
 
 BeamKernel::BeamKernel(BeamSamplerOptions options, PriorTailOptions tail) : options_(std::move(options)), tail_(tail) {

@@ -28,10 +28,12 @@ class PriorChain {
   /// The current draw, compact (K × (K + 1) transition blocks), in the labels of the chain.
   virtual HdpParameters parameters() const = 0;
   /// The current draw as the runtime uses it (to plan with, to act with, to weigh): parameters()
-  /// with as much of the prior's tail instantiated after the chain's K states as the kernel is set
-  /// to (prior_tail.hpp), which takes random draws from `rng`. The first K states are
-  /// parameters()'s. The default is parameters() and draws nothing.
-  virtual HdpParameters draw(Rng& rng) const;
+  /// completed by complete().
+  HdpParameters draw(Rng& rng) const;
+  /// Instantiates as much of the prior's tail after the K states of `draw` (a parameters() of this
+  /// chain) as the kernel is set to (prior_tail.hpp), with random draws from `rng`; the first K
+  /// states stay as they are. The default leaves `draw` alone and draws nothing.
+  virtual void complete(HdpParameters& draw, Rng& rng) const;
   /// Diagnostics of the last sweep (iteration 0 before the first).
   virtual IterationStats stats() const = 0;
   /// Whether set_pseudo_counts is supported (approach #3's policy step needs it).
@@ -79,8 +81,8 @@ class BeamChain : public PriorChain {
   BeamChain(IohmmData data, BeamSamplerOptions options, const BeamState& from, Rng& rng, PriorTailOptions tail = {});
   void sweep(Rng& rng) override;
   HdpParameters parameters() const override { return sampler_.params(); }
-  HdpParameters draw(Rng& rng) const override;
-  /// What the last draw() instantiated.
+  void complete(HdpParameters& draw, Rng& rng) const override;
+  /// What the last complete() instantiated.
   const TailReport& last_tail() const { return tail_report_; }
   IterationStats stats() const override { return sampler_.last_stats(); }
   bool accepts_pseudo_counts() const override { return true; }

@@ -52,7 +52,7 @@ void check_reward_rule(const std::string& name, double reward) {
 
 }  // namespace
 
-TEST_CASE("episode end: tiger's task is the +10 open; the wrong open resets it and the episode goes on", "[episode_end]") {
+TEST_CASE("episode end: tiger's task is the +10 open, the wrong open resets it and the episode goes on", "[episode_end]") {
   const Pomdp tiger = domains::make_builtin("tiger");
   const EpisodeEnd end = domains::builtin_episode_end("tiger", tiger);  // the task: the default
   const int listen = index_of(tiger.action_names, "listen");
