@@ -1,10 +1,10 @@
 #pragma once
-// The learning agent between two posterior updates (paper §3.3, algorithms.md §7): a set of
-// weighted samples, either world models (each with its plan and its belief, ModelTracker) or
-// controllers (each with its node distribution, PolicyTracker, CHOICE C27). After every real step
-// each model's weight is multiplied by the probability it gave to what happened (C9: observation
-// and reward) and its belief moves on; weights carry over across episodes until the next update
-// (§7.1); beliefs restart at every episode. Actions follow an ActionRule.
+// The learning agent between two posterior updates (paper §3.3): a set of weighted samples,
+// either world models (each with its plan and its belief, ModelTracker) or controllers (each with
+// its node distribution, PolicyTracker, when approach #3 acts with policies). After every real
+// step each model's weight is multiplied by the probability it gave to what happened (observation
+// and reward) and its belief moves on; weights carry over across episodes until the next update;
+// beliefs restart at every episode. Actions follow an ActionRule.
 //
 // All weights zero. When every model gives the step probability zero, the agent keeps the weights
 // it had before the step (they remain the best information it has) and every model's belief
@@ -29,9 +29,9 @@ namespace ppi {
 struct ActionRule {
   enum class Kind {
     weighted_sample,  ///< draw a sample by weight, take its preferred action (the paper's rule, §3.3)
-    greedy_mean,      ///< argmax_a Σ_i w_i score_i(a) (test episodes, C10)
+    greedy_mean,      ///< argmax_a Σ_i w_i score_i(a) (test episodes: no exploration)
     epsilon_greedy,   ///< greedy_mean, or a uniformly random action with probability ε
-    forward_search,   ///< Doshi-Velez 2009 stochastic forward search over the weighted models (§7.4)
+    forward_search,   ///< Doshi-Velez 2009 stochastic forward search over the weighted models
   };
   Kind kind = Kind::weighted_sample;
   bool per_episode = false;       ///< weighted_sample: draw the sample once per episode, not at every step

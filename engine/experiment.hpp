@@ -1,12 +1,13 @@
 #pragma once
-// The paper's experiment protocol (§4; algorithms.md §9), run from a spec's factor graph and
-// inference program: for every trial, the agent acts in the environment for N interactions in
-// episodes of at most `episode_cap` steps (shorter when the environment's task is achieved); at
-// each episode start it is shown an expert episode with probability expert_probability(n, N)
-// while n < expert_until; every `update_every` interactions (checked at episode end) inference
-// runs from scratch on every history so far, every sampled model is planned, and
-// `test_episodes` test episodes (not added to the data) measure the new policy. Expert steps do
-// not count towards n (C18); cumulative reward is the sum of the agent's training rewards (C21).
+// The paper's experiment protocol (§4), run from a spec's factor graph and inference program:
+// for every trial, the agent acts in the environment for N interactions in episodes of at most
+// `episode_cap` steps (shorter when the environment's task is achieved); at each episode start it
+// is shown an expert episode with probability expert_probability(n, N) while n < expert_until;
+// every `update_every` interactions (checked at episode end) inference runs from scratch on every
+// history so far, every sampled model is planned, and `test_episodes` test episodes (not added to
+// the data) measure the new policy. Expert steps do not count towards n. An update's
+// cumulative_reward sums the agent's training rewards; Table 1's cumulative line is the area under
+// the test curve (run_directory.cpp; docs/choices.md).
 // Two reference policies run through the same protocol in every trial: uniformly random actions,
 // and the true model's plan (the ceiling).
 //
@@ -67,9 +68,9 @@ struct UpdateRecord {
   long long n = 0;              ///< the agent's interactions so far
   long long expert_steps = 0;   ///< expert steps shown so far
   int expert_episodes = 0;
-  MeanCi test_return;           ///< undiscounted test-episode returns (C20)
+  MeanCi test_return;           ///< undiscounted test-episode returns
   MeanCi test_discounted;       ///< discounted
-  double cumulative_reward = 0; ///< the agent's training rewards so far (C21)
+  double cumulative_reward = 0; ///< the agent's training rewards so far (curves.csv: training_reward)
   int samples = 0;              ///< samples the agent acts with
   double ess = 0;               ///< effective sample size of their weights
   double mh_acceptance = -1;    ///< -1: no MH step
@@ -159,7 +160,7 @@ World make_world(const FactorGraph& graph, const Registry& registry, EpisodeEndR
 void test_agent(const SampleAgent& agent, const World& world, const Protocol& protocol, std::uint64_t base,
                 MeanCi& undiscounted, MeanCi& discounted);
 
-/// Whether the approach acts with its controller samples (`act_with = policies`, C27).
+/// Whether the approach acts with its controller samples (`act_with = policies`).
 bool acts_with_policies(const InferenceProgram& program);
 
 /// The agent of an update's samples: controllers when the approach acts with policies, else

@@ -1,7 +1,8 @@
 #pragma once
 // The expert who gives demonstrations, from the spec's `expert` declaration: `optimal` plans the
-// true problem with its planner and acts greedily (CHOICE C19); `policy_file` runs a saved policy
-// (alpha vectors, a controller or QMDP values, as `ppi solve --out` writes them);
+// true problem with its planner and acts greedily (the paper does not say how its expert acts);
+// `policy_file` runs a saved policy (alpha vectors, a controller or QMDP values, as
+// `ppi solve --out` writes them);
 // `epsilon_greedy` and `noisy` perturb another expert's actions; `none` gives no demonstrations.
 #include <cstdint>
 #include <functional>

@@ -74,7 +74,7 @@ class InferenceState {
   /// M = a ready finite model (a pool draw, an EM fit).
   void set_world(std::shared_ptr<const IpomdpSample> model);
   bool has_world() const { return world_params_.has_value() || world_model_ != nullptr; }
-  /// M as a finite model (§2.7). std::logic_error when no kernel has set M yet.
+  /// M as a finite model. std::logic_error when no kernel has set M yet.
   const std::shared_ptr<const IpomdpSample>& world() const;
   /// Diagnostics of the sweep that drew M (iteration 0 for a ready model).
   const IterationStats& world_stats() const { return world_stats_; }
@@ -85,7 +85,7 @@ class InferenceState {
   /// sweep whose π_e nothing reads (one not recorded) does not pay for it.
   void set_policy(HdpParameters params, const IterationStats& stats, std::function<void(HdpParameters&)> complete = {});
   bool has_policy() const { return policy_params_.has_value() || policy_ != nullptr; }
-  /// π_e as a finite controller (§3.3). std::logic_error when no kernel has set π_e yet.
+  /// π_e as a finite controller. std::logic_error when no kernel has set π_e yet.
   const std::shared_ptr<const IfscSample>& policy() const;
   /// The compact parameters of π_e (node-aligned with the chain that drew it).
   const HdpParameters& policy_parameters() const;

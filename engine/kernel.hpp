@@ -34,7 +34,7 @@ struct KernelContext {
   /// The prior's posterior kernel (its `posterior` role), built from its checked call; nullptr when
   /// the graph has no such prior. std::logic_error when the entry's kernel cannot sample.
   std::unique_ptr<PriorKernel> posterior_kernel(FactorRole prior) const;
-  /// The BPI settings of the plan chain (its first `bpi`), or one iteration by default (§8.3).
+  /// The BPI settings of the plan chain (its first `bpi`), or one iteration by default, as in the paper.
   BpiOptions bpi() const;
 };
 
@@ -42,8 +42,9 @@ struct KernelContext {
 class Kernel {
  public:
   virtual ~Kernel() = default;
-  /// Before the phase's first application: a fresh start (CHOICE C23), or with `warm_start = on`
-  /// a prior chain continued from the previous update (InferenceState::start_chain).
+  /// Before the phase's first application: a fresh start (the paper retrains from scratch), or
+  /// with `warm_start = on` a prior chain continued from the previous update
+  /// (InferenceState::start_chain).
   virtual void begin(InferenceState& state, Rng& rng);
   /// One application in a pool, sweeps or fit phase. The default throws std::logic_error.
   virtual void sweep(InferenceState& state, Rng& rng);

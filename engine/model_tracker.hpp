@@ -1,8 +1,8 @@
 #pragma once
-// The agent's view of one sampled world model while acting (algorithms.md §7.1–7.2): the model's
-// belief over its states, and, when its plan is a controller, the node distribution of the
-// controller; the preferred actions from either; and the exact filter step that gives the
-// probability of what happened (the importance weight's factor, C9: observation and reward).
+// The agent's view of one sampled world model while acting: the model's belief over its states,
+// and, when its plan is a controller, the node distribution of the controller; the preferred
+// actions from either; and the exact filter step that gives the probability of what happened
+// (the importance weight's factor: observation and reward).
 #include <Eigen/Core>
 #include <memory>
 
@@ -20,7 +20,8 @@ class ModelTracker {
   /// Back to the start of an episode: b = b0, the controller's start distribution.
   void reset();
   /// Preferred-action scores at the current belief: Q(b, ·) when the plan has a value function
-  /// (C4), otherwise the controller's action distribution Σ_n q(n) ψ(·|n).
+  /// (an exact one-step lookahead for PBVI), otherwise the controller's action distribution
+  /// Σ_n q(n) ψ(·|n).
   Eigen::VectorXd scores() const;
   /// An argmax of scores(), ties broken uniformly at random (greedy.hpp).
   int best_action(Rng& rng) const;
@@ -45,7 +46,7 @@ class ModelTracker {
   int recoveries_ = 0;
 };
 
-/// Tracks one sampled controller (approach #3 acting with policies, C27): the node distribution
+/// Tracks one sampled controller (approach #3 acting with policies): the node distribution
 /// given the history, the preferred action, and the probability the controller gives an action.
 class PolicyTracker {
  public:

@@ -133,7 +133,7 @@ void assign_settings(SettingBlocks blocks, const Registry& registry, const std::
 void apply_overrides(FactorGraph& graph, const Registry& registry, const std::vector<std::string>& assignments) {
   FactorGraph g = graph;
   // A coupling equal to the approach's default for the old settings is that default: it follows
-  // the new settings (its schedule spans the burn-in, C17).
+  // the new settings (its tempering schedule spans the burn-in).
   const Entry* approach = registry.find(EntryKind::approach, g.inference.entry);
   const auto default_coupling = [&]() -> std::optional<ResolvedCall> {
     if (!approach || !approach->approach.default_coupling) return std::nullopt;

@@ -502,14 +502,14 @@ void register_action_rules(Registry& r) {
 void register_kernels(Registry& r) {
   Entry sample_world = entry("sample_world",
                            "sample the world model from its posterior p(M | D): blocked Gibbs on the weak-limit truncation "
-                           "of the HDP (the default), or the iPOMDP beam sampler (§2) with ipomdp(sampler = beam)");
+                           "of the HDP (the default), or the iPOMDP beam sampler (Doshi-Velez 2009) with ipomdp(sampler = beam)");
   sample_world.example = "infer ipomdp;";
   sample_world.updates = "M";
   sample_world.given = "D_a, D_e^{o,r} (expert actions as inputs)";
   sample_world.make_prior_kernel = make_sample_world;
   r.register_kernel(std::move(sample_world));
 
-  Entry beam_policy = entry("beam_policy", "beam-sample the expert's controller from p(π | D_e^a) (iFSC beam sampler, §3)");
+  Entry beam_policy = entry("beam_policy", "beam-sample the expert's controller from p(π | D_e^a) (the iFSC beam sampler, paper §3.1)");
   beam_policy.example = "infer weighted_policy;";
   beam_policy.updates = "π_e";
   beam_policy.given = "D_e^a (observations as inputs)";
@@ -523,7 +523,7 @@ void register_kernels(Registry& r) {
   gibbs_finite.make_prior_kernel = make_gibbs_finite;
   r.register_kernel(std::move(gibbs_finite));
 
-  Entry baum_welch = entry("baum_welch", "fit a finite world model by EM (Baum–Welch) with random restarts (§4)");
+  Entry baum_welch = entry("baum_welch", "fit a finite world model by EM (Baum–Welch) with random restarts (paper §4)");
   baum_welch.example = "world F ~ finite(states = 2);\ninfer em;";
   baum_welch.updates = "M";
   baum_welch.given = "D_a, D_e^{o,r}";
@@ -710,7 +710,7 @@ void register_experiment(Registry& r) {
        Param::formula("expert_until", {"N"}, "no expert trajectory once n reaches this")
            .at_least(0)
            .defaults_to(Value::of_formula(Formula::apply(Formula::Op::mul, {Formula::constant(0.75), Formula::var("N")}))),
-       Param::entry("act", {EntryKind::action_rule}, "how the agent acts in its training episodes (§3.3)")
+       Param::entry("act", {EntryKind::action_rule}, "how the agent acts in its training episodes (paper §3.3)")
            .defaults_to(Value::of_call(call_of(EntryKind::action_rule, "weighted_sample", {{"per", Value::of_word("step"), false}}))),
        Param::entry("test_act", {EntryKind::action_rule}, "how it acts in the test episodes (greedy on the weighted mean, no exploration)")
            .defaults_to(Value::of_call(call_of(EntryKind::action_rule, "greedy_mean", {}))),

@@ -90,7 +90,7 @@ HdpParameters crop(const HdpParameters& p) {
   return c;
 }
 
-// Splits a remainder cell of a DP(α0, β) row when atom K is broken off β (§1.3):
+// Splits a remainder cell of a DP(α0, β) row when atom K is broken off β:
 // ξ ~ Beta(α0 β_K, α0 β_rem'), new cell = ξ·rem, remainder = (1 − ξ)·rem, both in log space.
 void split_remainder(double& col_new, double& col_rem, double a, double b, Rng& rng) {
   const double r = col_new;
@@ -131,7 +131,7 @@ void extend_pseudo_counts(PseudoCounts& pseudo, int K) {
 
 // Instantiates state K in full (used by the forward simulator): its rows are drawn from the prior
 // with the current β, then β and every row's remainder (P0 when it is a DP row, the old rows and
-// the new ones) are split with independent ξ's (§2.5 step 2, §1.3).
+// the new ones) are split with independent ξ's, as in step 2.
 void add_state_full(HdpParameters& p, const IohmmSpec& spec, const BeamSamplerOptions& options, Rng& rng) {
   const int K = p.K;
   ensure_capacity(p, K + 1);
@@ -803,7 +803,7 @@ void BeamSampler::count() {
   }
 }
 
-// Step 6a: tables of every restaurant (state, input) and of the start restaurant (C24).
+// Step 6a: tables of every (state, input) restaurant, inputs kept apart, and of the start restaurant.
 void BeamSampler::sample_tables(Rng& rng) {
   const int K = params_.K;
   const std::size_t Ku = static_cast<std::size_t>(K);
@@ -868,7 +868,7 @@ void BeamSampler::sample_alpha0(Rng& rng) {
                                  : prior.value;
 }
 
-// Step 6d: γ | K, m (Escobar & West 1995) with K = the instantiated dishes (C25), R_h rounds.
+// Step 6d: γ | K, m (Escobar & West 1995) with K = the instantiated dishes (not K + 1), R_h rounds.
 void BeamSampler::sample_gamma(Rng& rng) {
   const auto& prior = options_.gamma;
   if (!prior.sampled) {

@@ -1,30 +1,31 @@
 #pragma once
 // The input–output HDP-HMM beam sampler (Van Gael, Saatci, Teh & Ghahramani 2008), one generic
-// implementation used both ways (algorithms.md §2 and §3):
+// implementation used both ways:
 //   * the iPOMDP world model (inputs = actions; observation from the next state, reward symbol
 //     from the current state), see ipomdp_posterior.hpp;
 //   * the infinite FSC policy prior (inputs = observations; action from the current node, no
 //     input dependence, optional pseudo-counts), see ifsc_posterior.hpp.
 //
-// Model (§2.2): β ~ GEM(γ); every (state j, input x) has its own transition row T[x](j,·) ~
-// DP(α0, β) (its own restaurant, CHOICE C24); the start row P0 ~ DP(α0, β) is one more restaurant
-// (CHOICE C1 option iii), or the start is fixed to state 0 (test flag). Emission rows are
-// symmetric Dirichlet(H_c) per channel, state and (if the channel depends on it) input.
+// Model: β ~ GEM(γ); every (state j, input x) has its own transition row T[x](j,·) ~ DP(α0, β)
+// (its own restaurant: inputs are not merged); the start row P0 ~ DP(α0, β) is one more
+// restaurant, or the start is fixed to state 0 (test flag). Emission rows are symmetric
+// Dirichlet(H_c) per channel, state and (if the channel depends on it) input.
 //
-// One iteration (§2.5): slice variables; extension of the instantiated set until no remainder
-// exceeds the smallest slice (K_max guard); FFBS over the above-slice pairs only; pruning of
-// unvisited states; counts; tables per restaurant (Chinese-restaurant-table draws); α0 and γ by
-// auxiliary variables (Teh et al. 2006; Escobar & West 1995 with K, not K+1: CHOICE C25);
-// β ~ Dir(m_·1..m_·K, γ); emission rows; transition rows given the new β. Every Beta/Dirichlet is
-// drawn in log space (C26).
+// One iteration, steps 1–8 (the Step comments of beam_sampler.cpp): (1) slice variables;
+// (2) extension of the instantiated set until no remainder exceeds the smallest slice (K_max
+// guard); (3) FFBS over the above-slice pairs only; (4) pruning of unvisited states; (5) counts;
+// (6) tables per restaurant (6a, Chinese-restaurant-table draws), β ~ Dir(m_·1..m_·K, γ) (6b), α0
+// (6c) and γ (6d) by auxiliary variables (Teh et al. 2006; Escobar & West 1995 with K components,
+// not K+1); (7) emission rows; (8) transition rows given the new β. Every Beta/Dirichlet is drawn
+// exactly in log space, however small its parameters.
 //
-// Deviation from the order listed in §2.5, for exactness: γ's auxiliary-variable update uses
-// p(K | γ, m), in which β is integrated out, so the block (γ, β) | m is drawn as γ | m, then
-// β | m, γ. (Drawing β first and then γ | m leaves β distributed under the old γ.)
+// Deviation from that order, for exactness: γ's auxiliary-variable update uses p(K | γ, m), in
+// which β is integrated out, so the block (γ, β) | m is drawn as γ | m, then β | m, γ. (Drawing β
+// first and then γ | m leaves β distributed under the old γ.)
 //
 // Fixed-start flag: s_1 ≡ state 0 for every episode. State 0 is then the first stick of the GEM,
 // a size-biased pick from β, which in the direct-assignment scheme is exactly one extra top-level
-// table for dish 0 (it enters β's and γ's updates, not α0's). This keeps β_0 > 0 (§2.6 pitfall).
+// table for dish 0 (it enters β's and γ's updates, not α0's). This keeps β_0 > 0.
 //
 // Guarantees: exact MCMC kernel for the model above (tested by exact enumeration and a Geweke
 // test, tests/inference/beam_*_test.cpp). Not guaranteed: anything after the K_max guard fires
@@ -54,7 +55,7 @@ struct Concentration {
   double initial_value() const { return sampled && value <= 0 ? shape / rate : value; }
 };
 
-/// Deliberately wrong variants, for the Geweke test's negative controls only (§11.1).
+/// Deliberately wrong variants, for the Geweke test's negative controls only.
 enum class InjectedBug {
   none,
   emission_prior_plus_one,   ///< emission rows redrawn from Dir(H + 1 + counts) (the "H_r + 1" bug)
@@ -63,13 +64,13 @@ enum class InjectedBug {
 };
 
 struct BeamSamplerOptions {
-  Concentration alpha0 = Concentration::gamma_prior(1.0, 1.0);  ///< C2: α0 ~ Ga(1, 1)
-  Concentration gamma = Concentration::gamma_prior(5.0, 1.0);   ///< C2: γ ~ Ga(5, 1)
+  Concentration alpha0 = Concentration::gamma_prior(1.0, 1.0);  ///< α0 ~ Ga(1, 1) (the paper gives none)
+  Concentration gamma = Concentration::gamma_prior(5.0, 1.0);   ///< γ ~ Ga(5, 1) (the paper gives none)
   /// Symmetric Dirichlet parameter H_c of each output channel; empty means 1.0 for every channel.
   std::vector<double> emission_prior;
-  int initial_states = 5;      ///< K0 of the random initialisation (§2.4)
-  int init_hyper_rounds = 5;   ///< tables/α0/γ/β rounds at initialisation (§2.4)
-  int max_states = 500;        ///< K_max guard of the extension loop (§2.5 step 2)
+  int initial_states = 5;      ///< K0 of the random initialisation
+  int init_hyper_rounds = 5;   ///< tables/α0/γ/β rounds at initialisation
+  int max_states = 500;        ///< K_max guard of the extension loop (step 2)
   int hyper_iterations = 20;   ///< R_h auxiliary-variable rounds for α0 and for γ
   bool fixed_start = false;    ///< s_1 ≡ 0 (tests of the simpler model only)
   bool compute_log_joint = true;
@@ -101,7 +102,7 @@ struct BeamState {
   std::vector<std::vector<int>> states;  ///< [episode][position], num_states(spec) entries each
 };
 
-/// Additive Dirichlet pseudo-counts aligned with the current state labels (§3.1, App. 3). They act
+/// Additive Dirichlet pseudo-counts aligned with the current state labels (approach #3, Eq. 9). They act
 /// as part of the prior of the rows; they are not CRF customers (no tables). Either part may be
 /// empty. Pruned states lose their rows and their columns merge into the remainder column; new
 /// states get zeros.
@@ -147,9 +148,9 @@ class BeamSampler {
  public:
   BeamSampler(IohmmData data, BeamSamplerOptions options);
 
-  /// §2.4: random states over K0, β uniform, hyper/β rounds, then rows drawn from their conditionals.
+  /// Random states over K0, β uniform, hyper/β rounds, then rows drawn from their conditionals.
   void initialise(Rng& rng);
-  /// One full iteration, steps 1–8 of §2.5; returns its stats.
+  /// One full iteration, steps 1–8 (file comment); returns its stats.
   const IterationStats& iterate(Rng& rng);
 
   const IohmmData& data() const { return data_; }
@@ -237,7 +238,7 @@ class BeamSampler {
   int alpha_tables_ = 0;                   ///< tables in the DP(α0) restaurants
 };
 
-/// Iteration schedule of a run (§2.5 step 9): after burn_in sweeps, one sample every thin sweeps.
+/// Iteration schedule of a run: after burn_in sweeps, one sample every thin sweeps.
 struct RunSchedule {
   int burn_in = 500;
   int samples = 50;
@@ -260,7 +261,7 @@ struct RunResult {
   int skipped_episodes = 0;  ///< total over sweeps
 };
 
-/// Initialises `sampler` (fresh random start, no warm start: C23) and runs the schedule.
+/// Initialises `sampler` (fresh random start, no warm start) and runs the schedule.
 RunResult run_beam_sampler(BeamSampler& sampler, const RunSchedule& schedule, Rng& rng,
                            const RunCallbacks& callbacks = {});
 
@@ -274,10 +275,10 @@ double resample_alpha0(Rng& rng, double alpha0, const std::vector<int>& restaura
 
 /// γ | K, m by Escobar & West (1995), `rounds` rounds from `gamma`: η ~ Beta(γ + 1, m), then γ from
 /// the two-component Gamma mixture with odds (shape + K − 1) / (m (rate − log η)). m = 0 gives a
-/// prior draw. K is the number of instantiated components (C25).
+/// prior draw. K is the number of instantiated components.
 double resample_gamma(Rng& rng, double gamma, int components, int tables, double shape, double rate, int rounds);
 
-/// The §1.3 stick split as the sampler's extension step does it: draws state K's rows from the
+/// The stick split as the sampler's extension step does it: draws state K's rows from the
 /// prior with the current β (transitions Dir(α0 β), emissions Dir(H)), breaks ν ~ Beta(1, γ) off
 /// β_rem, and splits every row's remainder (P0 too unless options.fixed_start) with independent
 /// ξ ~ Beta(α0 β_K, α0 β_rem). `params` must be compact (K × (K+1) blocks); K grows by one.
@@ -289,7 +290,7 @@ void instantiate_state(HdpParameters& params, const IohmmSpec& spec, const BeamS
 HdpParameters keep_states(HdpParameters params, const std::vector<char>& keep);
 
 /// Forward (ancestral) draw from the HDP-IOHMM prior given the inputs and lengths in `data`:
-/// (α0, γ) from their priors, then β, rows and states lazily by stick-breaking (§1.3), then the
+/// (α0, γ) from their priors, then β, rows and states lazily by stick-breaking, then the
 /// outputs, which are written into `data`. Returns the state pruned to visited states, in the form
 /// the sampler keeps (unvisited atoms merged into the remainders).
 BeamState sample_prior(IohmmData& data, const BeamSamplerOptions& options, Rng& rng);

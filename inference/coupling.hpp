@@ -1,14 +1,14 @@
 #pragma once
-// The coupling factor f_M(π) of the paper's Fig. 1(b) in the forms approach #3's MH step needs
-// (algorithms.md §8.3, CHOICEs C15 and C16), for an iFSC policy π with K instantiated nodes (node K
-// is the aggregate node of §3.3) and a finite world model M:
+// The coupling factor f_M(π) of the paper's Fig. 1(b) in the forms approach #3's MH step needs,
+// for an iFSC policy π with K instantiated nodes (node K is the aggregate node, ifsc_posterior.hpp)
+// and a finite world model M:
 //   exp_value   log f_M(π) = a·V(π | M)                                 (Eq. 8's exp{V}, a = 1/T)
 //   smoothed    log f_M(π) = −a·(V(π | M) − V(π_M | M))²                (the smoothed δ(plan(M)), sign fixed)
 //   counts      log f_M(π) = a·Σ_{n<K} [Σ_a ψ_M(a|n) log ψ(a|n) + Σ_{o,n'} η̃_M(n'|n,o) log η(n'|n,o)]
 //               (the Dirichlet-count approximation of Eq. 9 that the policy step is conjugate to)
-// where π_M is π improved by BPI in M without adding nodes, so it stays node-aligned with π
-// (C16), and η̃ is the action average of C8. V is the exact controller value at the model's b0 and
-// the controller's start distribution (C7).
+// where π_M is π improved by BPI in M without adding nodes, so it stays node-aligned with π,
+// and η̃ averages BPI's action-dependent η_M(n'|n,a,o) over ψ_M(a|n). V is the exact controller
+// value at the model's b0 and the controller's start distribution.
 #include <string>
 
 #include "inference/planning/bpi.hpp"
@@ -22,7 +22,7 @@ enum class CouplingForm { exp_value, smoothed, counts };
 /// "exp_value", "smoothed", "counts" (the registry's coupling names); std::invalid_argument otherwise.
 CouplingForm coupling_form(const std::string& name);
 
-/// π improved in M by BPI, and its exact value before and after (C7).
+/// π improved in M by BPI, and its exact value before and after.
 struct ImprovedPolicy {
   Fsc fsc;
   double value_before = 0, value_after = 0;

@@ -1,11 +1,11 @@
 #pragma once
-// Random variates and log-space helpers shared by the samplers (algorithms.md §1.2).
+// Random variates and log-space helpers shared by the samplers.
 //
 // Every draw takes the caller's Rng: there is no global engine. Gamma variates are drawn in log
 // space so that Dirichlet and Beta draws with parameters around 1e-6 (α0·β_k of a far stick) never
 // return NaN, an all-zero vector or 0/0. For shape a < 1 we use log G = log G' + log(U)/a with
 // G' ~ Gamma(a + 1) (Marsaglia & Tsang 2000); the Bernoulli approximation of the Matlab reference
-// code is never used (CHOICE C26). Gamma distributions are (shape, RATE): the mean is shape/rate.
+// code is never used. Gamma distributions are (shape, RATE): the mean is shape/rate.
 #include <Eigen/Core>
 #include <span>
 

@@ -48,9 +48,9 @@ Encoded encode_episode(const History& h, int episode, int A, int Z, const Reward
   return e;
 }
 
-// ---- forward–backward (algorithms.md §4) -------------------------------------------------------
+// ---- forward–backward ----------------------------------------------------------------------
 
-// Column t (0-based, t = 0..L) holds the quantity §4 indexes by t+1.
+// Column t (0-based, t = 0..L) holds the quantity of (1-based) time t+1.
 struct Workspace {
   Eigen::MatrixXd e;      // evidence e_t
   Eigen::MatrixXd alpha;  // scaled forward messages α̂_t

@@ -2,14 +2,14 @@
 // EM (Baum–Welch) for a finite input–output POMDP: the paper's EM baseline (Doshi-Velez et al.,
 // NIPS 2010, §4: K = min(25, |S|) states, retrained from random starts at every update).
 //
-// Model (algorithms.md §1.1 and §4), hidden states s_1..s_{L+1} for an episode of length L:
+// Model: hidden states s_1..s_{L+1} for an episode of length L:
 //   s_1 ~ π0,  r_t ~ Rw[a_t](s_t, ·),  s_{t+1} ~ T[a_t](s_t, ·),  o_t ~ Ω[a_t](s_{t+1}, ·).
 // Rewards are categorical symbols: RewardSymbolTable (inference/iohmm_data.hpp, shared with the
 // beam sampler) maps distinct values to symbols and back (rvals).
 //
 // What fit_em computes: a local maximum of the posterior p(θ | D) under independent symmetric
 // Dirichlet(1 + κ) priors on every row (the MAP M-step with pseudo-counts κ), found by the scaled
-// forward–backward E-step of §4, with random restarts (rows from Dirichlet(1)), keeping the
+// forward–backward E-step, with random restarts (rows from Dirichlet(1)), keeping the
 // restart with the best final log-likelihood. Complexity O(L_tot · K²) per iteration.
 // What it guarantees: every returned row is a probability vector with strictly positive entries;
 // no NaN for any valid input (empty data, one-step episodes, unused actions or observations);
@@ -48,9 +48,9 @@ struct EmParameters {
   static EmParameters random(int states, int actions, int observations, int rewards, Rng& rng);
 };
 
-/// The E-step of one episode, exposed for tests (algorithms.md §4). Column t of `gamma` is
+/// The E-step of one episode, exposed for tests. Column t of `gamma` is
 /// γ_{t+1} = P(s_{t+1} | episode), t = 0..L; xi[t](j, k) = P(s_{t+1} = j, s_{t+2} = k | episode),
-/// t = 0..L-1 (0-based storage of the 1-based quantities in §4).
+/// t = 0..L-1 (0-based storage of 1-based quantities).
 struct EpisodePosterior {
   Eigen::MatrixXd gamma;              ///< K×(L+1)
   std::vector<Eigen::MatrixXd> xi;    ///< L matrices K×K

@@ -66,8 +66,8 @@ namespace ppi {
 
 /// The weak-limit HDP prior of the start and transition rows (see the file comment).
 struct WeakLimitPrior {
-  Concentration alpha0 = Concentration::gamma_prior(1.0, 1.0);  ///< C2: α0 ~ Ga(1, 1)
-  Concentration gamma = Concentration::gamma_prior(5.0, 1.0);   ///< C2: γ ~ Ga(5, 1)
+  Concentration alpha0 = Concentration::gamma_prior(1.0, 1.0);  ///< α0 ~ Ga(1, 1) (the paper gives none)
+  Concentration gamma = Concentration::gamma_prior(5.0, 1.0);   ///< γ ~ Ga(5, 1) (the paper gives none)
   int hyper_iterations = 20;  ///< auxiliary-variable rounds for α0, Metropolis steps for log γ
   /// Split–merge proposals per sweep (0 = none): Jain & Neal's restricted-Gibbs moves on the
   /// state labels, rows integrated out (the file comment).

@@ -1,9 +1,9 @@
 #pragma once
-// Stochastic forward search over a weighted set of models (Doshi-Velez 2009; algorithms.md §7.4),
+// Stochastic forward search over a weighted set of models (Doshi-Velez 2009),
 // the `forward_search(depth D, branch K)` action rule of the learning agent.
 //
 //   score({b_i}, w, a, d):
-//     d = 0:  Σ_i w_i Q_i(b_i, a)                   Q_i = AlphaVectors::q_values (CHOICE C4)
+//     d = 0:  Σ_i w_i Q_i(b_i, a)                   Q_i = AlphaVectors::q_values (exact lookahead)
 //     d > 0:  r̄ = Σ_i w_i R̄_i(b_i, a),  p_i(o) = P_i(o | b_i, a),  p̄(o) = Σ_i w_i p_i(o);
 //             draw K distinct observations o_1..o_K from p̄ without replacement (renormalising
 //             after each draw; all of them, in index order and with no draw, when at most K have
@@ -12,7 +12,7 @@
 //             v_k = max_a' score({b'_i}, w', a', d − 1);
 //             return r̄ + γ Σ_k (p̄(o_k) / Σ_k' p̄(o_k')) v_k.
 //   root:     the search is repeated K times; the score of action a is the MEAN of the K
-//             repetitions (§7.4's sum divided by K: the same argmax, on the scale of Q).
+//             repetitions (the reference code's sum divided by K: the same argmax, on the scale of Q).
 //             At depth 0 nothing is random and the repetition is skipped.
 //
 // The normalisation uses the mixture p̄, not the first model's P(o) (a bug of the reference

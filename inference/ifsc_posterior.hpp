@@ -1,10 +1,10 @@
 #pragma once
-// The infinite finite-state-controller (iFSC) policy posterior (algorithms.md §3; paper §3.1):
+// The infinite finite-state-controller (iFSC) policy posterior (paper §3.1):
 // the same beam sampler with the roles reversed. Inputs are the expert's observations, the output
 // is the expert's action, emitted by the current node with no input dependence; the node after
 // the last observation is dropped (marginalised exactly). Only expert histories are data.
 //
-// Each sample becomes a finite ppi::Fsc with K + 1 nodes (§3.3): node K is one aggregate node for
+// Each sample becomes a finite ppi::Fsc with K + 1 nodes: node K is one aggregate node for
 // every uninstantiated node, with η(·|K, o) = β^π for every o and ψ(·|K) = H_a / Σ H_a (uniform);
 // the remainder column of every row goes to node K; the start distribution is the start row.
 // The controller is in the action-independent iFSC form: η(n'|n,a,o) is the same for every a.
@@ -41,7 +41,8 @@ struct IfscSample : SampleInfo {
 
 using IfscPosterior = PosteriorRun<IfscSample>;
 
-/// §3.3: the finite controller of the sampler parameters `params` (the policy_data layout).
+/// The finite controller of the sampler parameters `params` (the policy_data layout), built as
+/// the file comment says.
 Fsc to_fsc(const HdpParameters& params, int num_actions, int num_observations);
 IfscSample to_ifsc_sample(const HdpSample& sample, int num_actions, int num_observations);
 

@@ -1,5 +1,5 @@
 #pragma once
-// The beam sampler's view of data: input–output sequences (algorithms.md §3.1).
+// The beam sampler's view of data: input–output sequences.
 //
 // One episode has L steps with an input symbol x_t and, per output channel c, an output symbol
 // y^c_t (t = 1..L). The hidden states are s_1..s_{L+1}, or s_1..s_L when the spec drops the final
@@ -63,15 +63,14 @@ struct IohmmData {
   void validate() const;
 };
 
-/// (inference/em.hpp has an equivalent RewardSymbols class written concurrently; merge the two.)
-/// Maps real reward values to categorical symbols (algorithms.md §1.1: rvals[r]). Values closer
+/// Maps real reward values to categorical symbols and back (value()). Values closer
 /// than `tolerance`·max(1, |r|) are the same symbol. Symbols are in ascending order of value.
 class RewardSymbolTable {
  public:
   RewardSymbolTable() = default;
   static RewardSymbolTable from_values(std::vector<double> values, double tolerance = 1e-9);
   /// The domain's reward set: the distinct entries of R(s, a) (what the simulator returns).
-  /// Build from the domain whenever one is known, so |R| does not change between updates (§2.6).
+  /// Build from the domain whenever one is known, so |R| does not change between updates.
   static RewardSymbolTable from_pomdp(const Pomdp& pomdp, double tolerance = 1e-9);
   /// The distinct rewards seen in `data` (fallback when the domain's reward set is unknown).
   static RewardSymbolTable from_data(const Dataset& data, double tolerance = 1e-9);
@@ -95,12 +94,12 @@ inline constexpr int kRewardChannel = 1;
 /// Channel index of policy_data.
 inline constexpr int kActionChannel = 0;
 
-/// The iPOMDP world-model data (§2.1): every history, agent and expert (actions are exogenous
+/// The iPOMDP world-model data: every history, agent and expert (actions are exogenous
 /// inputs). Empty histories are skipped. Throws std::invalid_argument on an out-of-range action or
 /// observation, or a reward outside `rewards`.
 IohmmData world_model_data(const Dataset& data, int num_actions, int num_observations, const RewardSymbolTable& rewards);
 
-/// The iFSC policy data (§3.1): expert histories only, inputs = observations, one channel
+/// The iFSC policy data: expert histories only, inputs = observations, one channel
 /// "action" emitted by the current node with no input dependence, final node dropped.
 IohmmData policy_data(const Dataset& data, int num_actions, int num_observations);
 

@@ -1,13 +1,12 @@
 #pragma once
-// The iPOMDP world-model posterior (algorithms.md §2; Doshi-Velez 2009): the beam sampler on all
-// episodes (agent and expert: actions are exogenous inputs), each sample converted to a finite
-// POMDP with K + 1 states, where state K is one aggregate "new state" standing for every
-// uninstantiated state (§2.7):
+// The iPOMDP world-model posterior (Doshi-Velez 2009): the beam sampler on all episodes (agent
+// and expert: actions are exogenous inputs), each sample converted to a finite POMDP with K + 1
+// states, where state K is one aggregate "new state" standing for every uninstantiated state:
 //   T'[a](j, ·) = T[a](j, 0..K) for j < K (column K = the remainder),  T'[a](K, ·) = β;
 //   Ω'[a](k, ·) = Ω[a](k, ·) for k < K,  Ω'[a](K, ·) = H_o / Σ H_o = uniform;
 //   R(r | k, a) likewise with H_r; R̄'(k, a) = Σ_r R(r | k, a) · rvals[r];  b0 = P0.
-// The full reward-symbol distributions are kept beside the Pomdp (the §7 weight and belief
-// updates use them).
+// The full reward-symbol distributions are kept beside the Pomdp (the agent's weight and
+// belief updates use them).
 #include <Eigen/Core>
 #include <string>
 #include <string_view>
@@ -32,19 +31,21 @@ struct IpomdpProblem {
   std::vector<std::string> observation_names;  ///< empty: "o0", "o1", ...
   double discount = 0.95;
 
-  /// Sizes, names, discount and the reward set (distinct R(s,a), §2.6) of a known domain.
+  /// Sizes, names, discount and the reward set (distinct R(s,a)) of a known domain, so that |R|
+  /// does not change between updates.
   static IpomdpProblem from_domain(const Pomdp& domain);
   /// Sizes given, reward symbols from the data (when the domain's reward set is unknown).
   static IpomdpProblem from_data(const Dataset& data, int num_actions, int num_observations, double discount = 0.95);
 };
 
-/// C2 defaults for the world model: α0 ~ Ga(1, 1), γ ~ Ga(5, 1), H_o = 1, H_r = 0.1.
+/// Defaults for the world model (the paper gives none): α0 ~ Ga(1, 1), γ ~ Ga(5, 1), H_o = 1,
+/// H_r = 0.1.
 BeamSamplerOptions ipomdp_default_options();
 
 /// The MCMC kernel of the world-model posterior; both are kept so results can be compared
-/// (issue 10, docs/results/posterior.md).
+/// (docs/results/posterior.md).
 enum class WorldKernel {
-  beam,        ///< the beam sampler (§2.5), the paper's
+  beam,        ///< the beam sampler, the paper's
   weak_limit,  ///< blocked Gibbs on the weak-limit truncation (finite_gibbs.hpp), same prior
 };
 const char* to_string(WorldKernel k);
@@ -87,7 +88,7 @@ struct IpomdpSample : SampleInfo {
 
 using IpomdpPosterior = PosteriorRun<IpomdpSample>;
 
-/// §2.7: converts one sampler draw (world-model channel layout of world_model_data).
+/// Converts one sampler draw as the file comment says (world-model channel layout of world_model_data).
 IpomdpSample to_ipomdp_sample(const HdpSample& sample, const IpomdpProblem& problem, const BeamSamplerOptions& options);
 
 /// Runs the sampler on every history of `data` from a fresh random start and converts every sample.
@@ -97,10 +98,10 @@ IpomdpPosterior sample_ipomdp_posterior(const Dataset& data, const IpomdpProblem
 /// Deterministic reward distributions of a known model: P(r | s, a) = 1[r = symbol(R(s, a))].
 std::vector<Eigen::MatrixXd> deterministic_reward_probs(const Pomdp& pomdp, const RewardSymbolTable& rewards);
 
-/// One step of the exact filter of a finite model with reward distributions (algorithms.md §7.2,
-/// C9): p = P(o, r | b, a) = Σ_s b(s) R(r | s, a) Σ_s' T[a](s, s') Ω[a](s', o), and, when p > 0,
-/// b ← the posterior over the next state. Returns p; leaves b unchanged when p = 0 (the caller
-/// decides how to recover). `reward_symbol` < 0 conditions on the observation only.
+/// One step of the exact filter of a finite model with reward distributions (the reward is
+/// evidence too): p = P(o, r | b, a) = Σ_s b(s) R(r | s, a) Σ_s' T[a](s, s') Ω[a](s', o), and,
+/// when p > 0, b ← the posterior over the next state. Returns p; leaves b unchanged when p = 0
+/// (the caller decides how to recover). `reward_symbol` < 0 conditions on the observation only.
 double filter_step(const Pomdp& pomdp, const std::vector<Eigen::MatrixXd>& reward_probs, Eigen::VectorXd& belief,
                    int action, int observation, int reward_symbol);
 

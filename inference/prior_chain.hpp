@@ -39,7 +39,7 @@ class PriorChain {
   /// Whether set_pseudo_counts is supported (approach #3's policy step needs it).
   virtual bool accepts_pseudo_counts() const { return false; }
   /// Additive Dirichlet pseudo-counts aligned with the current labels, used from the next sweep on
-  /// (algorithms.md §3.1; PseudoCounts documents the layout). The default throws std::logic_error.
+  /// (PseudoCounts documents the layout). The default throws std::logic_error.
   virtual void set_pseudo_counts(PseudoCounts counts);
   /// The chain's whole state (every row, in the labels of the state sequences), from which
   /// PriorKernel::resume continues on more data (warm starts). Empty: not supported.
@@ -50,8 +50,8 @@ class PriorChain {
 class PriorKernel {
  public:
   virtual ~PriorKernel() = default;
-  /// A chain on `data` from a fresh random start (no warm start, CHOICE C23). Throws
-  /// std::invalid_argument when the data do not fit the prior.
+  /// A chain on `data` from a fresh random start (no warm start: the paper retrains from scratch
+  /// at every update). Throws std::invalid_argument when the data do not fit the prior.
   virtual std::unique_ptr<PriorChain> start(const IohmmData& data, Rng& rng) const = 0;
   /// A chain on `data` that continues from `from`, a snapshot of a chain on a prefix of these
   /// episodes (a warm start: the update before, with episodes appended since). Any start leaves
@@ -73,7 +73,7 @@ RunResult run_chain(PriorChain& chain, const RunSchedule& schedule, Rng& rng, co
 /// probability under them.
 std::vector<std::vector<int>> continue_states(const IohmmData& data, const BeamState& from, Rng& rng);
 
-/// The beam sampler (HDP-IOHMM, §2.5) as a chain.
+/// The beam sampler (HDP-IOHMM) as a chain.
 class BeamChain : public PriorChain {
  public:
   BeamChain(IohmmData data, BeamSamplerOptions options, Rng& rng, PriorTailOptions tail = {});

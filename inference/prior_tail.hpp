@@ -2,13 +2,13 @@
 // The prior's tail of a sampler draw, instantiated until it no longer matters over a horizon.
 //
 // A draw of the HDP-IOHMM (HdpParameters) holds the K states or nodes the data visit and one
-// aggregate index K for all the others. For a world model that is the right summary (§2.7 of the
-// model conversion), but a policy sample with little or no data would then be one aggregate node
-// whose action distribution is the prior mean: a uniformly random controller, not a draw from
-// g_π. Breaking more sticks off the remainder (the stick split of instantiate_state: ν ~ Beta(1, γ)
-// off β_rem, the new rows from the prior given β, every row's remainder split in proportion)
-// draws more of the same infinite object, conditional on the draw, so the result is still a draw
-// from the posterior, only more of it is explicit.
+// aggregate index K for all the others. For a world model that is the right summary (it becomes
+// the finite model's aggregate new state), but a policy sample with little or no data would then
+// be one aggregate node whose action distribution is the prior mean: a uniformly random
+// controller, not a draw from g_π. Breaking more sticks off the remainder (the stick split of
+// instantiate_state: ν ~ Beta(1, γ) off β_rem, the new rows from the prior given β, every row's
+// remainder split in proportion) draws more of the same infinite object, conditional on the draw,
+// so the result is still a draw from the posterior, only more of it is explicit.
 //
 // How many: until the chance that a run of `horizon` steps ever reaches the aggregate index is at
 // most `tolerance`, whatever the inputs are (the worst case over input sequences, computed

@@ -1,6 +1,6 @@
 #pragma once
 // Alpha-vector value functions (piecewise-linear and convex in the belief), the greedy policy
-// they define, the exact one-step lookahead Q(b,a) (algorithms.md CHOICE C4), their JSON form,
+// they define, the exact one-step lookahead Q(b,a), their JSON form,
 // and a Controller that acts with them while tracking the belief exactly.
 #include <Eigen/Core>
 #include <iosfwd>
@@ -23,7 +23,7 @@ class AlphaVectors {
   /// `vectors` is S×K (column k is α_k), `actions[k]` the action of α_k. Throws
   /// std::invalid_argument when the sizes disagree, an action is negative or an entry is not finite.
   AlphaVectors(Eigen::MatrixXd vectors, std::vector<int> actions);
-  /// Γ_0 = {R̄(·,a) : a ∈ A}: the exact one-step value function (CHOICE C5).
+  /// Γ_0 = {R̄(·,a) : a ∈ A}: the exact one-step value function.
   static AlphaVectors immediate_reward(const Pomdp& pomdp);
   /// Γ_0 = {V of "always take a" : a ∈ A}, each solved by value iteration and then lowered by its
   /// remaining error bound, so every entry is at most the blind policy's exact value: a lower
@@ -46,7 +46,7 @@ class AlphaVectors {
   /// The action of the best vector at b (the classic alpha-vector greedy policy).
   int best_action(const Eigen::VectorXd& b) const { return action(best_index(b)); }
 
-  /// CHOICE C4: Q(b,a) = R̄(b,a) + γ Σ_o P(o|b,a) max_k α_k·b_{a,o}, an exact one-step lookahead on
+  /// Q(b,a) = R̄(b,a) + γ Σ_o P(o|b,a) max_k α_k·b_{a,o}, an exact one-step lookahead on
   /// this Γ, valid for any belief (not only those PBVI backed up). Observations with P(o|b,a) = 0
   /// contribute nothing. `pomdp` must have this set's number of states.
   double q_value(const Pomdp& pomdp, const Eigen::VectorXd& b, int action) const;
@@ -100,7 +100,7 @@ class AlphaVectorController : public Controller {
  public:
   enum class Rule {
     alpha_argmax,  ///< the action of argmax_k α_k·b (cheap; the textbook alpha-vector policy)
-    lookahead,     ///< argmax_a Q(b,a) by the one-step lookahead of C4
+    lookahead,     ///< argmax_a Q(b,a) by the exact one-step lookahead (q_values)
   };
 
   AlphaVectorController(const Pomdp& model, AlphaVectors policy, Rule rule = Rule::alpha_argmax);

@@ -1,5 +1,5 @@
 #pragma once
-// The belief set PBVI backs up (algorithms.md §5.2, CHOICE C6), by one of two expansions.
+// The belief set PBVI backs up, built before the first backup by one of two expansions.
 #include <Eigen/Core>
 #include <string>
 #include <string_view>
@@ -16,7 +16,7 @@ using BeliefSet = std::vector<Eigen::VectorXd>;
 /// How the belief set grows from b0 (both sample one successor per (member, action) and keep the
 /// farthest; they differ in what "far enough" and "from the set" mean, see expand_beliefs).
 enum class BeliefExpansion {
-  farthest,  ///< CHOICE C6: farthest successor from the growing set, joining only ≥ min_distance away
+  farthest,  ///< the default: farthest successor from the growing set, joining only ≥ min_distance away
   ssea,      ///< Pineau, Gordon & Thrun 2003, EXPAND: farthest from the round's starting set, any new belief joins
 };
 
@@ -44,7 +44,7 @@ inline constexpr double kSseaDuplicateDistance = 1e-12;
 /// s ~ b, s' ~ T[a](s,·), o ~ O[a](s',·) and forms the exact successor b_{a,o}
 /// (candidates with P(o|b,a) = 0 cannot occur). The candidate farthest (L1) from the set
 /// (the first one on ties) may join B:
-///   * farthest (CHOICE C6): distance to the current B (which grows during the round, so members
+///   * farthest (the default): distance to the current B (which grows during the round, so members
 ///     added are also min_distance apart); joins when that distance is ≥ min_distance and > 0.
 ///   * ssea (Pineau et al. 2003, Table 3 "EXPAND", run round after round up front rather than
 ///     between backups): distance to B as it was when the round began; joins when that distance

@@ -1,8 +1,7 @@
 #pragma once
-// Bounded Policy Iteration (Poupart & Boutilier, "Bounded Finite State Controllers", NIPS 2003),
-// as algorithms.md §6.2 writes it.
+// Bounded Policy Iteration (Poupart & Boutilier, "Bounded Finite State Controllers", NIPS 2003).
 //
-// One iteration: evaluate V exactly (§6.1); for every node n, solve
+// One iteration: evaluate V exactly (fsc_evaluation.hpp); for every node n, solve
 //   maximise ε  over ε, c_a ≥ 0, c_{a,o,n'} ≥ 0
 //   s.t. ∀s: V(n,s) + ε ≤ Σ_a [c_a R̄(s,a) + γ Σ_{s'} T[a](s,s') Σ_o Ω[a](s',o) Σ_{n'} c_{a,o,n'} V(n',s')]
 //        Σ_a c_a = 1;   ∀a,o: Σ_{n'} c_{a,o,n'} = c_a
@@ -60,7 +59,7 @@ struct BpiIteration {
   int improved_nodes = 0;      ///< nodes whose (ψ, η) were replaced
   int added_nodes = 0;         ///< nodes added by the escape step
   double max_improvement = 0;  ///< largest LP optimum ε over the nodes
-  double value = 0;            ///< V(π|M) after the sweep (C7)
+  double value = 0;            ///< V(π|M) after the sweep (fsc_start_value)
   double seconds = 0;          ///< wall time of the sweep, evaluation included
   int lp_columns = 0;          ///< c_{a,o,n'} columns in the LPs (the pool size under column generation; the last node's pool when pools are per node)
   int lp_retries = 0;          ///< node LPs the warm solver failed on, solved again from scratch

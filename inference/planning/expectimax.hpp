@@ -1,6 +1,6 @@
 #pragma once
 // Exact finite-horizon planning by full expectimax over the belief tree: the reference the
-// point-based planners are tested against (algorithms.md §5.4). Cost (|A||O|)^h: small h only.
+// point-based planners are tested against. Cost (|A||O|)^h: small h only.
 #include <Eigen/Core>
 #include <vector>
 

@@ -1,5 +1,5 @@
 #pragma once
-// Exact evaluation of a finite-state controller in a POMDP (algorithms.md §6.1).
+// Exact evaluation of a finite-state controller in a POMDP.
 //
 // V(n,s) = Σ_a ψ(a|n) [ R̄(s,a) + γ Σ_s' T[a](s,s') Σ_o Ω[a](s',o) Σ_n' η(n'|n,a,o) V(n',s') ],
 // i.e. (I − γP) v = r over the |N|·|S| pairs (n,s), unknown index n·|S| + s, with
@@ -77,7 +77,7 @@ FscEvaluation evaluate_fsc(const Fsc& fsc, const Pomdp& pomdp, const FscEvaluati
 FscEvaluation evaluate_deterministic(const DeterministicController& controller, const Pomdp& pomdp,
                                      const FscEvaluationOptions& options = {});
 
-/// V(π|M) = Σ_n Σ_s p0(n) b0(s) V(n,s) (CHOICE C7: the model's b0, the FSC's start distribution).
+/// V(π|M) = Σ_n Σ_s p0(n) b0(s) V(n,s) (at the model's b0 and the FSC's start distribution).
 double fsc_start_value(const Fsc& fsc, const Pomdp& pomdp, const Eigen::MatrixXd& V);
 /// evaluate_fsc then fsc_start_value.
 double fsc_value(const Fsc& fsc, const Pomdp& pomdp, const FscEvaluationOptions& options = {});

@@ -1,5 +1,5 @@
 #pragma once
-// A small linear-programming interface for the planners (BPI's per-node LP, algorithms.md §6.2–6.3),
+// A small linear-programming interface for the planners (BPI's per-node LP),
 // with a COIN-OR Clp backend (EPL-2.0, Debian package coinor-libclp-dev).
 //
 //   optimise  cᵀx   s.t.   row_lower ≤ A x ≤ row_upper,   col_lower ≤ x ≤ col_upper

@@ -1,8 +1,8 @@
 #pragma once
-// Point-based value iteration (Pineau, Gordon & Thrun, IJCAI 2003) over a fixed belief set,
-// as specified in algorithms.md §5.1–5.2 with CHOICEs C5 (initial Γ) and C6 (belief set).
+// Point-based value iteration (Pineau, Gordon & Thrun, IJCAI 2003) over a fixed belief set
+// (the paper's settings as docs/choices.md reads them, "PBVI's belief set and backups").
 //
-// Counting convention (CHOICE C5): Γ_0 = {R̄(·,a) : a ∈ A} is the first of the `backups`;
+// Counting convention: Γ_0 = {R̄(·,a) : a ∈ A} is the first of the `backups`;
 // `backups = n` therefore means Γ_0 followed by n−1 point-based backups, and Γ after n
 // "backups" holds values of n-step conditional plans (backups = 1 returns Γ_0 itself, the exact
 // one-step value). The paper's "25 backups" is Γ_0 + 24 backups.
@@ -49,7 +49,7 @@ const char* pbvi_screening_kernel();
 
 /// Γ_0, the value function PBVI starts from (it counts as the first of the backups).
 enum class PbviInit {
-  reward,  ///< {R̄(·,a)}: Γ_n holds n-step values (CHOICE C5, the paper's convention)
+  reward,  ///< {R̄(·,a)}: Γ_n holds n-step values (the paper's convention)
   blind,   ///< the blind policies' values (AlphaVectors::blind_policy): V_Γ is a lower bound on V*
 };
 const char* to_string(PbviInit init);
@@ -58,8 +58,8 @@ const std::vector<std::string>& pbvi_init_names();
 PbviInit parse_pbvi_init(std::string_view name);
 
 struct PbviOptions {
-  int beliefs = 500;       ///< size cap of the belief set built by expand_beliefs (CHOICE C6)
-  int backups = 25;        ///< Γ_0 counts as the first (CHOICE C5)
+  int beliefs = 500;       ///< size cap of the belief set built up front by expand_beliefs
+  int backups = 25;        ///< Γ_0 counts as the first
   double tolerance = 0;    ///< stop early when max over B of |V_new(b) − V_old(b)| < tolerance; 0 = run all backups
   std::uint64_t seed = 0;  ///< seeds the belief expansion: make_rng(seed)
   BeliefExpansion expansion = BeliefExpansion::farthest;  ///< how the belief set grows (belief_set.hpp)

@@ -1,7 +1,7 @@
 #pragma once
 // plan(M): a model solved by the spec's chain of planners (`plan pbvi(...), bpi(...)`), in order.
 // An alpha-vector planner (PBVI, QMDP) gives the value function the agent acts with (Q(b, a) by
-// the one-step lookahead of CHOICE C4 for PBVI, bᵀQ for QMDP); BPI improves a controller: the
+// the exact one-step lookahead for PBVI, bᵀQ for QMDP); BPI improves a controller: the
 // policy graph of the alpha vectors before it when there are some (the paper's "25 backups of
 // PBVI ... one iteration of bounded policy iteration"), else the best blind node. The policy graph
 // is capped at BPI's node budget and its edges are improved for the value at b0 before BPI starts
@@ -32,7 +32,7 @@ struct PlanStep {
 struct SolvedModel {
   /// The value function of the last alpha-vector planner (QMDP: the Q columns as vectors).
   std::optional<AlphaVectors> values;
-  /// true: act by the exact one-step lookahead on `values` (PBVI, C4); false: by argmax over the
+  /// true: act by the exact one-step lookahead on `values` (PBVI); false: by argmax over the
   /// vectors, which is QMDP's rule.
   bool lookahead = true;
   /// The controller of the last BPI in the chain.

@@ -68,7 +68,7 @@ inline constexpr int kBpiStartImprovementRounds = 50;
 /// kBpiStartImprovementRounds rounds of successor improvement (PolicyGraphCap::best).
 PolicyGraphOptions bpi_start_graph_options(const BpiOptions& bpi);
 
-/// What V_Γ(b0) of a PBVI vector set is: with Γ_0 = R̄ (CHOICE C5) the value of the backed-up
+/// What V_Γ(b0) of a PBVI vector set is: with Γ_0 = R̄ (PbviInit::reward) the value of the backed-up
 /// conditional plans, a lower bound on the optimal `backups`-step value, not on any policy's
 /// infinite-horizon return (tiger: 13.41 at 25 backups, V* = 19.37). "25-step value".
 /// With a blind start (PbviInit::blind) V_Γ(b0) is a lower bound on V*(b0): "lower bound".
