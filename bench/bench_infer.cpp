@@ -11,8 +11,11 @@
 // of approaches #1–#3 and EM costs. Times are wall seconds of each phase (inference = sampling and
 // weighting; planning; test episodes).
 //
-// Usage: bench_infer [--quick] [--steps N] [PROBLEM ...]   (--quick: 50 burn-in, 10 samples × 5,
-//        PBVI 100 × 10 — a smoke run, not the paper's settings)
+// Usage: bench_infer [--quick] [--steps N] [--whole-chain] [--approach NAME ...] [PROBLEM ...]
+//   --quick: 50 burn-in, 10 samples × 5, PBVI 100 × 10 — a smoke run, not the paper's settings
+//   --whole-chain: solve every sample with the whole plan chain, BPI included, as --save-samples
+//     does (by default the samples are solved up to the planner the agent acts with)
+//   --approach: only these approaches (repeatable; default all five)
 #include <fmt/format.h>
 
 #include <chrono>
@@ -83,20 +86,22 @@ Dataset make_data(const World& world, const Expert& expert, long long steps, std
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool quick = false;
+  bool quick = false, whole_chain = false;
   long long steps = 1000;
-  std::vector<std::string> problems;
+  std::vector<std::string> problems, approaches;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--quick") quick = true;
+    else if (a == "--whole-chain") whole_chain = true;
     else if (a == "--steps" && i + 1 < argc) steps = std::stoll(argv[++i]);
+    else if (a == "--approach" && i + 1 < argc) approaches.push_back(argv[++i]);
     else problems.push_back(a);
   }
   if (problems.empty()) problems = {"tiger", "network", "shuttle", "hallway"};
-  const std::vector<std::string> approaches = {"ipomdp", "weighted_plan", "weighted_policy", "joint", "em"};
+  if (approaches.empty()) approaches = {"ipomdp", "weighted_plan", "weighted_policy", "joint", "em"};
   const Registry& registry = default_registry();
-  std::printf("One update of ppi infer (one thread, wall seconds), %lld interactions of data%s\n", steps,
-              quick ? ", --quick settings" : ", the paper's settings");
+  std::printf("One update of ppi infer (one thread, wall seconds), %lld interactions of data%s%s\n", steps,
+              quick ? ", --quick settings" : ", the paper's settings", whole_chain ? ", samples solved by the whole plan chain" : "");
   std::printf("%-9s %-16s %8s %9s %9s %9s %9s %8s %8s %8s\n", "problem", "approach", "samples", "infer s", "plan s",
               "test s", "total s", "ratio", "K mean", "test ret");
   for (const std::string& problem : problems) {
@@ -124,6 +129,7 @@ int main(int argc, char** argv) {
       ExecutorOptions eo;
       eo.seed = 3;
       eo.plan_samples = !acts_with_policies(program);
+      eo.plan_controllers = whole_chain;
       const auto t0 = std::chrono::steady_clock::now();
       const InferenceResult res = run_inference(program, graph, registry, inputs, eo);
       const double infer = res.seconds_sampling + res.seconds_weighting, plan = res.seconds_planning;
