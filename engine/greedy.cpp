@@ -6,21 +6,21 @@
 namespace ppi {
 namespace {
 
-double tie_tolerance(const Eigen::VectorXd& q) { return 1e-9 * std::max(1.0, q.cwiseAbs().maxCoeff()); }
+/// Scores at or above this are tied for the best (relative tolerance 1e-9).
+double greedy_floor(const Eigen::VectorXd& q) { return q.maxCoeff() - 1e-9 * std::max(1.0, q.cwiseAbs().maxCoeff()); }
+
+int count_at_least(const Eigen::VectorXd& q, double floor) { return static_cast<int>((q.array() >= floor).count()); }
 
 }  // namespace
 
-bool is_greedy(const Eigen::VectorXd& q, int a) { return q[a] >= q.maxCoeff() - tie_tolerance(q); }
+bool is_greedy(const Eigen::VectorXd& q, int a) { return q[a] >= greedy_floor(q); }
 
-int greedy_count(const Eigen::VectorXd& q) {
-  const double floor = q.maxCoeff() - tie_tolerance(q);
-  return static_cast<int>((q.array() >= floor).count());
-}
+int greedy_count(const Eigen::VectorXd& q) { return count_at_least(q, greedy_floor(q)); }
 
 int greedy_action(const Eigen::VectorXd& q, Rng& rng) {
   if (q.size() == 0) throw std::invalid_argument("greedy_action: no actions");
-  const int ties = greedy_count(q);
-  const double floor = q.maxCoeff() - tie_tolerance(q);
+  const double floor = greedy_floor(q);
+  const int ties = count_at_least(q, floor);
   int pick = ties == 1 ? 0 : std::min(static_cast<int>(uniform01(rng) * ties), ties - 1);
   for (int a = 0; a < q.size(); ++a)
     if (q[a] >= floor && pick-- == 0) return a;

@@ -101,7 +101,7 @@ BeamChain::BeamChain(IohmmData data, BeamSamplerOptions options, const BeamState
 void BeamChain::sweep(Rng& rng) { sampler_.iterate(rng); }
 
 void BeamChain::complete(HdpParameters& draw, Rng& rng) const {
-  tail_report_ = extend_tail(draw, sampler_.data().spec, sampler_.options(), tail_, rng);
+  extend_tail(draw, sampler_.data().spec, sampler_.options(), tail_, rng);
 }
 
 BeamKernel::BeamKernel(BeamSamplerOptions options, PriorTailOptions tail) : options_(std::move(options)), tail_(tail) {

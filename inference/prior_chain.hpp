@@ -82,8 +82,6 @@ class BeamChain : public PriorChain {
   void sweep(Rng& rng) override;
   HdpParameters parameters() const override { return sampler_.params(); }
   void complete(HdpParameters& draw, Rng& rng) const override;
-  /// What the last complete() instantiated.
-  const TailReport& last_tail() const { return tail_report_; }
   IterationStats stats() const override { return sampler_.last_stats(); }
   bool accepts_pseudo_counts() const override { return true; }
   void set_pseudo_counts(PseudoCounts counts) override { sampler_.set_pseudo_counts(std::move(counts)); }
@@ -93,7 +91,6 @@ class BeamChain : public PriorChain {
  private:
   BeamSampler sampler_;
   PriorTailOptions tail_;
-  mutable TailReport tail_report_;
 };
 
 /// The beam sampler's kernel: iPOMDP world models and iFSC policies alike, by its options.

@@ -11,8 +11,8 @@
 // so the result is still a draw from the posterior, only more of it is explicit.
 //
 // How many: until the chance that a run of `horizon` steps ever reaches the aggregate index is at
-// most `tolerance`, whatever the inputs are (the worst case over input sequences, computed
-// exactly by a max-product recursion over the instantiated states). Behaviour over the horizon is
+// most `tolerance`, whatever the inputs are (bounded from above by a max-product recursion over
+// the instantiated states that takes the worst input at every state and step). Behaviour over the horizon is
 // then a draw from the posterior up to `tolerance` in total variation.
 #include "inference/beam_sampler.hpp"
 
