@@ -77,7 +77,15 @@ void SampleAgent::set_log_weights(std::vector<double> log_weights) {
   log_weights_ = std::move(log_weights);
 }
 
+void SampleAgent::share_episode_scores() {
+  memo_ = std::make_shared<ScoreMemo>();
+  memo_node_ = 0;
+  memo_moved_ = false;
+}
+
 void SampleAgent::begin_episode() {
+  if (memo_moved_) memo_.reset();
+  memo_node_ = 0;
   episode_sample_ = -1;
   for (ModelTracker& m : models_) m.reset();
   for (PolicyTracker& p : policies_) p.reset();
@@ -88,10 +96,16 @@ int SampleAgent::preferred(int i, Rng& rng) const {
 }
 
 Eigen::VectorXd SampleAgent::mean_scores() const {
+  const auto node = static_cast<std::size_t>(memo_node_);
+  if (memo_ && memo_->known[node]) return memo_->scores[node];
   Eigen::VectorXd total = Eigen::VectorXd::Zero(actions_);
   for (std::size_t i = 0; i < weights_.size(); ++i) {
     if (weights_[i] == 0) continue;
     total += weights_[i] * (models_.empty() ? policies_[i].scores() : models_[i].scores());
+  }
+  if (memo_) {
+    memo_->scores[node] = total;
+    memo_->known[node] = 1;
   }
   return total;
 }
@@ -129,6 +143,17 @@ int SampleAgent::act(const ActionRule& rule, Rng& rng) const {
 
 void SampleAgent::observe(int action, int observation, double reward) {
   if (action < 0 || action >= actions_) throw std::invalid_argument("SampleAgent::observe: action out of range");
+  if (memo_) {
+    const auto [it, added] = memo_->children[static_cast<std::size_t>(memo_node_)].try_emplace(
+        std::tuple<int, int, double>(action, observation, reward), static_cast<int>(memo_->scores.size()));
+    memo_node_ = it->second;
+    if (added) {
+      memo_->children.emplace_back();
+      memo_->scores.emplace_back();
+      memo_->known.push_back(0);
+    }
+    memo_moved_ = true;
+  }
   if (!policies_.empty()) {
     for (PolicyTracker& p : policies_) p.observe(action, observation);
     return;

@@ -15,7 +15,10 @@
 // equal weights of the recorded draws are kept (the actions the agent took carry no evidence
 // about which controller the expert runs).
 #include <Eigen/Core>
+#include <map>
+#include <memory>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "engine/model_tracker.hpp"
@@ -57,6 +60,12 @@ class SampleAgent {
   int act(const ActionRule& rule, Rng& rng) const;
   /// The world answered (observation, reward) to `action`.
   void observe(int action, int observation, double reward);
+  /// Copies made from here on share a memo of the weighted mean scores (greedy_mean,
+  /// epsilon_greedy) keyed by the steps since begin_episode. The scores are a function of that
+  /// history alone as long as every episode starts from this agent's present state, which is how
+  /// test episodes run (each from a fresh copy); a copy that begins a second episode has carried
+  /// its weights over and leaves the memo. The actions are those computed without it, exactly.
+  void share_episode_scores();
 
   /// Normalised weights.
   const std::vector<double>& weights() const { return weights_; }
@@ -78,6 +87,16 @@ class SampleAgent {
   std::vector<double> weights_;
   RewardSymbolTable rewards_;
   int fallbacks_ = 0;
+
+  /// The mean scores met at each history node of the episodes of copies of one agent.
+  struct ScoreMemo {
+    std::vector<std::map<std::tuple<int, int, double>, int>> children{1};
+    std::vector<Eigen::VectorXd> scores{1};
+    std::vector<char> known = std::vector<char>(1, 0);
+  };
+  std::shared_ptr<ScoreMemo> memo_;
+  int memo_node_ = 0;
+  bool memo_moved_ = false;  ///< observed a step since the memo's root state
   mutable int episode_sample_ = -1;  ///< weighted_sample(per = episode): this episode's draw
 };
 

@@ -73,9 +73,13 @@ Episode run_episode(const World& world, Rng& rng, int cap, long long budget, Sou
 void test_agent(const SampleAgent& agent, const World& world, const Protocol& protocol, std::uint64_t base,
                 MeanCi& undiscounted, MeanCi& discounted) {
   std::vector<double> u, d;
+  // Every test episode starts from the update's agent, so the greedy scores along a history
+  // are the same in every episode that meets it: computed once.
+  SampleAgent start = agent;
+  start.share_episode_scores();
   for (int e = 0; e < protocol.test_episodes; ++e) {
     Rng rng = make_rng(base, {static_cast<std::uint64_t>(e)});
-    SampleAgent a = agent;
+    SampleAgent a = start;
     a.begin_episode();
     const Episode ep = run_episode(
         world, rng, protocol.episode_cap, -1, Source::agent, [&] { return a.act(protocol.test_act, rng); },

@@ -16,6 +16,7 @@ namespace ppi {
 
 AlphaVectors::AlphaVectors(Eigen::MatrixXd vectors, std::vector<int> actions)
     : vectors_(std::move(vectors)), actions_(std::move(actions)) {
+  transposed_ = vectors_.transpose();
   if (static_cast<std::size_t>(vectors_.cols()) != actions_.size())
     throw std::invalid_argument(fmt::format("alpha vectors: {} vectors but {} actions", vectors_.cols(), actions_.size()));
   for (int a : actions_)
@@ -128,17 +129,23 @@ double AlphaVectors::q_value(const Pomdp& pomdp, const Eigen::VectorXd& b, int a
   if (pomdp.num_states() != num_states() || b.size() != num_states())
     throw std::invalid_argument(fmt::format("q_value: model has {} states, belief {}, alpha vectors {}", pomdp.num_states(),
                                             b.size(), num_states()));
-  const Eigen::VectorXd pred = predict(pomdp, b, a);
+  Eigen::VectorXd pred, scores(size());
+  return lookahead(pomdp, b, a, pred, scores);
+}
+
+double AlphaVectors::lookahead(const Pomdp& pomdp, const Eigen::VectorXd& b, int a, Eigen::VectorXd& pred,
+                               Eigen::VectorXd& scores) const {
+  pred.noalias() = (b.transpose() * pomdp.T[static_cast<std::size_t>(a)]).transpose();
   const ObservationMatrix& O = pomdp.O[static_cast<std::size_t>(a)];
-  Eigen::RowVectorXd scores(size());
   double future = 0;
   for (int o = 0; o < O.cols(); ++o) {
     scores.setZero();
     double mass = 0;
+    // Columns of Γᵀ are contiguous: each state's K alpha values are one axpy.
     for (ObservationMatrix::InnerIterator it(O, o); it; ++it) {
       const double u = pred[it.row()] * it.value();
       if (u > 0) {
-        scores.noalias() += u * vectors_.row(it.row());
+        scores.noalias() += u * transposed_.col(it.row());
         mass += u;
       }
     }
@@ -148,8 +155,12 @@ double AlphaVectors::q_value(const Pomdp& pomdp, const Eigen::VectorXd& b, int a
 }
 
 Eigen::VectorXd AlphaVectors::q_values(const Pomdp& pomdp, const Eigen::VectorXd& b) const {
-  Eigen::VectorXd q(pomdp.num_actions());
-  for (int a = 0; a < pomdp.num_actions(); ++a) q[a] = q_value(pomdp, b, a);
+  if (empty()) throw std::logic_error("q_value on an empty alpha-vector set");
+  if (pomdp.num_states() != num_states() || b.size() != num_states())
+    throw std::invalid_argument(fmt::format("q_value: model has {} states, belief {}, alpha vectors {}", pomdp.num_states(),
+                                            b.size(), num_states()));
+  Eigen::VectorXd q(pomdp.num_actions()), pred, scores(size());
+  for (int a = 0; a < pomdp.num_actions(); ++a) q[a] = lookahead(pomdp, b, a, pred, scores);
   return q;
 }
 

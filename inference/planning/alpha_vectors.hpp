@@ -69,7 +69,11 @@ class AlphaVectors {
   }
 
  private:
-  Eigen::MatrixXd vectors_;  ///< S×K
+  /// Q(b,a) without the argument checks; `pred` and `scores` are work space.
+  double lookahead(const Pomdp& pomdp, const Eigen::VectorXd& b, int a, Eigen::VectorXd& pred, Eigen::VectorXd& scores) const;
+
+  Eigen::MatrixXd vectors_;     ///< S×K
+  Eigen::MatrixXd transposed_;  ///< K×S, the same values: the lookahead's axpys run over contiguous columns
   std::vector<int> actions_;
 };
 

@@ -375,6 +375,53 @@ TEST_CASE("agent: copies are independent (test episodes run on a copy)", "[agent
   CHECK(agent.weights() == twin.weights());
 }
 
+TEST_CASE("agent: shared episode scores give the actions computed without them", "[agent]") {
+  const RewardSymbolTable rewards = RewardSymbolTable::from_pomdp(domains::tiger());
+  const SampleAgent plain =
+      SampleAgent::of_models(trackers({tiger_with(0.85), tiger_with(0.6), tiger_with(1.0)}, rewards), {0.0, -0.5, -1.0}, rewards);
+  SampleAgent start = plain;
+  start.share_episode_scores();
+  const Pomdp world = domains::tiger();
+  const ActionRule greedy = rule(ActionRule::Kind::greedy_mean);
+  // Test episodes: every one from a fresh copy, many sharing their first steps.
+  int steps = 0;
+  for (std::uint64_t e = 0; e < 200; ++e) {
+    SampleAgent a = start, b = plain;
+    a.begin_episode();
+    b.begin_episode();
+    Rng world_rng = make_rng(63, {e});
+    Simulator sim(world, world_rng);
+    sim.reset();
+    Rng ra = make_rng(64, {e}), rb = make_rng(64, {e});
+    for (int t = 0; t < 6; ++t, ++steps) {
+      const int act = a.act(greedy, ra);
+      REQUIRE(act == b.act(greedy, rb));
+      const StepResult r = sim.step(act);
+      a.observe(act, r.observation, r.reward);
+      b.observe(act, r.observation, r.reward);
+    }
+  }
+  CHECK(steps == 1200);
+  // A copy that begins a second episode has carried its weights over: the scores of its first
+  // episode's histories no longer apply, and it acts as the plain agent does.
+  const auto second_episode_action = [&](SampleAgent agent) {
+    Rng rng = make_rng(65);
+    agent.begin_episode();
+    agent.act(greedy, rng);
+    agent.observe(kListen, kHearLeft, -1.0);
+    const int first_episode = agent.act(greedy, rng);
+    for (int t = 0; t < 12; ++t) agent.observe(kListen, kHearLeft, -1.0);
+    agent.begin_episode();
+    agent.observe(kListen, kHearLeft, -1.0);
+    return std::make_pair(first_episode, agent.act(greedy, rng));
+  };
+  const auto memo = second_episode_action(start), direct = second_episode_action(plain);
+  CHECK(memo == direct);
+  // The history of the two calls is the same, but the weights are not: the actions differ, so a
+  // memo kept into the second episode would have been caught.
+  CHECK(direct.first != direct.second);
+}
+
 TEST_CASE("agent: begin_episode restarts beliefs and keeps weights", "[agent]") {
   const RewardSymbolTable rewards = RewardSymbolTable::from_pomdp(domains::tiger());
   SampleAgent agent = SampleAgent::of_models(trackers({tiger_with(0.85), tiger_with(0.7)}, rewards), {}, rewards);
