@@ -4,8 +4,11 @@
 // after the other, each using --threads for its trials. DIR/sweep.json says what the sweep is and
 // how far it got; at the end `ppi report` over the cells writes the combined Table 1 and the
 // per-problem learning curves into DIR. `--resume DIR` continues a stopped sweep: complete cells
-// are kept, a started one is resumed from its checkpoints, the rest run.
+// are kept, a started one is resumed from its checkpoints, the rest run. `--cells PATTERN` runs
+// only the cells whose names match (shell wildcards); the others stay "not started", so a large
+// grid can be run a part at a time into the same directory.
 #include <fmt/format.h>
+#include <fnmatch.h>
 
 #include <chrono>
 #include <iostream>
@@ -34,7 +37,15 @@ struct SweepOptions {
   std::vector<std::string> sets;
   double time_limit = 0;
   std::string resume;
+  std::vector<std::string> cells;  ///< name patterns; empty: every cell
 };
+
+bool selected(const std::vector<std::string>& patterns, const std::string& name) {
+  if (patterns.empty()) return true;
+  for (const std::string& p : patterns)
+    if (fnmatch(p.c_str(), name.c_str(), 0) == 0) return true;
+  return false;
+}
 
 /// DIR/sweep.json: the sweep as run (spec, seed, overrides) and every cell's status.
 nlohmann::json sweep_json(const std::string& spec_path, const std::string& spec_text, const GlobalOptions& g,
@@ -84,6 +95,11 @@ Action add_sweep_command(CLI::App& app, const GlobalOptions& g) {
                  "Stop the whole sweep at the first update boundary after this many seconds (cells not started stay so)")
       ->check(CLI::PositiveNumber)
       ->type_name("SECONDS");
+  app.add_option("--cells", o->cells,
+                 "Run only the cells whose names match this pattern (shell wildcards, e.g. 'network-*' or '*-em'; repeatable); "
+                 "the others stay not started, for a later run with --resume")
+      ->type_name("PATTERN")
+      ->allow_extra_args(false);
 
   return [o, &g]() -> int {
     const auto t0 = std::chrono::steady_clock::now();
@@ -114,7 +130,22 @@ Action add_sweep_command(CLI::App& app, const GlobalOptions& g) {
       }
     }
     const std::string spec_text = lang::format_spec(*c.ast);
+    bool any_selected = false;
+    for (const lang::CompiledCell& cell : c.cells) any_selected = any_selected || selected(o->cells, cell.cell.name);
+    if (!any_selected) {
+      std::string names;
+      for (const lang::CompiledCell& cell : c.cells) names += (names.empty() ? "" : ", ") + cell.cell.name;
+      throw UsageError(fmt::format("--cells: no cell of the sweep matches (its cells: {})", names));
+    }
     std::vector<std::string> statuses(c.cells.size(), "not started");
+    // A cell left out by --cells keeps what an earlier run of the sweep made of it.
+    for (std::size_t i = 0; i < c.cells.size(); ++i) {
+      if (selected(o->cells, c.cells[i].cell.name) || o->resume.empty()) continue;
+      const auto text = read_file(dir / "cells" / c.cells[i].cell.name / "run.json");
+      if (!text) continue;
+      const auto run = nlohmann::json::parse(*text, nullptr, false);
+      if (run.is_object() && run.contains("status") && run["status"].is_string()) statuses[i] = run["status"].get<std::string>();
+    }
     const nlohmann::json now = sweep_json(o->spec.spec, spec_text, g, o->sets, c.cells, statuses, "running");
     if (!root) {
       // the checks and sweep.json are rank 0's
@@ -162,7 +193,9 @@ Action add_sweep_command(CLI::App& app, const GlobalOptions& g) {
       rq.cell = cell.name;
       rq.print_table = false;
       // Stopping (a signal, the time limit): the cells not started stay so (a resume runs them).
-      rq.skip = root && (stop_signal() != 0 || (o->time_limit > 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() >= o->time_limit));
+      rq.skip = !selected(o->cells, cell.name) ||
+                (root && (stop_signal() != 0 ||
+                          (o->time_limit > 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() >= o->time_limit)));
       started_any = started_any || started;
       return rq;
     };
@@ -192,8 +225,11 @@ Action add_sweep_command(CLI::App& app, const GlobalOptions& g) {
         write_state("running");
       }
     }
+    for (std::size_t i = 0; i < statuses.size(); ++i)
+      if (statuses[i] == "not started" && overall == "complete" && selected(o->cells, c.cells[i].cell.name))
+        overall = stop_signal() != 0 ? "interrupted" : "time_limit";
     for (const std::string& s : statuses)
-      if (s == "not started" && overall == "complete") overall = stop_signal() != 0 ? "interrupted" : "time_limit";
+      if (s == "not started" && overall == "complete") overall = "partial";  // cells left out by --cells
     write_state(overall);
 
     // The combined report: every cell that has started (report::run_directories).

@@ -149,3 +149,35 @@ TEST_CASE("ppi sweep --time-limit leaves later cells not started, and --resume f
   }
   fs::remove_all(d);
 }
+
+TEST_CASE("ppi sweep --cells runs only the matching cells, and --resume --cells adds the others", "[cli][sweep]") {
+  const fs::path d = fresh_dir("ppi_sweep_cells");
+  const fs::path spec = write_file_in(d, "grid.ppl", kSweep);
+  const auto r = run_ppi("sweep " + spec.string() + " --out " + (d / "out").string() + " --cells '*-em' -q");
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  const auto sweep = nlohmann::json::parse(slurp(d / "out" / "sweep.json"));
+  CHECK(sweep["status"] == "partial");
+  for (const auto& cell : sweep["cells"]) {
+    INFO(cell["name"]);
+    const bool em = cell["name"].get<std::string>().find("-em") != std::string::npos;
+    CHECK(cell["status"] == (em ? "complete" : "not started"));
+    CHECK(fs::exists(d / "out" / "cells" / cell["name"].get<std::string>()) == em);
+  }
+  const auto rest = run_ppi("sweep " + spec.string() + " --resume " + (d / "out").string() + " --cells tiger-ipomdp --cells network-ipomdp -q");
+  INFO(rest.err);
+  REQUIRE(rest.status == 0);
+  const auto after = nlohmann::json::parse(slurp(d / "out" / "sweep.json"));
+  CHECK(after["status"] == "complete");
+  REQUIRE(run_ppi("sweep " + spec.string() + " --out " + (d / "ref").string() + " -q").status == 0);
+  for (const std::string& f : result_files()) {
+    INFO(f);
+    CHECK(slurp(d / "out" / f) == slurp(d / "ref" / f));
+  }
+  // A pattern that matches nothing is refused before anything runs, naming the cells.
+  const auto none = run_ppi("sweep " + spec.string() + " --out " + (d / "none").string() + " --cells 'hallway-*'");
+  CHECK(none.status != 0);
+  CHECK_THAT(none.err, Catch::Contains("no cell of the sweep matches") && Catch::Contains("tiger-ipomdp, tiger-em"));
+  CHECK_FALSE(fs::exists(d / "none" / "sweep.json"));
+  fs::remove_all(d);
+}
