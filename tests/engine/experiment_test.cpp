@@ -57,6 +57,18 @@ Compiled compile(const std::string& path_or_name, const Registry& registry, cons
   return out;
 }
 
+/// `v` with every PBVI planner inside it given the tiny protocol's budget (the experts' plans of
+/// the true problems: on tag or RockSample the full budget is most of a run's time, and what these
+/// tests check does not need a good expert).
+Value with_tiny_planners(const Value& v, const Registry& registry) {
+  if (v.type != Value::Type::call) return v;
+  ResolvedCall c = *v.call;
+  for (Argument& a : c.args) a.value = with_tiny_planners(a.value, registry);
+  if (c.entry == "pbvi")
+    for (const char* s : {"pbvi.beliefs=20", "pbvi.backups=4"}) set_setting(c, registry, Override::parse(s));
+  return Value::of_call(std::move(c), v.prior);
+}
+
 bool finite_row(const UpdateRecord& r) {
   return std::isfinite(r.test_return.mean) && std::isfinite(r.test_return.ci95) && std::isfinite(r.cumulative_reward) &&
          std::isfinite(r.ess);
@@ -144,7 +156,13 @@ TEST_CASE("experiment: every example spec runs end to end under a tiny protocol"
     const std::string name = entry.path().filename().string();
     if (name == "image_search.ppl") continue;  // 16321 states: its own test below
     INFO(name);
-    Compiled c = compile(entry.path().string(), registry);
+    // Approach #3 improves its policy by BPI at every sweep (an LP per node; with the multicoloured
+    // gridworld's 64 observations, seconds a sweep): three sweeps show it end to end.
+    const bool joint = lang::compile_file(entry.path().string(), registry).program->approach == "joint";
+    Compiled c = compile(entry.path().string(), registry,
+                         joint ? std::vector<std::string>{"infer.burnin=1", "infer.samples=2", "infer.thin=1", "infer.pool=2"}
+                               : std::vector<std::string>{});
+    c.graph.expert.value = *with_tiny_planners(Value::of_call(c.graph.expert.value), registry).call;
     const ExperimentResult r = run_experiment(c.graph, c.program, registry, {});
     REQUIRE(r.trials.size() == 1);
     const TrialRecord& t = r.trials[0];
