@@ -54,10 +54,11 @@ case "$mode" in
     # build does not turn warnings into errors.
     configure_and_build build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
       -DPPI_SANITIZE=ON -DPPI_BUILD_BENCH=OFF -DPPI_WERROR=OFF
-    # The tutorial's doc blocks are left out here: they run real experiments (8 of the ~10 minutes
-    # under the sanitizers) with commands the CLI tests already run under them.
+    # The doc blocks are left out here: they run real experiments (the tutorial's and the command
+    # line page's sweeps are most of the time under the sanitizers) with commands the CLI tests
+    # already run under them.
     ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-      ctest --test-dir "$root/build-asan" --output-on-failure -j"$jobs" -L quick -E '^doc:docs/tutorial[.]md$'
+      ctest --test-dir "$root/build-asan" --output-on-failure -j"$jobs" -L quick -LE docs
     ;;
   fuzz)
     bash "$root/fuzz/run.sh" "${PPI_FUZZ_SECONDS:-60}"
