@@ -86,6 +86,12 @@ Action add_solve_command(CLI::App& app, const GlobalOptions& g) {
                  "PBVI: after each backup drop the vectors that cost at most this times max|alpha| at every belief (0: keep all)")
       ->check(finite_non_negative())
       ->capture_default_str();
+  app.add_option_function<std::string>(
+         "--act", [o](const std::string& how) { o->planner.pbvi.record_plan = how == "plan"; },
+         "PBVI: how the simulated policy acts: greedy (the action of the best vector at every step) or plan (carry out the "
+         "best vector's plan, choosing again when it runs out; as an expert optimal(..., act = plan))")
+      ->check(CLI::IsMember({"greedy", "plan"}))
+      ->default_str("greedy");
   app.add_option("--iterations", bpi.iterations, "BPI: improvement sweeps")->check(CLI::Range(0, 1000000))->capture_default_str();
   app.add_option("--nodes", bpi.max_nodes,
                  "BPI: node budget (of the policy graph it starts from, and for escaping local optima)")

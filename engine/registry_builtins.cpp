@@ -202,12 +202,22 @@ void register_environments(Registry& r) {
 // ---- experts ----------------------------------------------------------------------------------
 
 void register_experts(Registry& r) {
-  Entry optimal = entry("optimal", "the optimal policy of the true problem, from a planner, acted greedily",
+  Entry optimal = entry("optimal", "the optimal policy of the true problem, from a planner, acted greedily or by carrying out its plans",
                         {Param::reference("environment", EntryKind::environment, "the problem the expert knows")
                              .defaults_to_declaration(),
-                         Param::entry("planner", {EntryKind::planner}, "how the expert plans (by default PBVI on the true problem, acted greedily)")
-                             .defaults_to(Value::of_call(call_of(EntryKind::planner, "pbvi", {})))},
-                        "expert demo = optimal(tiger, pbvi(beliefs = 500, backups = 25));");
+                         Param::entry("planner", {EntryKind::planner}, "how the expert plans (by default PBVI on the true problem)")
+                             .defaults_to(Value::of_call(call_of(EntryKind::planner, "pbvi", {}))),
+                         Param::word("act", {"greedy", "plan"},
+                                     "greedy: the action of the best alpha vector at every step; plan: carry out the plan of the "
+                                     "best vector, choosing again when it runs out (PBVI only; earns the vectors' value at b0)")
+                             .defaults_to(Value::of_word("greedy"))},
+                        "expert demo = optimal(tiger, pbvi(beliefs = 500, backups = 25), act = plan);");
+  optimal.validate = [](const ResolvedCall& c) {
+    std::vector<Problem> out;
+    if (c.word("act") == "plan" && c.call("planner").entry != "pbvi")
+      out.push_back({"act", fmt::format("act = plan carries out PBVI's plans; the planner here is {}", c.call("planner").entry)});
+    return out;
+  };
   r.register_expert(std::move(optimal));
   r.register_expert(entry("policy_file", "a saved policy (alpha vectors, a controller or QMDP), as `ppi solve --out` writes it",
                           {Param::path("file", "the policy document (JSON), relative to the spec").require()},

@@ -66,7 +66,7 @@ AlphaVectors prune_at_beliefs(const AlphaVectors& gamma, const std::vector<Eigen
   return prune_at_beliefs(gamma, B, tolerance);
 }
 
-AlphaVectors prune_at_beliefs(const AlphaVectors& gamma, const Eigen::MatrixXd& beliefs, double tolerance) {
+std::vector<int> kept_at_beliefs(const AlphaVectors& gamma, const Eigen::MatrixXd& beliefs, double tolerance) {
   if (!std::isfinite(tolerance) || tolerance < 0)
     throw std::invalid_argument(fmt::format("prune_at_beliefs: the tolerance must be finite and ≥ 0, not {}", tolerance));
   if (beliefs.rows() != gamma.num_states())
@@ -74,7 +74,11 @@ AlphaVectors prune_at_beliefs(const AlphaVectors& gamma, const Eigen::MatrixXd& 
                                             gamma.num_states()));
   const int K = gamma.size();
   const auto N = beliefs.cols();
-  if (K <= 1 || N == 0) return gamma;
+  std::vector<int> kept;
+  if (K <= 1 || N == 0) {
+    for (int k = 0; k < K; ++k) kept.push_back(k);
+    return kept;
+  }
   // α_k covers b when VT(b, k) = α_k·b ≥ cut(b) = max_j α_j·b − tolerance.
   const Eigen::MatrixXd VT = beliefs.transpose() * gamma.vectors();  // N×K
   const Eigen::ArrayXd cut = VT.rowwise().maxCoeff().array() - tolerance;
@@ -97,10 +101,13 @@ AlphaVectors prune_at_beliefs(const AlphaVectors& gamma, const Eigen::MatrixXd& 
     keep[static_cast<std::size_t>(k)] = 1;
     uncovered.erase(left, uncovered.end());
   }
-  std::vector<int> kept;
   for (int k = 0; k < K; ++k)
     if (keep[static_cast<std::size_t>(k)]) kept.push_back(k);
-  if (static_cast<int>(kept.size()) == K) return gamma;
+  return kept;
+}
+
+AlphaVectors subset(const AlphaVectors& gamma, const std::vector<int>& kept) {
+  if (static_cast<int>(kept.size()) == gamma.size()) return gamma;
   Eigen::MatrixXd M(gamma.num_states(), static_cast<Eigen::Index>(kept.size()));
   std::vector<int> actions;
   actions.reserve(kept.size());
@@ -109,6 +116,10 @@ AlphaVectors prune_at_beliefs(const AlphaVectors& gamma, const Eigen::MatrixXd& 
     actions.push_back(gamma.action(kept[i]));
   }
   return AlphaVectors(std::move(M), std::move(actions));
+}
+
+AlphaVectors prune_at_beliefs(const AlphaVectors& gamma, const Eigen::MatrixXd& beliefs, double tolerance) {
+  return subset(gamma, kept_at_beliefs(gamma, beliefs, tolerance));
 }
 
 int AlphaVectors::best_index(const Eigen::VectorXd& b) const {
@@ -263,20 +274,24 @@ int AlphaVectorController::act(Rng&) {
 }
 
 void AlphaVectorController::observe(int action, int observation, Rng&) {
-  const Eigen::VectorXd pred = predict(model_, belief_, action);
-  const Eigen::VectorXd obs = model_.O[static_cast<std::size_t>(action)].col(observation);
+  if (!advance_belief(model_, belief_, action, observation)) ++recoveries_;
+}
+
+bool advance_belief(const Pomdp& model, Eigen::VectorXd& belief, int action, int observation) {
+  const Eigen::VectorXd pred = predict(model, belief, action);
+  const Eigen::VectorXd obs = model.O[static_cast<std::size_t>(action)].col(observation);
   Eigen::VectorXd next = pred.cwiseProduct(obs);
   double z = next.sum();
   if (z > 0) {
-    belief_ = next / z;
-    return;
+    belief = next / z;
+    return true;
   }
-  ++recoveries_;
   z = obs.sum();
   if (z > 0)
-    belief_ = obs / z;  // recovery 1: uniform prior conditioned on the observation
+    belief = obs / z;  // recovery 1: uniform prior conditioned on the observation
   else
-    belief_ = pred / pred.sum();  // recovery 2: the model says o never follows a; keep the prediction
+    belief = pred / pred.sum();  // recovery 2: the model says o never follows a; keep the prediction
+  return false;
 }
 
 }  // namespace ppi

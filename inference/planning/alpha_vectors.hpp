@@ -89,6 +89,14 @@ class AlphaVectors {
 AlphaVectors prune_at_beliefs(const AlphaVectors& gamma, const std::vector<Eigen::VectorXd>& beliefs, double tolerance);
 /// The same with the beliefs as the columns of an S×N matrix.
 AlphaVectors prune_at_beliefs(const AlphaVectors& gamma, const Eigen::MatrixXd& beliefs, double tolerance);
+/// The indices (increasing) of the vectors prune_at_beliefs keeps.
+std::vector<int> kept_at_beliefs(const AlphaVectors& gamma, const Eigen::MatrixXd& beliefs, double tolerance);
+/// The vectors `kept` (indices into Γ, increasing), in that order.
+AlphaVectors subset(const AlphaVectors& gamma, const std::vector<int>& kept);
+
+/// The exact belief update b' ∝ (b·T[a]) ∘ O[a](·, o), with AlphaVectorController's two
+/// recoveries when o has probability zero under b (then returns false).
+bool advance_belief(const Pomdp& model, Eigen::VectorXd& belief, int action, int observation);
 
 /// Acts greedily with an AlphaVectors policy while tracking the belief of `model` exactly.
 /// The model is held by reference and must outlive the controller (as with Simulator).

@@ -735,7 +735,7 @@ struct PbviBackup::Impl {
     return out;
   }
 
-  AlphaVectors backup(const AlphaVectors& gamma_in, Eigen::VectorXd* values_out) {
+  AlphaVectors backup(const AlphaVectors& gamma_in, Eigen::VectorXd* values_out, std::vector<std::vector<int>>* successors) {
     load(gamma_in);
     future.setZero();
     best_k.assign(static_cast<std::size_t>(A) * static_cast<std::size_t>(Z) * static_cast<std::size_t>(N), 0);
@@ -773,6 +773,7 @@ struct PbviBackup::Impl {
 
     // Assemble one vector per tuple; drop exact duplicates of content.
     std::unordered_map<std::vector<double>, int, VectorHash> seen;
+    if (successors) successors->clear();
     std::vector<std::vector<double>> out_vecs;
     std::vector<int> out_actions;
     Eigen::VectorXd v(S), alpha(S);
@@ -791,6 +792,7 @@ struct PbviBackup::Impl {
       if (seen.emplace(content, static_cast<int>(out_vecs.size())).second) {
         out_vecs.push_back(std::move(content));
         out_actions.push_back(a);
+        if (successors) successors->emplace_back(t.begin() + 1, t.end());
       }
     }
     Eigen::MatrixXd M(S, static_cast<Eigen::Index>(out_vecs.size()));
@@ -805,8 +807,8 @@ PbviBackup::PbviBackup(const Pomdp& pomdp, const BeliefSet& beliefs) : impl_(std
 PbviBackup::~PbviBackup() = default;
 PbviBackup::PbviBackup(PbviBackup&&) noexcept = default;
 PbviBackup& PbviBackup::operator=(PbviBackup&&) noexcept = default;
-AlphaVectors PbviBackup::operator()(const AlphaVectors& gamma, Eigen::VectorXd* values) {
-  return impl_->backup(gamma, values);
+AlphaVectors PbviBackup::operator()(const AlphaVectors& gamma, Eigen::VectorXd* values, std::vector<std::vector<int>>* successors) {
+  return impl_->backup(gamma, values, successors);
 }
 Eigen::VectorXd PbviBackup::values(const AlphaVectors& gamma) { return impl_->values(gamma); }
 std::size_t PbviBackup::num_beliefs() const { return static_cast<std::size_t>(impl_->N); }
@@ -852,6 +854,7 @@ PbviResult run_pbvi(const Pomdp& pomdp, const BeliefSet& beliefs, const PbviOpti
   if (options.init == PbviInit::blind && !(pomdp.discount < 1.0))
     throw UsageError(fmt::format("PBVI's blind start needs a discount below 1 (the model's is {})", pomdp.discount));
   AlphaVectors gamma = options.init == PbviInit::blind ? AlphaVectors::blind_policy(pomdp) : AlphaVectors::immediate_reward(pomdp);
+  if (options.record_plan) result.plan.add_layer(gamma.actions(), {});
   result.backups_done = 1;
   if (options.backups > 1) {
     PbviBackup op(pomdp, beliefs);
@@ -862,10 +865,20 @@ PbviResult run_pbvi(const Pomdp& pomdp, const BeliefSet& beliefs, const PbviOpti
     }
     Eigen::VectorXd old_values, new_values;
     if (options.tolerance > 0) old_values = op.values(gamma);
+    std::vector<std::vector<int>> successors;
     while (result.backups_done < options.backups) {
-      gamma = op(gamma);
-      if (options.prune > 0)
-        gamma = prune_at_beliefs(gamma, belief_matrix, options.prune * std::max(1.0, gamma.vectors().cwiseAbs().maxCoeff()));
+      gamma = op(gamma, nullptr, options.record_plan ? &successors : nullptr);
+      if (options.prune > 0) {
+        const std::vector<int> kept =
+            kept_at_beliefs(gamma, belief_matrix, options.prune * std::max(1.0, gamma.vectors().cwiseAbs().maxCoeff()));
+        gamma = subset(gamma, kept);
+        if (options.record_plan && kept.size() != successors.size()) {
+          std::vector<std::vector<int>> still;
+          for (int k : kept) still.push_back(std::move(successors[static_cast<std::size_t>(k)]));
+          successors.swap(still);
+        }
+      }
+      if (options.record_plan) result.plan.add_layer(gamma.actions(), std::move(successors));
       ++result.backups_done;
       if (options.tolerance > 0) {
         new_values = op.values(gamma);  // V(b) = max_k α_k·b over the whole new Γ

@@ -33,6 +33,7 @@
 
 #include "inference/planning/alpha_vectors.hpp"
 #include "inference/planning/belief_set.hpp"
+#include "inference/planning/pbvi_plan.hpp"
 #include "runtime/pomdp.hpp"
 
 namespace ppi {
@@ -70,10 +71,14 @@ struct PbviOptions {
   /// return at equal time (docs/results/planners.md): on the sampled models the agent solves it
   /// keeps 1/4–2/3 of the vectors and takes 15–30% less time, with the same simulated return.
   double prune = 1e-5;
+  /// Also keep every backup's choices (PbviResult::plan), so that a controller can carry out the
+  /// plans the final vectors are the values of.
+  bool record_plan = false;
 };
 
 struct PbviResult {
   AlphaVectors policy;
+  PbviPlan plan;  ///< the backups' choices, layer 0 = Γ_0 (only with PbviOptions::record_plan)
   int backups_done = 0;        ///< including Γ_0; < options.backups only when the tolerance stopped it
   double value_at_start = 0;   ///< V_Γ(b0) of the returned policy
   std::size_t beliefs_used = 0;
@@ -109,7 +114,10 @@ class PbviBackup {
   PbviBackup& operator=(PbviBackup&&) noexcept;
 
   /// Γ' = backup(Γ) on B (see the header comment); `values` (optional) receives V_new(b).
-  AlphaVectors operator()(const AlphaVectors& gamma, Eigen::VectorXd* values = nullptr);
+  /// `successors`, when given, receives for every returned vector its choice of a vector of
+  /// `gamma` after each observation (the conditional plan it is the value of).
+  AlphaVectors operator()(const AlphaVectors& gamma, Eigen::VectorXd* values = nullptr,
+                          std::vector<std::vector<int>>* successors = nullptr);
   /// max_k α_k·b for every b ∈ B (size |B|).
   Eigen::VectorXd values(const AlphaVectors& gamma);
   std::size_t num_beliefs() const;

@@ -78,7 +78,12 @@ PlannedPolicy plan(const Pomdp& pomdp, const PlannerSettings& settings) {
     out.details = {{"beliefs", r.beliefs_used}, {"backups", r.backups_done}};
     auto policy = std::make_shared<const AlphaVectors>(std::move(r.policy));
     out.alpha_vectors = policy;
-    out.make_controller = [&pomdp, policy] { return std::make_unique<AlphaVectorController>(pomdp, *policy); };
+    if (!r.plan.empty()) {
+      auto steps = std::make_shared<const PbviPlan>(std::move(r.plan));
+      out.make_controller = [&pomdp, policy, steps] { return std::make_unique<PbviPlanController>(pomdp, *policy, *steps); };
+    } else {
+      out.make_controller = [&pomdp, policy] { return std::make_unique<AlphaVectorController>(pomdp, *policy); };
+    }
   } else if (settings.name == "bpi") {
     // BPI from one blind node gets stuck there on shuttle (0.0) and RockSample (8.57); from PBVI's
     // policy graph it starts at PBVI's greedy return (docs/results/planners.md).
