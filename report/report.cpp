@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <map>
 
 #include "report/gnuplot.hpp"
@@ -73,7 +74,10 @@ ReportOutput write_report(const std::vector<fs::path>& dirs, const fs::path& out
         series.push_back(aggregate_curve(column, group));
         for (const RunRecord* run : group) {
           refs.iterations = std::max(refs.iterations, run->iterations);
-          if (run->has_expert) refs.expert_until = std::max(refs.expert_until, run->expert_until);
+          // The cutoff is marked where some expert demonstration came before it.
+          const bool demonstrated = std::any_of(run->curves.begin(), run->curves.end(),
+                                                [](const CurvePoint& c) { return c.expert_steps > 0; });
+          if (run->has_expert && demonstrated) refs.expert_until = std::max(refs.expert_until, run->expert_until);
         }
       }
       const auto& fin = r.table.final_reward[problem];

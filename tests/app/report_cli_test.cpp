@@ -81,3 +81,18 @@ TEST_CASE("ppi report: a directory that is not a run is a usage error and nothin
   CHECK_THAT(r.err, Catch::Contains("is not a run directory: it has no run.json"));
   CHECK_FALSE(fs::exists(d / "rep"));
 }
+
+TEST_CASE("ppi report: the end of the expert's demonstrations is marked only where there were some", "[cli][report]") {
+  const fs::path d = fresh_dir("ppi_report_expert_mark");
+  // expert_until = 100 of 150 interactions: before the end, so a mark would be drawn.
+  const std::string protocol = kTiny + " --set experiment.expert_until=100";
+  REQUIRE(run_ppi("infer " + kExamples + "ipomdp_tiger.ppl --out " + (d / "with").string() + protocol +
+                  " --set experiment.expert_probability=1")
+              .status == 0);
+  REQUIRE(run_ppi("infer " + kExamples + "ipomdp_tiger.ppl --out " + (d / "without").string() + protocol +
+                  " --set experiment.expert_probability=0")
+              .status == 0);
+  CHECK_THAT(slurp(d / "with" / "curves.svg"), Catch::Contains("expert demonstrations stop"));
+  CHECK_THAT(slurp(d / "without" / "curves.svg"), !Catch::Contains("expert demonstrations stop"));
+  fs::remove_all(d);
+}
