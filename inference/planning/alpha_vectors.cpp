@@ -12,7 +12,38 @@
 #include "runtime/belief.hpp"
 #include "runtime/diagnostic.hpp"
 
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define PPI_LOOKAHEAD_AVX2 1
+#include <immintrin.h>
+#endif
+
 namespace ppi {
+namespace {
+
+// y += a·x, element by element: a product, then a sum, each rounded once, as Eigen's baseline
+// SSE2 code does it. The AVX2 version (picked at run time; no FMA, which would round once
+// instead of twice) gives the same bits four at a time.
+void axpy_portable(double* y, const double* x, double a, Eigen::Index n) {
+  Eigen::Map<Eigen::VectorXd>(y, n).noalias() += a * Eigen::Map<const Eigen::VectorXd>(x, n);
+}
+#ifdef PPI_LOOKAHEAD_AVX2
+__attribute__((target("avx2"))) void axpy_avx2(double* y, const double* x, double a, Eigen::Index n) {
+  const __m256d va = _mm256_set1_pd(a);
+  Eigen::Index i = 0;
+  for (; i + 4 <= n; i += 4) _mm256_storeu_pd(y + i, _mm256_add_pd(_mm256_loadu_pd(y + i), _mm256_mul_pd(va, _mm256_loadu_pd(x + i))));
+  for (; i < n; ++i) y[i] += a * x[i];
+}
+#endif
+using Axpy = void (*)(double*, const double*, double, Eigen::Index);
+Axpy pick_axpy() {
+#ifdef PPI_LOOKAHEAD_AVX2
+  if (__builtin_cpu_supports("avx2")) return axpy_avx2;
+#endif
+  return axpy_portable;
+}
+const Axpy axpy = pick_axpy();
+
+}  // namespace
 
 AlphaVectors::AlphaVectors(Eigen::MatrixXd vectors, std::vector<int> actions)
     : vectors_(std::move(vectors)), actions_(std::move(actions)) {
@@ -156,7 +187,7 @@ double AlphaVectors::lookahead(const Pomdp& pomdp, const Eigen::VectorXd& b, int
     for (ObservationMatrix::InnerIterator it(O, o); it; ++it) {
       const double u = pred[it.row()] * it.value();
       if (u > 0) {
-        scores.noalias() += u * transposed_.col(it.row());
+        axpy(scores.data(), transposed_.col(it.row()).data(), u, scores.size());
         mass += u;
       }
     }
