@@ -253,7 +253,7 @@ TEST_CASE("ppi infer: SIGINT and SIGTERM stop cleanly at any point, every file p
 
 TEST_CASE("ppi infer --time-limit stops at an update boundary with status time_limit", "[cli][infer]") {
   const fs::path dir = fresh("time_limit");
-  const auto r = run_ppi("infer " + example("tiger.ppl") + " --out " + dir.string() + kSlow + " --time-limit 1.5");
+  const auto r = run_ppi("infer " + example("ipomdp_tiger.ppl") + " --out " + dir.string() + kSlow + " --time-limit 1.5");
   CHECK(r.status == 0);
   CHECK_THAT(r.err, Catch::Contains("the time limit (1.5 s) has passed") && Catch::Contains("stopped at the time limit"));
   const auto run = nlohmann::json::parse(slurp(dir / "run.json"));
