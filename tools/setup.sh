@@ -56,9 +56,12 @@ case "$mode" in
       -DPPI_SANITIZE=ON -DPPI_BUILD_BENCH=OFF -DPPI_WERROR=OFF
     # The doc blocks are left out here: they run real experiments (the tutorial's and the command
     # line page's sweeps are most of the time under the sanitizers) with commands the CLI tests
-    # already run under them.
+    # already run under them. So is the 20-SIGKILL resume of ppi infer (six minutes under the
+    # sanitizers): the same checkpoints are written and read here by the sweep's SIGKILL test and
+    # the other resume tests.
     ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-      ctest --test-dir "$root/build-asan" --output-on-failure -j"$jobs" -L quick -LE docs
+      ctest --test-dir "$root/build-asan" --output-on-failure -j"$jobs" -L quick -LE docs \
+        -E '^ppi infer --resume after 20 SIGKILLs'
     ;;
   fuzz)
     bash "$root/fuzz/run.sh" "${PPI_FUZZ_SECONDS:-60}"
