@@ -97,16 +97,13 @@ int SampleAgent::preferred(int i, Rng& rng) const {
 
 Eigen::VectorXd SampleAgent::mean_scores() const {
   const auto node = static_cast<std::size_t>(memo_node_);
-  if (memo_ && memo_->known[node]) return memo_->scores[node];
+  if (memo_ && memo_->scores[node].size() > 0) return memo_->scores[node];
   Eigen::VectorXd total = Eigen::VectorXd::Zero(actions_);
   for (std::size_t i = 0; i < weights_.size(); ++i) {
     if (weights_[i] == 0) continue;
     total += weights_[i] * (models_.empty() ? policies_[i].scores() : models_[i].scores());
   }
-  if (memo_) {
-    memo_->scores[node] = total;
-    memo_->known[node] = 1;
-  }
+  if (memo_) memo_->scores[node] = total;
   return total;
 }
 
@@ -150,7 +147,6 @@ void SampleAgent::observe(int action, int observation, double reward) {
     if (added) {
       memo_->children.emplace_back();
       memo_->scores.emplace_back();
-      memo_->known.push_back(0);
     }
     memo_moved_ = true;
   }

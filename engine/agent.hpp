@@ -91,8 +91,7 @@ class SampleAgent {
   /// The mean scores met at each history node of the episodes of copies of one agent.
   struct ScoreMemo {
     std::vector<std::map<std::tuple<int, int, double>, int>> children{1};
-    std::vector<Eigen::VectorXd> scores{1};
-    std::vector<char> known = std::vector<char>(1, 0);
+    std::vector<Eigen::VectorXd> scores{1};  ///< empty until computed
   };
   std::shared_ptr<ScoreMemo> memo_;
   int memo_node_ = 0;

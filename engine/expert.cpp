@@ -48,10 +48,7 @@ Expert make_expert(const ResolvedCall& call, const Registry& registry, const Pom
     if (!p || !p->make_planner) throw UsageError(fmt::format("the expert's planner '{}' cannot plan", planner_call.entry));
     PlannerSettings settings = p->make_planner(planner_call);
     settings.pbvi.seed = seed;
-    if (call.word("act") == "plan") {
-      if (settings.name != "pbvi") throw UsageError(fmt::format("the expert acts on PBVI's plans (act = plan), but its planner is {}", settings.name));
-      settings.pbvi.record_plan = true;
-    }
+    settings.pbvi.record_plan = call.word("act") == "plan";  // the checker allows it with PBVI only
     auto planned = std::make_shared<PlannedPolicy>(plan(world, settings));
     out.make_controller = [planned] { return planned->make_controller(); };
     return out;
