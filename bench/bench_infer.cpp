@@ -179,8 +179,7 @@ int main(int argc, char** argv) {
         const double infer = res.seconds_sampling + res.seconds_weighting, plan = res.seconds_planning;
         const SampleAgent agent = agent_of(res, program, inputs->problem);
         const auto t1 = std::chrono::steady_clock::now();
-        MeanCi ret, disc;
-        test_agent(agent, world, protocol, 5, ret, disc);
+        const MeanCi ret = test_agent(agent, world, protocol, 5).undiscounted;
         const double test = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
         const double cpu = timing::thread_cpu_seconds() - c0;
         if (approach == "ipomdp") baseline[steps] = cpu;

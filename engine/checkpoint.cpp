@@ -1,5 +1,6 @@
 #include "engine/checkpoint.hpp"
 
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -9,6 +10,13 @@ namespace {
 using nlohmann::json;
 
 MeanCi mean_ci_from(const json& j) { return {j.at("mean").get<double>(), j.at("ci95").get<double>(), j.at("n").get<int>()}; }
+
+/// A statistic a checkpoint may lack (written before ppi recorded it) or hold as null (NaN): NaN then.
+MeanCi optional_mean_ci(const json& j, const char* key) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (!j.contains(key) || j.at(key).at("mean").is_null()) return {nan, nan, 0};
+  return mean_ci_from(j.at(key));
+}
 
 }  // namespace
 
@@ -20,6 +28,7 @@ json to_json(const UpdateRecord& r) {
           {"expert_episodes", r.expert_episodes},
           {"test_return", ppi::to_json(r.test_return)},
           {"test_discounted", ppi::to_json(r.test_discounted)},
+          {"test_per_step", ppi::to_json(r.test_per_step)},
           {"cumulative_reward", r.cumulative_reward},
           {"samples", r.samples},
           {"ess", r.ess},
@@ -40,6 +49,7 @@ UpdateRecord update_record_from_json(const json& j) {
   r.expert_episodes = j.at("expert_episodes").get<int>();
   r.test_return = mean_ci_from(j.at("test_return"));
   r.test_discounted = mean_ci_from(j.at("test_discounted"));
+  r.test_per_step = optional_mean_ci(j, "test_per_step");
   r.cumulative_reward = j.at("cumulative_reward").get<double>();
   r.samples = j.at("samples").get<int>();
   r.ess = j.at("ess").get<double>();
@@ -59,7 +69,7 @@ namespace {
 
 json reference_json(const ReferenceRecord& r) {
   return {{"trial", r.trial}, {"cumulative_reward", r.cumulative_reward}, {"test_return", ppi::to_json(r.test_return)},
-          {"test_discounted", ppi::to_json(r.test_discounted)}};
+          {"test_discounted", ppi::to_json(r.test_discounted)}, {"test_per_step", ppi::to_json(r.test_per_step)}};
 }
 
 ReferenceRecord reference_from(const json& j) {
@@ -68,6 +78,7 @@ ReferenceRecord reference_from(const json& j) {
   r.cumulative_reward = j.at("cumulative_reward").get<double>();
   r.test_return = mean_ci_from(j.at("test_return"));
   r.test_discounted = mean_ci_from(j.at("test_discounted"));
+  r.test_per_step = optional_mean_ci(j, "test_per_step");
   return r;
 }
 

@@ -70,9 +70,8 @@ Episode run_episode(const World& world, Rng& rng, int cap, long long budget, Sou
 
 }  // namespace
 
-void test_agent(const SampleAgent& agent, const World& world, const Protocol& protocol, std::uint64_t base,
-                MeanCi& undiscounted, MeanCi& discounted) {
-  std::vector<double> u, d;
+TestReturns test_agent(const SampleAgent& agent, const World& world, const Protocol& protocol, std::uint64_t base) {
+  std::vector<double> u, d, per_step;
   // Every test episode starts from the update's agent, so the greedy scores along a history
   // are the same in every episode that meets it: computed once.
   SampleAgent start = agent;
@@ -86,9 +85,9 @@ void test_agent(const SampleAgent& agent, const World& world, const Protocol& pr
         [&](int act, int o, double r) { a.observe(act, o, r); });
     u.push_back(ep.reward);
     d.push_back(ep.discounted);
+    per_step.push_back(ep.history.size() == 0 ? 0.0 : ep.reward / ep.history.size());
   }
-  undiscounted = MeanCi::of(u);
-  discounted = MeanCi::of(d);
+  return {MeanCi::of(u), MeanCi::of(d), MeanCi::of(per_step)};
 }
 
 namespace {
@@ -110,8 +109,11 @@ ReferenceRecord run_reference(const SampleAgent& agent, const World& world, cons
     n += ep.history.size();
     rec.cumulative_reward += ep.reward;
   }
-  test_agent(agent, world, protocol, derive_seed(seed, {static_cast<std::uint64_t>(trial), kReferenceStream, which, 1}),
-             rec.test_return, rec.test_discounted);
+  const TestReturns test =
+      test_agent(agent, world, protocol, derive_seed(seed, {static_cast<std::uint64_t>(trial), kReferenceStream, which, 1}));
+  rec.test_return = test.undiscounted;
+  rec.test_discounted = test.discounted;
+  rec.test_per_step = test.per_step;
   return rec;
 }
 
@@ -193,6 +195,10 @@ MeanCi MeanCi::of(const std::vector<double>& values) {
 }
 
 double TrialRecord::final_reward() const { return updates.empty() ? random.test_return.mean : updates.back().test_return.mean; }
+
+double TrialRecord::final_per_step() const {
+  return updates.empty() ? random.test_per_step.mean : updates.back().test_per_step.mean;
+}
 
 ExperimentFailure::ExperimentFailure(int trial, int update, std::uint64_t seed, const std::string& what)
     : std::runtime_error(fmt::format("{} (trial {}, update {}, seed {})", what, trial, update, seed)), trial_(trial), update_(update) {}
@@ -419,8 +425,10 @@ ExperimentResult run_experiment(const FactorGraph& graph, const InferenceProgram
         row.world_states = mean_or(ks, -1);
         row.policy_nodes = mean_or(nodes, -1);
         const auto t_test = std::chrono::steady_clock::now();
-        test_agent(agent, world, protocol, derive_seed(seed, {t, kTestStream, static_cast<std::uint64_t>(update)}),
-                   row.test_return, row.test_discounted);
+        const TestReturns test = test_agent(agent, world, protocol, derive_seed(seed, {t, kTestStream, static_cast<std::uint64_t>(update)}));
+        row.test_return = test.undiscounted;
+        row.test_discounted = test.discounted;
+        row.test_per_step = test.per_step;
         row.seconds_test = seconds_since(t_test);
         rec.updates.push_back(row);
         UpdateTrace trace;

@@ -70,6 +70,7 @@ struct UpdateRecord {
   int expert_episodes = 0;
   MeanCi test_return;           ///< undiscounted test-episode returns
   MeanCi test_discounted;       ///< discounted
+  MeanCi test_per_step;         ///< each test episode's undiscounted return over its length (mean NaN: not recorded)
   double cumulative_reward = 0; ///< the agent's training rewards so far (curves.csv: training_reward)
   int samples = 0;              ///< samples the agent acts with
   double ess = 0;               ///< effective sample size of their weights
@@ -94,7 +95,7 @@ struct UpdateTrace {
 struct ReferenceRecord {
   int trial = 0;
   double cumulative_reward = 0;
-  MeanCi test_return, test_discounted;
+  MeanCi test_return, test_discounted, test_per_step;
 };
 
 struct TrialRecord {
@@ -106,6 +107,9 @@ struct TrialRecord {
   ReferenceRecord random, true_model;
   /// The final reward: the test mean after the last update (0 updates: the random policy's).
   double final_reward() const;
+  /// The final reward per step: the mean per-step test reward after the last update (0 updates:
+  /// the random policy's).
+  double final_per_step() const;
 };
 
 /// What a run gives, and what it did not finish.
@@ -154,11 +158,16 @@ struct World {
 /// Builds the environment of `graph` through its registry entry.
 World make_world(const FactorGraph& graph, const Registry& registry, EpisodeEndRule episode_end);
 
+/// What the test episodes of one update give: their returns, undiscounted and discounted, and each
+/// episode's undiscounted return divided by its length (its reward per step).
+struct TestReturns {
+  MeanCi undiscounted, discounted, per_step;
+};
+
 /// Test episodes of a frozen agent (not added to any data): `protocol.test_episodes` episodes of
 /// at most `protocol.episode_cap` steps with `protocol.test_act`, each from the agent as it is
 /// now; episode e draws from make_rng(base, {e}).
-void test_agent(const SampleAgent& agent, const World& world, const Protocol& protocol, std::uint64_t base,
-                MeanCi& undiscounted, MeanCi& discounted);
+TestReturns test_agent(const SampleAgent& agent, const World& world, const Protocol& protocol, std::uint64_t base);
 
 /// Whether the approach acts with its controller samples (`act_with = policies`).
 bool acts_with_policies(const InferenceProgram& program);

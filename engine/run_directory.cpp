@@ -257,11 +257,13 @@ void RunDirectory::write_run_json(const std::string& status, const std::string& 
 std::string RunDirectory::curves_csv(const std::vector<UpdateRecord>& rows) {
   std::string out =
       "trial,update,n,expert_steps,expert_episodes,test_return_mean,test_return_ci95,test_discounted_mean,"
-      "test_discounted_ci95,test_episodes,training_reward,samples,ess,mh_acceptance,world_states,policy_nodes,fallbacks\n";
+      "test_discounted_ci95,test_per_step_mean,test_per_step_ci95,test_episodes,training_reward,samples,ess,mh_acceptance,"
+      "world_states,policy_nodes,fallbacks\n";
   for (const UpdateRecord& r : rows)
-    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.trial, r.update, r.n, r.expert_steps,
+    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.trial, r.update, r.n, r.expert_steps,
                        r.expert_episodes, num(r.test_return.mean), num(r.test_return.ci95), num(r.test_discounted.mean),
-                       num(r.test_discounted.ci95), r.test_return.n, num(r.cumulative_reward), r.samples, num(r.ess),
+                       num(r.test_discounted.ci95), num(r.test_per_step.mean), num(r.test_per_step.ci95), r.test_return.n,
+                       num(r.cumulative_reward), r.samples, num(r.ess),
                        r.mh_acceptance < 0 ? std::string() : num(r.mh_acceptance),
                        r.world_states < 0 ? std::string() : num(r.world_states),
                        r.policy_nodes < 0 ? std::string() : num(r.policy_nodes), r.fallbacks);
@@ -311,34 +313,55 @@ double reference_curve_area(const TrialRecord& trial, const ReferenceRecord& ref
   return static_cast<double>(trial.updates.size()) * reference.test_return.mean;
 }
 
+double per_step_curve_area(const TrialRecord& trial) {
+  double area = 0;
+  long long before = 0;
+  for (const UpdateRecord& u : trial.updates) {
+    area += u.test_per_step.mean * static_cast<double>(u.n - before);
+    before = u.n;
+  }
+  return area;
+}
+
+double reference_per_step_area(const TrialRecord& trial, const ReferenceRecord& reference) {
+  return trial.updates.empty() ? 0.0 : reference.test_per_step.mean * static_cast<double>(trial.updates.back().n);
+}
+
 nlohmann::json RunDirectory::summary_json(const RunInfo& info, const std::vector<TrialRecord>& trials) {
-  // Per policy (the agent, random, the true model's plan): cumulative, training and final reward.
+  // Per policy (the agent, random, the true model's plan): cumulative, training and final reward,
+  // and the cumulative and final reward per step.
   struct Columns {
-    std::vector<double> cumulative, training, final_reward;
-    nlohmann::json add(double c, double t, double f) {
+    std::vector<double> cumulative, training, final_reward, cumulative_per_step, final_per_step;
+    nlohmann::json add(double c, double t, double f, double cs, double fs) {
       cumulative.push_back(c);
       training.push_back(t);
       final_reward.push_back(f);
-      return {{"cumulative_reward", c}, {"training_reward", t}, {"final_reward", f}};
+      cumulative_per_step.push_back(cs);
+      final_per_step.push_back(fs);
+      return {{"cumulative_reward", c}, {"training_reward", t}, {"final_reward", f}, {"cumulative_per_step", cs}, {"final_per_step", fs}};
     }
     nlohmann::json stats() const {
       return {{"cumulative_reward", to_json(MeanCi::of(cumulative))},
               {"training_reward", to_json(MeanCi::of(training))},
-              {"final_reward", to_json(MeanCi::of(final_reward))}};
+              {"final_reward", to_json(MeanCi::of(final_reward))},
+              {"cumulative_per_step", to_json(MeanCi::of(cumulative_per_step))},
+              {"final_per_step", to_json(MeanCi::of(final_per_step))}};
     }
   } agent, random, true_model;
   nlohmann::json per = nlohmann::json::array();
   for (const TrialRecord& t : trials) {
-    nlohmann::json row = agent.add(test_curve_area(t), t.cumulative_reward, t.final_reward());
+    nlohmann::json row = agent.add(test_curve_area(t), t.cumulative_reward, t.final_reward(), per_step_curve_area(t), t.final_per_step());
     row["trial"] = t.trial;
     row["updates"] = t.updates.size();
     row["agent_steps"] = t.agent_steps;
     row["agent_episodes"] = t.agent_episodes;
     row["expert_steps"] = t.expert_steps;
     row["expert_episodes"] = t.expert_episodes;
-    row["random"] = random.add(reference_curve_area(t, t.random), t.random.cumulative_reward, t.random.test_return.mean);
-    row["true_model"] =
-        true_model.add(reference_curve_area(t, t.true_model), t.true_model.cumulative_reward, t.true_model.test_return.mean);
+    row["random"] = random.add(reference_curve_area(t, t.random), t.random.cumulative_reward, t.random.test_return.mean,
+                               reference_per_step_area(t, t.random), t.random.test_per_step.mean);
+    row["true_model"] = true_model.add(reference_curve_area(t, t.true_model), t.true_model.cumulative_reward,
+                                       t.true_model.test_return.mean, reference_per_step_area(t, t.true_model),
+                                       t.true_model.test_per_step.mean);
     per.push_back(std::move(row));
   }
   nlohmann::json j = {{"format", "ppi-summary"},

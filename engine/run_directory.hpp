@@ -128,6 +128,13 @@ double test_curve_area(const TrialRecord& trial);
 /// The same for one of the trial's reference policies (random, the true model's plan): they do not
 /// learn, so their test curve is flat at their test mean over the trial's updates.
 double reference_curve_area(const TrialRecord& trial, const ReferenceRecord& reference);
+/// The per-step reading of the cumulative reward: the per-step test reward of each update counted
+/// for every interaction since the update before it (Σ_k rate_k · (n_k − n_{k−1})), the area under
+/// the learning curve drawn over interactions. NaN when an update did not record the rate.
+double per_step_curve_area(const TrialRecord& trial);
+/// The same for a reference policy: its per-step test reward times the trial's interactions at its
+/// last update.
+double reference_per_step_area(const TrialRecord& trial, const ReferenceRecord& reference);
 
 /// The default run directory: runs/<spec file stem>-<local time YYYYmmdd-HHMMSS>.
 std::filesystem::path default_run_directory(const std::string& spec_path);

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <functional>
 #include <set>
+#include <tuple>
 
 #include "runtime/text.hpp"
 
@@ -80,7 +81,7 @@ std::string ResultsTable::best(const std::map<std::string, TableCell>& line, con
 
 ResultsTable build_table(const std::vector<RunRecord>& runs) {
   ResultsTable t;
-  std::map<std::string, std::map<std::string, std::vector<double>>> cum, train, fin;
+  std::map<std::string, std::map<std::string, std::vector<double>>> cum, train, fin, cum_step, fin_step;
   // Reference trials keyed by (seed, trial) so runs sharing a seed count them once.
   std::map<std::string, std::map<std::pair<std::uint64_t, int>, TrialOutcome>> refs;
   std::set<std::string> approaches;
@@ -92,6 +93,8 @@ ResultsTable build_table(const std::vector<RunRecord>& runs) {
       cum[p][r.column()].push_back(o.cumulative);
       train[p][r.column()].push_back(o.training);
       fin[p][r.column()].push_back(o.final_reward);
+      cum_step[p][r.column()].push_back(o.cumulative_per_step);
+      fin_step[p][r.column()].push_back(o.final_per_step);
       refs[p][{r.seed, o.trial}] = o;
     }
     for (const std::string& m : r.missing()) t.notes.push_back(fmt::format("{} ({} on {}): {}", r.dir.string(), ResultsTable::heading(r.column()), p, m));
@@ -111,14 +114,22 @@ ResultsTable build_table(const std::vector<RunRecord>& runs) {
       if (const TableCell c = cell_of(v); c.present) t.cumulative[p][a] = c;
     for (const auto& [a, v] : train[p]) t.training[p][a] = cell_of(v);
     for (const auto& [a, v] : fin[p]) t.final_reward[p][a] = cell_of(v);
-    std::vector<double> rc, rt, rf, tc, tt, tf;
+    for (const auto& [a, v] : cum_step[p])
+      if (const TableCell c = cell_of(v); c.present) t.cumulative_per_step[p][a] = c;
+    for (const auto& [a, v] : fin_step[p])
+      if (const TableCell c = cell_of(v); c.present) t.final_per_step[p][a] = c;
+    std::vector<double> rc, rt, rf, rcs, rfs, tc, tt, tf, tcs, tfs;
     for (const auto& [k, o] : refs[p]) {
       rc.push_back(o.random_cumulative);
       rt.push_back(o.random_training);
       rf.push_back(o.random_final);
+      rcs.push_back(o.random_cumulative_per_step);
+      rfs.push_back(o.random_final_per_step);
       tc.push_back(o.true_cumulative);
       tt.push_back(o.true_training);
       tf.push_back(o.true_final);
+      tcs.push_back(o.true_cumulative_per_step);
+      tfs.push_back(o.true_final_per_step);
     }
     if (!rc.empty()) {
       if (const TableCell c = cell_of(rc); c.present) t.cumulative[p]["random"] = c;
@@ -127,6 +138,10 @@ ResultsTable build_table(const std::vector<RunRecord>& runs) {
       if (const TableCell c = cell_of(tc); c.present) t.cumulative[p]["true_model"] = c;
       t.training[p]["true_model"] = cell_of(tt);
       t.final_reward[p]["true_model"] = cell_of(tf);
+      for (const auto& [column, cs, fs] : {std::tuple{"random", &rcs, &rfs}, std::tuple{"true_model", &tcs, &tfs}}) {
+        if (const TableCell c = cell_of(*cs); c.present) t.cumulative_per_step[p][column] = c;
+        if (const TableCell c = cell_of(*fs); c.present) t.final_per_step[p][column] = c;
+      }
     }
   }
   return t;
@@ -144,8 +159,11 @@ struct LineFormat {
 
 std::string ResultsTable::lines(const LineFormat& f) const {
   using Metric = std::map<std::string, std::map<std::string, TableCell>>;
-  const std::vector<std::pair<const Metric*, std::string>> metrics = {
-      {&cumulative, "cumulative"}, {&training, "training reward"}, {&final_reward, "final"}};
+  const std::vector<std::pair<const Metric*, std::string>> metrics = {{&cumulative, "cumulative"},
+                                                                      {&training, "training reward"},
+                                                                      {&final_reward, "final"},
+                                                                      {&cumulative_per_step, "cumulative per step"},
+                                                                      {&final_per_step, "final per step"}};
   std::string out;
   const std::map<std::string, TableCell> none;
   const auto line_of = [&](const Metric& metric, const std::string& p) -> const std::map<std::string, TableCell>& {
@@ -155,6 +173,9 @@ std::string ResultsTable::lines(const LineFormat& f) const {
   for (const std::string& p : problems)
     for (const auto& [metric, label] : metrics) {
       const auto& line = line_of(*metric, p);
+      // The per-step lines only where some run recorded the rate (run directories written without it have none).
+      const bool optional = metric == &cumulative_per_step || metric == &final_per_step;
+      if (optional && std::none_of(line.begin(), line.end(), [](const auto& c) { return c.second.present; })) continue;
       const std::string top = best(line, columns);
       // Every complete trial has a final reward: the trial counts come from that line.
       out += metric == &cumulative ? f.first(p, trial_counts(line_of(final_reward, p), columns)) : f.next(p, label);

@@ -25,8 +25,9 @@ struct TableCell {
 struct ResultsTable {
   std::vector<std::string> problems;  ///< in the order first seen
   std::vector<std::string> columns;   ///< approach keys, then "random", "true_model"
-  /// [problem][column]: cumulative (area under the test curve), training and final reward.
-  std::map<std::string, std::map<std::string, TableCell>> cumulative, training, final_reward;
+  /// [problem][column]: cumulative (area under the test curve), training and final reward; the
+  /// cumulative and final reward per step (lines shown only where some run recorded them).
+  std::map<std::string, std::map<std::string, TableCell>> cumulative, training, final_reward, cumulative_per_step, final_per_step;
   std::vector<std::string> notes;  ///< what did not finish, per run
 
   /// The column's heading: "iPOMDP", "App. 1", …, "random", "true model".
@@ -53,8 +54,10 @@ inline constexpr std::string_view kTableFootnote =
     "are references, not ranked). Cumulative reward, the paper's Table 1 column: the area under the test curve, the mean "
     "undiscounted test return summed over a trial's updates (a reference policy does not learn: its test mean times the "
     "trial's updates). Training reward: the agent's own rewards summed over its training interactions. Final reward: the "
-    "mean undiscounted return of the test episodes after the last update. The design choices behind these numbers are "
-    "listed in ppi's docs/choices.md.";
+    "mean undiscounted return of the test episodes after the last update. Per step: each test episode's return divided "
+    "by its length, averaged over the test episodes; its cumulative line counts each update's rate for every interaction "
+    "since the update before (the area under the per-step curve drawn over interactions). The design choices behind "
+    "these numbers are listed in ppi's docs/choices.md.";
 
 /// "-3291 ± 738", "3.46 ± 1.85": three significant digits of the larger of the mean and the CI,
 /// both to the same place (the mean alone with one trial); `pm` separates them.

@@ -28,6 +28,13 @@ double number(const std::map<std::string, std::string>& row, const std::string& 
   }
 }
 
+/// A summary.json number a run directory may lack (written before ppi recorded it) or hold as
+/// null (NaN): NaN then.
+double optional_number(const nlohmann::json& j, const char* key) {
+  if (!j.contains(key) || j.at(key).is_null()) return std::numeric_limits<double>::quiet_NaN();
+  return j.at(key).get<double>();
+}
+
 }  // namespace
 
 std::vector<std::map<std::string, std::string>> read_csv_rows(const std::string& text, const std::string& name) {
@@ -155,6 +162,8 @@ RunRecord read_run(const fs::path& dir) {
       c.expert_steps = static_cast<long long>(number(row, "expert_steps", where, 0));
       c.test_return = number(row, "test_return_mean", where);
       c.test_return_ci95 = number(row, "test_return_ci95", where, 0);
+      c.test_per_step = number(row, "test_per_step_mean", where);
+      c.test_per_step_ci95 = number(row, "test_per_step_ci95", where);
       // Run directories whose summary.json is version 1 call the column cumulative_reward.
       c.training_reward = row.count("training_reward") ? number(row, "training_reward", where)
                                                         : number(row, "cumulative_reward", where);
@@ -180,6 +189,12 @@ RunRecord read_run(const fs::path& dir) {
         o.final_reward = t.at("final_reward").get<double>();
         o.random_final = t.at("random").at("final_reward").get<double>();
         o.true_final = t.at("true_model").at("final_reward").get<double>();
+        o.cumulative_per_step = optional_number(t, "cumulative_per_step");
+        o.final_per_step = optional_number(t, "final_per_step");
+        o.random_cumulative_per_step = optional_number(t.at("random"), "cumulative_per_step");
+        o.random_final_per_step = optional_number(t.at("random"), "final_per_step");
+        o.true_cumulative_per_step = optional_number(t.at("true_model"), "cumulative_per_step");
+        o.true_final_per_step = optional_number(t.at("true_model"), "final_per_step");
         if (t.contains("training_reward")) {
           o.cumulative = t.at("cumulative_reward").get<double>();
           o.training = t.at("training_reward").get<double>();

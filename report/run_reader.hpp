@@ -4,6 +4,7 @@
 // traces. A run that was interrupted reads as what it finished; a torn last line of a trace
 // (a process killed mid-append) is skipped.
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -17,6 +18,7 @@ struct CurvePoint {
   int trial = 0, update = 0;
   long long n = 0, expert_steps = 0;
   double test_return = 0, test_return_ci95 = 0;
+  double test_per_step = 0, test_per_step_ci95 = 0;  ///< NaN: a run directory without the column
   double training_reward = 0;  ///< the agent's training rewards so far
   int samples = 0;
   double ess = 0;
@@ -26,12 +28,17 @@ struct CurvePoint {
 /// A complete trial's numbers of Table 1, and its reference policies'. Cumulative: the area under
 /// the test curve (the sum over updates of the mean test return; NaN when neither summary.json nor
 /// curves.csv gives it). Training: the rewards of the N training interactions summed. Final: the
-/// test mean after the last update.
+/// test mean after the last update. Per step (NaN in a run directory written without them): the
+/// cumulative and final reward with each test episode's return divided by its length, the
+/// cumulative one counting each update's rate for the interactions since the update before.
 struct TrialOutcome {
+  static constexpr double kUnknown = std::numeric_limits<double>::quiet_NaN();
   int trial = 0;
-  double cumulative = 0, training = 0, final_reward = 0;
+  double cumulative = 0, training = 0, final_reward = 0, cumulative_per_step = kUnknown, final_per_step = kUnknown;
   double random_cumulative = 0, random_training = 0, random_final = 0;
+  double random_cumulative_per_step = kUnknown, random_final_per_step = kUnknown;
   double true_cumulative = 0, true_training = 0, true_final = 0;
+  double true_cumulative_per_step = kUnknown, true_final_per_step = kUnknown;
 };
 
 /// Everything a report needs from one run directory.

@@ -225,6 +225,30 @@ TEST_CASE("experiment: the protocol counts interactions, updates and expert step
   }
 }
 
+TEST_CASE("experiment: the per-step test reward is each test episode's return over its length", "[experiment]") {
+  const Registry& registry = default_registry();
+  SECTION("network: episodes never end before the cap, so the rate is the return over the cap") {
+    Compiled c = compile("n.ppl", registry, {}, "environment n = network;\ninfer ipomdp;\n");
+    const TrialRecord t = run_experiment(c.graph, c.program, registry, {}).trials.at(0);
+    REQUIRE(!t.updates.empty());
+    for (const UpdateRecord& u : t.updates) {
+      CHECK(u.test_per_step.mean == Approx(u.test_return.mean / 20));
+      CHECK(u.test_per_step.n == 3);
+    }
+    CHECK(t.random.test_per_step.mean == Approx(t.random.test_return.mean / 20));
+    CHECK(t.true_model.test_per_step.mean == Approx(t.true_model.test_return.mean / 20));
+  }
+  SECTION("tiger: episodes end at the task, so the rate lies between the rewards' extremes and is not return / cap") {
+    Compiled c = compile("t.ppl", registry, {"experiment.test_episodes=20"}, "environment t = tiger;\ninfer ipomdp;\n");
+    const TrialRecord t = run_experiment(c.graph, c.program, registry, {}).trials.at(0);
+    const ReferenceRecord& plan = t.true_model;
+    CHECK(plan.test_per_step.mean >= -100);
+    CHECK(plan.test_per_step.mean <= 10);
+    // The true model's plan listens a few times and opens: its episodes are shorter than the cap.
+    CHECK(plan.test_per_step.mean != Approx(plan.test_return.mean / 20));
+  }
+}
+
 TEST_CASE("experiment: with no expert data the policy samples are draws from the policy prior", "[experiment]") {
   // Without demonstrations the iFSC posterior is its prior: approach #2 weighs the world models by
   // controllers drawn from g_π (several nodes, not one uniform node), and approach #3's f_M(π)

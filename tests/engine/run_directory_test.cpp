@@ -67,5 +67,31 @@ TEST_CASE("curves.csv names the running sum of the agent's rewards the training 
   const TrialRecord t = trial_with_three_updates();
   const std::string csv = RunDirectory::curves_csv(t.updates);
   CHECK_THAT(csv, Catch::Contains(",test_episodes,training_reward,samples,"));
-  CHECK_THAT(csv, Catch::Contains("\n1,3,300,0,0,10,2,0,0,5,-900,"));
+  CHECK_THAT(csv, Catch::Contains("\n1,3,300,0,0,10,2,0,0,0,0,5,-900,"));
+}
+
+TEST_CASE("the per-step cumulative reward counts each update's per-step test reward for the interactions before it", "[engine]") {
+  TrialRecord t;
+  const std::vector<std::pair<long long, double>> updates = {{100, -2.0}, {250, 0.5}, {300, 1.0}};
+  for (const auto& [n, rate] : updates) {
+    UpdateRecord r;
+    r.n = n;
+    r.test_per_step = {rate, 0.1, 5};
+    t.updates.push_back(r);
+  }
+  t.random.test_per_step = {-3, 0.2, 5};
+  // -2·100 + 0.5·150 + 1·50
+  CHECK(per_step_curve_area(t) == Approx(-75));
+  CHECK(t.final_per_step() == Approx(1.0));
+  // A reference does not learn: its rate over all 300 interactions.
+  CHECK(reference_per_step_area(t, t.random) == Approx(-900));
+  CHECK(per_step_curve_area(TrialRecord{}) == 0);
+  CHECK(reference_per_step_area(TrialRecord{}, t.random) == 0);
+
+  RunInfo info;
+  const nlohmann::json s = RunDirectory::summary_json(info, {t});
+  CHECK(s["per_trial"][0]["cumulative_per_step"].get<double>() == Approx(-75));
+  CHECK(s["per_trial"][0]["final_per_step"].get<double>() == Approx(1.0));
+  CHECK(s["per_trial"][0]["random"]["cumulative_per_step"].get<double>() == Approx(-900));
+  CHECK(s["agent"]["final_per_step"]["mean"].get<double>() == Approx(1.0));
 }

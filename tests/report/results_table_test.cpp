@@ -133,3 +133,20 @@ TEST_CASE("mean ± CI shows three significant digits", "[report]") {
   CHECK(format_mean_ci({0.123456, 0.01, 5}) == "0.123 ± 0.010");
   CHECK(format_mean_ci({7.25, 0, 1}) == "7.25");
 }
+
+TEST_CASE("Table 1 adds the per-step lines only where some run recorded them", "[report]") {
+  RunRecord with = run("joint", "tiger()", 1, {-200, -100}, {3, 4});
+  for (TrialOutcome& o : with.complete) {
+    o.cumulative_per_step = 0.5 * o.cumulative;
+    o.final_per_step = 0.25 * o.final_reward;
+    o.random_cumulative_per_step = -900;
+    o.random_final_per_step = -3;
+  }
+  CHECK_THAT(build_table({with}).markdown(), Catch::Contains("| | | final | **3.50 ± 6.35** | -50.0 ± 0.0 | 8.50 ± 6.35 |\n"
+                                                            "| | | cumulative per step | **-75 ± 318** | -900 ± 0 | — |\n"
+                                                            "| | | final per step | **0.88 ± 1.59** | -3.00 ± 0.00 | — |\n"));
+  // network's run has no per-step numbers: its row has the three lines only.
+  const std::string md = build_table({with, run("ipomdp", "network()", 1, {10, 20}, {1, 2})}).markdown();
+  CHECK_THAT(md, Catch::Contains("| network | 2 | cumulative |"));
+  CHECK(md.find("per step", md.find("| network |")) == std::string::npos);
+}
