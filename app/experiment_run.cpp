@@ -24,6 +24,7 @@
 #include "report/report.hpp"
 #include "runtime/diagnostic.hpp"
 #include "runtime/output.hpp"
+#include "runtime/timing.hpp"
 
 namespace ppi::cli {
 
@@ -69,9 +70,7 @@ lang::Compilation compile_recorded_spec(const ResumableRun& run, const SpecFlags
 
 namespace {
 
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
+using timing::seconds_since;
 
 std::string who_of(const RunRequest& rq) { return rq.cell.empty() ? "ppi infer" : fmt::format("ppi sweep: {}", rq.cell); }
 

@@ -290,7 +290,7 @@ Action add_posterior_command(CLI::App& app, const GlobalOptions& g) {
       say(g, fmt::format("schedule     {} chains × ({} burn-in + {} samples × thin {}) sweeps, seed {}\n", o->chains,
                          o->burnin, o->samples, o->thin, g.seed));
       say(g, "\n" + format_summary_table(rows) + "\n");
-      // The chains' agreement on the log likelihood (rows[1]): issue 10's criterion, R̂ < 1.05.
+      // The chains' agreement on the log likelihood (rows[1]): R̂ < 1.05 (kAgreeingRhat).
       if (const SummaryRow& ll = rows[1]; chains_disagree(ll))
         say(g, fmt::format("warning      the chains disagree on the log likelihood (R_hat {:.2f} >= {:.2f}): some have not reached "
                            "the posterior yet; run longer (--burnin: the world-model chains of docs/results/posterior.md "

@@ -1,5 +1,5 @@
 // `ppi score MODEL... --histories FILE`: how well world models predict held-out histories, the
-// measure of a posterior a user trusts (issue 10): the per-step log p(o | a) of the held-out
+// measure of a posterior a user trusts: the per-step log p(o | a) of the held-out
 // observations given their actions, under each model, under the samples' mixture (the posterior
 // predictive), under the true model, and under a one-state model fitted to the training data; the
 // share of the gap between the one-state model and the truth that the samples recover. With

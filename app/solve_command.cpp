@@ -15,6 +15,7 @@
 #include "runtime/rng.hpp"
 #include "stdlib/policy_graph_file.hpp"
 #include "stdlib/problem_source.hpp"
+#include "runtime/timing.hpp"
 
 namespace ppi::cli {
 namespace {
@@ -26,9 +27,7 @@ struct SolveOptions {
   int steps = 100;
 };
 
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
+using timing::seconds_since;
 
 std::string pbvi_value_label(int backups) {
   return fmt::format("V_Γ(b0), the value of the {}-backup vector set (a lower bound on the {}-step optimum, "

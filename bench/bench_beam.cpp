@@ -19,7 +19,7 @@
 #include <string>
 #include <vector>
 
-#include "bench/thread_clock.hpp"
+#include "runtime/timing.hpp"
 #include "inference/beam_sampler.hpp"
 #include "inference/iohmm_data.hpp"
 #include "runtime/pomdp.hpp"

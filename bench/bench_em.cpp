@@ -18,6 +18,7 @@
 #include "inference/em.hpp"
 #include "runtime/simulator.hpp"
 #include "stdlib/domains/tiger.hpp"
+#include "runtime/timing.hpp"
 
 using namespace ppi;
 
@@ -25,7 +26,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+using timing::seconds_since;
 
 // ---- data --------------------------------------------------------------------------------------
 

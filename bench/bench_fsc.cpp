@@ -23,6 +23,7 @@
 #include "runtime/fsc.hpp"
 #include "stdlib/cassandra.hpp"
 #include "stdlib/domains/tiger.hpp"
+#include "runtime/timing.hpp"
 
 using namespace ppi;
 
@@ -30,7 +31,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+using timing::seconds_since;
 
 // Best of `reps` runs (the least disturbed by other load), in seconds.
 double best_of(int reps, const std::function<void()>& fn) {

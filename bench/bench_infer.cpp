@@ -33,7 +33,7 @@
 #include <string>
 #include <vector>
 
-#include "bench/thread_clock.hpp"
+#include "runtime/timing.hpp"
 #include "engine/executor.hpp"
 #include "engine/experiment.hpp"
 #include "engine/expert.hpp"

@@ -33,7 +33,7 @@
 #include <string>
 #include <vector>
 
-#include "bench/thread_clock.hpp"
+#include "runtime/timing.hpp"
 #include "inference/planning/alpha_vectors.hpp"
 #include "inference/planning/belief_set.hpp"
 #include "inference/planning/pbvi.hpp"
@@ -44,7 +44,7 @@ using namespace ppi;
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+using timing::seconds_since;
 
 // ------------------------------------------------------------------------------------------
 // NAIVE REFERENCE: the textbook PBVI backup (Pineau, Gordon & Thrun 2003), one belief at a time with

@@ -1,4 +1,4 @@
-// Benchmark: posterior quality of the iPOMDP world model (issue 10, "Posterior quality").
+// Benchmark: posterior quality of the iPOMDP world model.
 //
 // The experiment of the issue's table, for every problem and every sampler VARIANT side by side,
 // with the data and the scores made by the ppi executable of the same build:
@@ -173,7 +173,7 @@ void add_run(VariantRun& out, const Setup& s, const RunResult& run, int burn_in,
   }
 }
 
-/// Warm start (issue 10): each chain first runs the full schedule on the first half of the
+/// Warm start: each chain first runs the full schedule on the first half of the
 /// training episodes (the update before), then continues on all of them (PriorKernel::resume) with
 /// `burn_in` sweeps before the same 50 × 10 samples. Only the second run is timed and traced:
 /// it is what an update costs. Chains run one after another (the timing is process CPU).

@@ -1,5 +1,4 @@
-// Benchmark: PBVI on the small models the agent meets (issue 9, "Small models are the inner
-// loop"). At every update the agent solves 50 sampled world models with PBVI, 500 beliefs × 25
+// Benchmark: PBVI on the small models the agent meets, the inner loop of an update. At every update the agent solves 50 sampled world models with PBVI, 500 beliefs × 25
 // backups (Γ_0 = R̄ + 24 backups); experts are planned on the true problems.
 //
 // The models are drawn here the way the agent draws them: random-policy histories of a true
@@ -33,7 +32,7 @@
 #include <string>
 #include <vector>
 
-#include "bench/thread_clock.hpp"
+#include "runtime/timing.hpp"
 #include "inference/chains.hpp"
 #include "inference/planning/alpha_vectors.hpp"
 #include "inference/planning/belief_set.hpp"

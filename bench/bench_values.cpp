@@ -2,7 +2,7 @@
 // measured value, our PBVI (the paper's 500 beliefs × 25 backups, and run to convergence) and BPI
 // values at b0, beside the reference. Prints a Markdown table (docs/results/planners.md).
 //
-// Then the choices that change PBVI's policy, judged by what they give (issue 9): for every
+// Then the choices that change PBVI's policy, judged by what they give: for every
 // problem and every configuration (belief expansion farthest / ssea, vector pruning), PBVI
 // 500 × 25 from --seeds belief-set seeds; each policy's greedy (alpha argmax) discounted return
 // is simulated over --episodes episodes of 100 steps, seed i's episodes on the same streams for
@@ -23,7 +23,7 @@
 #include <string>
 #include <vector>
 
-#include "bench/thread_clock.hpp"
+#include "runtime/timing.hpp"
 #include "inference/planning/planner.hpp"
 #include "runtime/evaluation.hpp"
 #include "stdlib/problem_source.hpp"
@@ -37,7 +37,7 @@ struct Reference {
   int bpi_nodes;          // BPI node cap (0: skip BPI, too large for a table run)
 };
 
-// From ../shared/problems/reference-values.md §0 and §1 (values of these exact files).
+// The problem set's published reference values of these exact files (its reference-values.md, §0 and §1).
 const std::vector<Reference> kReferences = {
     {"tiger.95.POMDP", "19.37", "exact (pomdp-solve, SARSOP)", 20},
     {"tiger.aaai.POMDP", "1.9334", "exact (belief grid; R pomdp)", 20},

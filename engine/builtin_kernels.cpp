@@ -10,6 +10,7 @@
 #include "engine/greedy.hpp"
 #include "engine/model_tracker.hpp"
 #include "inference/coupling.hpp"
+#include "inference/distributions.hpp"
 #include "inference/em.hpp"
 #include "inference/ifsc_posterior.hpp"
 #include "inference/planning/bpi.hpp"
@@ -17,17 +18,6 @@
 
 namespace ppi {
 namespace {
-
-constexpr double kNegInf = -std::numeric_limits<double>::infinity();
-
-double log_sum_exp(const std::vector<double>& x) {
-  double top = kNegInf;
-  for (double v : x) top = std::max(top, v);
-  if (!std::isfinite(top)) return top;
-  double s = 0;
-  for (double v : x) s += std::exp(v - top);
-  return top + std::log(s);
-}
 
 int uniform_index(Rng& rng, std::size_t n) {
   return std::min(static_cast<int>(uniform01(rng) * static_cast<double>(n)), static_cast<int>(n) - 1);
@@ -109,7 +99,7 @@ class WeightValue : public Kernel {
     std::vector<double> terms;
     terms.reserve(policies_.size());
     for (const auto& pi : policies_) terms.push_back(a * fsc_value(pi->fsc, s.world->pomdp));
-    return log_sum_exp(terms);
+    return dist::log_sum_exp(terms);
   }
 
  private:

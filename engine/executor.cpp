@@ -11,18 +11,12 @@
 #include "inference/planning/plan_chain.hpp"
 #include "runtime/parallel.hpp"
 #include "runtime/rng.hpp"
+#include "runtime/timing.hpp"
 
 namespace ppi {
 namespace {
 
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-long long setting(const ResolvedCall& c, std::string_view name, long long fallback) {
-  const Argument* a = c.find(name);
-  return a && a->value.type == Value::Type::integer ? a->value.integer : fallback;
-}
+using timing::seconds_since;
 
 /// A step's kernel, built through the registry: a prior's posterior sampler becomes a prior step
 /// that draws the variable the step updates; every other kernel comes from its own factory.
@@ -138,8 +132,8 @@ InferenceResult run_inference(const InferenceProgram& program, const FactorGraph
     if (f.entry) f.entry = size_to_environment(*f.entry, registry, inputs->true_states);
 
   const ResolvedCall& s = program.settings;
-  const long long burnin = setting(s, "burnin", 0), samples = setting(s, "samples", 1), thin = std::max(1LL, setting(s, "thin", 1));
-  const long long pool = setting(s, "pool", samples);
+  const long long burnin = s.integer_or("burnin", 0), samples = s.integer_or("samples", 1), thin = std::max(1LL, s.integer_or("thin", 1));
+  const long long pool = s.integer_or("pool", samples);
   const long long sweeps_total = burnin + samples * thin;
   const GraphFactor* coupling = graph.factor(FactorRole::coupling);
   const auto lookup = [&](std::string_view name) { return graph.schedule(name); };

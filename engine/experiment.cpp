@@ -15,13 +15,12 @@
 #include "runtime/diagnostic.hpp"
 #include "runtime/parallel.hpp"
 #include "runtime/simulator.hpp"
+#include "runtime/timing.hpp"
 
 namespace ppi {
 namespace {
 
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
+using timing::seconds_since;
 
 Formula formula_of(const Value& v) { return v.type == Value::Type::formula ? *v.formula : Formula::constant(v.number()); }
 

@@ -13,11 +13,6 @@ namespace {
 std::size_t width(std::string_view s) { return text::display_width(s); }
 std::string pad(std::string_view s, std::size_t w) { return text::pad_right(s, w); }
 
-long long setting(const ResolvedCall& c, std::string_view name, long long fallback) {
-  const Argument* a = c.find(name);
-  return a && a->value.type == Value::Type::integer ? a->value.integer : fallback;
-}
-
 std::string join(const std::vector<std::string>& v) {
   std::string out;
   for (std::size_t i = 0; i < v.size(); ++i) out += fmt::format("{}{}", i ? ", " : "", v[i]);
@@ -41,14 +36,14 @@ ProgramBuild build_inference_program(const FactorGraph& graph, const Registry& r
   }
   const ApproachRules& rules = approach->approach;
   const ResolvedCall& s = graph.inference;
-  const long long burnin = setting(s, "burnin", 0), samples = setting(s, "samples", 1), thin = setting(s, "thin", 1);
+  const long long burnin = s.integer_or("burnin", 0), samples = s.integer_or("samples", 1), thin = s.integer_or("thin", 1);
   const long long total = burnin + samples * thin;
 
   InferenceProgram p;
   p.approach = approach->name;
   p.paper = rules.paper;
   p.settings = s;
-  p.chains = setting(s, "chains", 1);
+  p.chains = s.integer_or("chains", 1);
   p.records = rules.records;
   for (const ResolvedCall& c : graph.planners) p.planners.push_back(format_call(c));
 
@@ -72,7 +67,7 @@ ProgramBuild build_inference_program(const FactorGraph& graph, const Registry& r
     phase.repeat = pt.repeat;
     switch (pt.repeat) {
       case PhaseRepeat::pool: {
-        const long long pool = setting(s, "pool", samples);
+        const long long pool = s.integer_or("pool", samples);
         phase.repeats = pool;
         phase.when = fmt::format("before the sweeps, a pool of {} draws: {} burn-in sweeps, then one every {}", pool, burnin, thin);
         break;
@@ -86,7 +81,7 @@ ProgramBuild build_inference_program(const FactorGraph& graph, const Registry& r
         phase.when = fmt::format("for each of the {} recorded samples", samples);
         break;
       case PhaseRepeat::fit: {
-        const long long restarts = setting(s, "restarts", 1), iterations = setting(s, "iterations", 0);
+        const long long restarts = s.integer_or("restarts", 1), iterations = s.integer_or("iterations", 0);
         phase.repeats = restarts;
         phase.when = fmt::format("{} random restart{} of up to {} iterations", restarts, restarts == 1 ? "" : "s", iterations);
         break;

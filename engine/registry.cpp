@@ -207,6 +207,11 @@ long long ResolvedCall::integer(std::string_view name) const {
   return v.type == Value::Type::integer ? v.integer : static_cast<long long>(std::llround(v.number()));
 }
 
+long long ResolvedCall::integer_or(std::string_view name, long long fallback) const {
+  const Argument* a = find(name);
+  return a && a->value.type == Value::Type::integer ? a->value.integer : fallback;
+}
+
 double ResolvedCall::number(std::string_view name) const { return at(name).number(); }
 
 const std::string& ResolvedCall::word(std::string_view name) const { return at(name).text; }

@@ -141,6 +141,9 @@ struct ResolvedCall {
   /// The argument `name`; std::out_of_range names it when absent (a bug: checked calls are complete).
   const Value& at(std::string_view name) const;
   long long integer(std::string_view name) const;
+  /// The integer argument `name`, or `fallback` when the call has no integer argument of that name
+  /// (an approach's settings hold only the settings the approach declares).
+  long long integer_or(std::string_view name, long long fallback) const;
   double number(std::string_view name) const;
   const std::string& word(std::string_view name) const;
   const std::string& text(std::string_view name) const;

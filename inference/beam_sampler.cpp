@@ -719,15 +719,14 @@ void BeamSampler::ffbs(Rng& rng) {
       sup_off_[static_cast<std::size_t>(p) + 1] = static_cast<int>(sup_k_.size());
     }
     if (!ok) {
-#ifndef NDEBUG
-      throw std::logic_error("BeamSampler: forward pass normalised to 0 in episode " + std::to_string(e));
-#else
-      ++stats_.skipped_episodes;  // keep the old path, which is always valid
+      // Underflow of a long episode's forward pass: keep the old path (always valid under the
+      // slices), and count the skip (IterationStats; `ppi posterior` reports it, the tests
+      // require none).
+      ++stats_.skipped_episodes;
       sup_k_.resize(rollback);
       sup_f_.resize(rollback);
       for (int p = p0; p <= p1; ++p) sup_off_[static_cast<std::size_t>(p)] = static_cast<int>(rollback);
       continue;
-#endif
     }
     // Backward sampling.
     path.resize(static_cast<std::size_t>(p1 - p0));

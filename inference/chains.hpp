@@ -1,6 +1,5 @@
 #pragma once
-// Several independent MCMC chains of one sampler, run in parallel (issue 4, "Chains and
-// diagnostics"). Chain c draws from its own stream make_rng(seed, {c}) and writes only its own
+// Several independent MCMC chains of one sampler, run in parallel. Chain c draws from its own stream make_rng(seed, {c}) and writes only its own
 // result slot, so the samples and traces are bit-identical whatever the thread count: threads
 // only decide which chain runs where, never which numbers a chain sees.
 #include <cstdint>

@@ -61,8 +61,8 @@ struct SummaryRow {
 };
 
 SummaryRow summarize(const std::string& name, const ChainDraws& chains);
-/// R̂ (rank-normalised split) at or above which ppi says that chains disagree: issue 10's goal
-/// asks for less on the log likelihood (docs/results/posterior.md).
+/// R̂ (rank-normalised split) at or above which ppi says that chains disagree on the log
+/// likelihood (docs/results/posterior.md).
 constexpr double kAgreeingRhat = 1.05;
 /// The row's R̂ is known and at least kAgreeingRhat.
 inline bool chains_disagree(const SummaryRow& row) { return std::isfinite(row.rhat) && row.rhat >= kAgreeingRhat; }

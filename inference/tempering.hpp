@@ -1,5 +1,5 @@
 #pragma once
-// Parallel tempering for the weak-limit sampler (issue 10): R replicas of a FiniteGibbsChain on
+// Parallel tempering for the weak-limit sampler: R replicas of a FiniteGibbsChain on
 // the same data, replica k targeting the tempered posterior
 //   π_k(S, θ, α0, γ, β) ∝ p(θ, α0, γ, β) p(S | θ) p(Y | S, θ)^{p_k},   1 = p_0 > p_1 > … > p_{R−1} > 0,
 // the powers on a geometric ladder from 1 to `hottest` (only the emission likelihood is tempered,

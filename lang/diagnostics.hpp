@@ -1,5 +1,5 @@
 #pragma once
-// Diagnostics of the spec front end (parser now, checker later). A Diagnostic is data: a span, a
+// Diagnostics of the spec front end (parser and checker). A Diagnostic is data: a span, a
 // message and notes; render() turns it into the clang-style text of runtime/diagnostic.hpp
 //   examples/tiger.ppl:12:18: error: expected ';' after the declaration
 //     environment tiger = pomdp("tiger.95.POMDP")

@@ -7,13 +7,12 @@
 #include "runtime/belief.hpp"
 #include "runtime/diagnostic.hpp"
 #include "runtime/fsc.hpp"
+#include "runtime/timing.hpp"
 
 namespace ppi {
 namespace {
 
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
+using timing::seconds_since;
 
 nlohmann::json qmdp_json(const Eigen::MatrixXd& Q, const Pomdp& pomdp) {
   nlohmann::json rows = nlohmann::json::array();
