@@ -96,6 +96,10 @@ if(PPI_BUILD_TESTS)
   target_sources(ppi_tests PRIVATE ${PROJECT_SOURCE_DIR}/examples/custom_kernel/sticky_dirichlet.cpp)
   target_compile_definitions(ppi_tests PRIVATE PPI_CUSTOM_KERNEL_PLUGIN="$<TARGET_FILE:sticky_dirichlet>")
   add_dependencies(ppi_tests sticky_dirichlet)
+  # The user-planner example: a plugin whose planner runs in `ppi solve` and `ppi infer`.
+  add_subdirectory(examples/custom_planner)
+  target_compile_definitions(ppi_tests PRIVATE PPI_CUSTOM_PLANNER_PLUGIN="$<TARGET_FILE:blind_planner>")
+  add_dependencies(ppi_tests blind_planner)
 endif()
 
 # `cmake --install build --prefix DIR`, then find_package(ppi) with CMAKE_PREFIX_PATH=DIR:

@@ -5,6 +5,8 @@
 #include <optional>
 
 #include "app/command.hpp"
+#include "engine/registry.hpp"
+#include "runtime/diagnostic.hpp"
 #include "inference/planning/bpi.hpp"
 #include "inference/planning/fsc_evaluation.hpp"
 #include "inference/planning/plan_chain.hpp"
@@ -22,10 +24,47 @@ namespace {
 
 struct SolveOptions {
   std::string problem;
-  PlannerSettings planner;
+  std::string planner = "pbvi";
+  SpecFlags flags;  ///< --plugin: planners a plugin registers are solved the same way
+  PbviOptions pbvi;  ///< PBVI's flags (also BPI's start on its own)
+  BpiOptions bpi = default_bpi_options();
+  BpiStart bpi_start = BpiStart::pbvi;
+  bool act_plan = false;
   int episodes = 1000;
   int steps = 100;
 };
+
+/// The planner `--planner` names, through the registry: the flags the user gave that the entry
+/// declares become the call's arguments (the rest keep the entry's defaults). BPI on its own also
+/// takes its start (--start, and PBVI's flags for the policy graph it starts from).
+std::shared_ptr<const Planner> solve_planner(const SolveOptions& o, const CLI::App& app, const Registry& registry) {
+  const Entry* e = registry.find(EntryKind::planner, o.planner);
+  if (!e) {
+    std::string names;
+    for (std::string_view n : registry.names(EntryKind::planner)) names += (names.empty() ? "" : ", ") + std::string(n);
+    throw UsageError(fmt::format("--planner: no planner '{}' (registered: {})", o.planner, names));
+  }
+  const std::vector<std::pair<std::string, Value>> flags = {
+      {"beliefs", Value::of_integer(o.pbvi.beliefs)},
+      {"backups", Value::of_integer(o.pbvi.backups)},
+      {"tolerance", Value::of_real(o.pbvi.tolerance)},
+      {"expansion", Value::of_word(to_string(o.pbvi.expansion))},
+      {"init", Value::of_word(to_string(o.pbvi.init))},
+      {"prune", Value::of_real(o.pbvi.prune)},
+      {"iterations", Value::of_integer(o.bpi.iterations)},
+      {"nodes", Value::of_integer(o.bpi.max_nodes)}};
+  std::vector<std::pair<std::string, Value>> args;
+  for (const auto& [name, value] : flags)
+    if (app.count("--" + name) > 0 && e->param(name)) args.emplace_back(name, value);
+  std::shared_ptr<const Planner> planner = e->make_planner(complete_call(registry, EntryKind::planner, o.planner, args));
+  if (const auto* bpi = dynamic_cast<const BpiPlanner*>(planner.get())) planner = std::make_shared<const BpiPlanner>(bpi->options(), o.bpi_start, o.pbvi);
+  if (o.act_plan) {
+    const auto* pbvi = dynamic_cast<const PbviPlanner*>(planner.get());
+    if (!pbvi) throw UsageError(fmt::format("--act plan carries out PBVI's plans; planner '{}' has none", o.planner));
+    planner = pbvi->carrying_out_plans();
+  }
+  return planner;
+}
 
 using timing::seconds_since;
 
@@ -54,12 +93,13 @@ void add_simulation_flags(CLI::App& app, int& episodes, int& steps) {
 
 Action add_solve_command(CLI::App& app, const GlobalOptions& g) {
   auto o = std::make_shared<SolveOptions>();
-  auto& pbvi = o->planner.pbvi;
-  auto& bpi = o->planner.bpi;
+  auto& pbvi = o->pbvi;
+  auto& bpi = o->bpi;
   app.add_option("problem", o->problem, "A .POMDP file or builtin:NAME (see 'ppi problems')")->required();
-  app.add_option("--planner", o->planner.name, "Planner: pbvi (alpha vectors), bpi (finite-state controller), qmdp")
-      ->check(CLI::IsMember(planner_names()))
+  app.add_option("--planner", o->planner,
+                 "Planner: pbvi (alpha vectors), bpi (finite-state controller), qmdp, or one a --plugin registers")
       ->capture_default_str();
+  add_spec_flags(app, o->flags, false);
   app.add_option("--beliefs", pbvi.beliefs, "PBVI (also BPI's start): number of sampled beliefs")
       ->check(CLI::Range(1, 10000000))
       ->capture_default_str();
@@ -71,12 +111,12 @@ Action add_solve_command(CLI::App& app, const GlobalOptions& g) {
       ->check(finite_non_negative())
       ->capture_default_str();
   app.add_option_function<std::string>(
-         "--expansion", [o](const std::string& name) { o->planner.pbvi.expansion = parse_belief_expansion(name); },
+         "--expansion", [o](const std::string& name) { o->pbvi.expansion = parse_belief_expansion(name); },
          "PBVI: how the belief set grows: farthest (successors >= 0.05 apart in L1, the farthest first) or ssea (Pineau et al. 2003)")
       ->check(CLI::IsMember(belief_expansion_names()))
       ->default_str(to_string(pbvi.expansion));
   app.add_option_function<std::string>(
-         "--init", [o](const std::string& name) { o->planner.pbvi.init = parse_pbvi_init(name); },
+         "--init", [o](const std::string& name) { o->pbvi.init = parse_pbvi_init(name); },
          "PBVI: start from the one-step rewards (reward: the value is the n-step value) or the blind policies' values "
          "(blind: the value is a lower bound on the optimal value)")
       ->check(CLI::IsMember(pbvi_init_names()))
@@ -86,7 +126,7 @@ Action add_solve_command(CLI::App& app, const GlobalOptions& g) {
       ->check(finite_non_negative())
       ->capture_default_str();
   app.add_option_function<std::string>(
-         "--act", [o](const std::string& how) { o->planner.pbvi.record_plan = how == "plan"; },
+         "--act", [o](const std::string& how) { o->act_plan = how == "plan"; },
          "PBVI: how the simulated policy acts: greedy (the action of the best vector at every step) or plan (carry out the "
          "best vector's plan, choosing again when it runs out; as an expert optimal(..., act = plan))")
       ->check(CLI::IsMember({"greedy", "plan"}))
@@ -97,26 +137,27 @@ Action add_solve_command(CLI::App& app, const GlobalOptions& g) {
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
   app.add_option_function<std::string>(
-         "--start", [o](const std::string& s) { o->planner.bpi_start = s == "blind" ? BpiStart::blind : BpiStart::pbvi; },
+         "--start", [o](const std::string& s) { o->bpi_start = s == "blind" ? BpiStart::blind : BpiStart::pbvi; },
          "BPI: start from PBVI's policy graph (pbvi) or from one node repeating the best blind action (blind)")
       ->check(CLI::IsMember({"pbvi", "blind"}))
       ->default_str("pbvi");
   add_simulation_flags(app, o->episodes, o->steps);
 
-  return [o, &g] {
+  return [o, &g, &app] {
     const auto t0 = std::chrono::steady_clock::now();
+    const std::unique_ptr<Registry> registry = load_registry(o->flags);
+    const std::shared_ptr<const Planner> planner = solve_planner(*o, app, *registry);
+    const auto* pbvi_planner = dynamic_cast<const PbviPlanner*>(planner.get());
     const Pomdp pomdp = load_problem(o->problem);
-    PlannerSettings settings = o->planner;
-    settings.pbvi.seed = derive_seed(g.seed, {0});
-    const PlannedPolicy policy = plan(pomdp, settings);
-    const nlohmann::json start = policy.details.value("start", nlohmann::json());
+    const PlannedPolicy policy = planner->plan(pomdp, derive_seed(g.seed, {0}));
+    const nlohmann::json start = policy.details.is_object() ? policy.details.value("start", nlohmann::json()) : nlohmann::json();
 
     // PBVI's policy graph: the controller written beside the vectors, with its exact value (the
     // value of a policy, so a lower bound on the optimal value, which V_Γ(b0) is not).
     const std::string value_kind = policy.value_kind;
     std::optional<PolicyGraph> graph;
     double graph_value = 0;
-    if (settings.name == "pbvi") {
+    if (policy.alpha_vectors) {
       graph = build_policy_graph(pomdp, *policy.alpha_vectors);
       graph_value = evaluate_deterministic({graph->action_of_node, graph->successor, 0}, pomdp).V.row(0).dot(pomdp.start);
     }
@@ -141,7 +182,7 @@ Action add_solve_command(CLI::App& app, const GlobalOptions& g) {
         {"seconds", seconds},
         {"seed", g.seed},
     };
-    j.update(policy.details);
+    if (policy.details.is_object()) j.update(policy.details);
     if (graph)
       j["controller"] = {{"nodes", graph->fsc.num_nodes()}, {"value", graph_value}, {"value_kind", "exact"}};
     std::vector<std::string> written;
@@ -164,8 +205,8 @@ Action add_solve_command(CLI::App& app, const GlobalOptions& g) {
       say(g, fmt::format("problem      {} ({} states, {} actions, {} observations, discount {})\n", o->problem,
                          pomdp.num_states(), pomdp.num_actions(), pomdp.num_observations(), pomdp.discount));
       say(g, fmt::format("planner      {}: {} iterations\n", policy.planner, policy.iterations));
-      if (settings.name == "pbvi") {
-        if (settings.pbvi.init == PbviInit::blind)
+      if (pbvi_planner) {
+        if (pbvi_planner->options().init == PbviInit::blind)
           say(g, fmt::format("value        {:.4f} = V_Γ(b0), a lower bound on the optimal value (Γ_0 = the blind policies' values)\n",
                              policy.value));
         else

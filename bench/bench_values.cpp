@@ -154,23 +154,21 @@ int main(int argc, char** argv) {
   for (const Reference& ref : kReferences) {
     const std::string source = ref.problem.starts_with("builtin:") ? ref.problem : std::string(PPI_PROBLEMS_DIR) + "/" + ref.problem;
     const ppi::Pomdp pomdp = ppi::load_problem(source);
-    ppi::PlannerSettings pbvi;
-    pbvi.pbvi.seed = 1;
+    ppi::PbviOptions pbvi;
     ppi::PlannedPolicy p25, pconv, bpi;
-    const double t25 = cpu_seconds_of([&] { p25 = ppi::plan(pomdp, pbvi); });
-    pbvi.pbvi.backups = converged_backups;
-    pbvi.pbvi.tolerance = 1e-6;
-    pconv = ppi::plan(pomdp, pbvi);
+    const double t25 = cpu_seconds_of([&] { p25 = ppi::PbviPlanner(pbvi).plan(pomdp, 1); });
+    pbvi.backups = converged_backups;
+    pbvi.tolerance = 1e-6;
+    pconv = ppi::PbviPlanner(pbvi).plan(pomdp, 1);
     auto controller = p25.make_controller();
     const ppi::SimulatedReturn sim = ppi::simulate_return(pomdp, *controller, quick ? 200 : 2000, 100, 7);
     std::string bpi_cell = "skipped (size)";
     double tb = 0;
     if (ref.bpi_nodes > 0) {
-      ppi::PlannerSettings s;
-      s.name = "bpi";
-      s.bpi.max_nodes = ref.bpi_nodes;
-      s.bpi.iterations = bpi_iterations;
-      tb = cpu_seconds_of([&] { bpi = ppi::plan(pomdp, s); });
+      ppi::BpiOptions s = ppi::default_bpi_options();
+      s.max_nodes = ref.bpi_nodes;
+      s.iterations = bpi_iterations;
+      tb = cpu_seconds_of([&] { bpi = ppi::BpiPlanner(s).plan(pomdp, 0); });
       bpi_cell = fmt::format("{:.4f} ({}, {})", bpi.value, bpi.size, bpi.iterations);
     }
     fmt::print("| {} | {}/{}/{} | {} | {} | {:.4f} | {:.4f} ({} backups) | {:.3f} ± {:.3f} | {} | {:.2f} / {:.2f} |\n",

@@ -215,7 +215,7 @@ InferenceResult run_inference(const InferenceProgram& program, const FactorGraph
   const auto t_planning = std::chrono::steady_clock::now();
   const int n = static_cast<int>(result.samples.size());
   if ((options.plan_samples || weighs) && !inputs->planners.empty()) {
-    const std::vector<PlannerSettings> chain = options.plan_controllers ? inputs->planners : acting_planners(inputs->planners);
+    const PlanChain chain = options.plan_controllers ? inputs->planners : acting_planners(inputs->planners);
     result.planned.assign(static_cast<std::size_t>(n), nullptr);
     parallel_for(n, options.threads, [&](int i) {
       const RecordedSample& r = result.samples[static_cast<std::size_t>(i)];

@@ -224,7 +224,7 @@ ExperimentResult run_experiment(const FactorGraph& graph, const InferenceProgram
   const World world = make_world(graph, registry, protocol.episode_end);
   const std::uint64_t seed = options.seed;
 
-  std::vector<PlannerSettings> planners;
+  PlanChain planners;
   for (const ResolvedCall& c : graph.planners) {
     const Entry* p = registry.find(EntryKind::planner, c.entry);
     if (!p || !p->make_planner) throw UsageError(fmt::format("planner '{}' cannot plan", c.entry));

@@ -46,10 +46,13 @@ Expert make_expert(const ResolvedCall& call, const Registry& registry, const Pom
     const ResolvedCall& planner_call = call.call("planner");
     const Entry* p = registry.find(EntryKind::planner, planner_call.entry);
     if (!p || !p->make_planner) throw UsageError(fmt::format("the expert's planner '{}' cannot plan", planner_call.entry));
-    PlannerSettings settings = p->make_planner(planner_call);
-    settings.pbvi.seed = seed;
-    settings.pbvi.record_plan = call.word("act") == "plan";  // the checker allows it with PBVI only
-    auto planned = std::make_shared<PlannedPolicy>(plan(world, settings));
+    std::shared_ptr<const Planner> planner = p->make_planner(planner_call);
+    if (call.word("act") == "plan") {
+      const auto* pbvi = dynamic_cast<const PbviPlanner*>(planner.get());
+      if (!pbvi) throw std::logic_error("optimal(act = plan) reached a planner other than PBVI, which the checker refuses");
+      planner = pbvi->carrying_out_plans();
+    }
+    auto planned = std::make_shared<PlannedPolicy>(planner->plan(world, seed));
     out.make_controller = [planned] { return planned->make_controller(); };
     return out;
   }

@@ -29,7 +29,7 @@ struct InferenceInputs {
   Dataset data;               ///< every history so far (agent and expert), in order
   IpomdpProblem problem;      ///< sizes, names, reward symbols, discount of the world
   int true_states = 0;        ///< |S| of the environment (EM's default K = min(25, |S|)); 0: unknown
-  std::vector<PlannerSettings> planners;  ///< plan(M): the spec's `plan` chain
+  PlanChain planners;  ///< plan(M): the spec's `plan` chain
 };
 
 /// A recorded draw of the program: the world model, the expert's policy or both, and its

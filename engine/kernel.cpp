@@ -26,8 +26,8 @@ std::unique_ptr<PriorKernel> KernelContext::posterior_kernel(FactorRole prior) c
 }
 
 BpiOptions KernelContext::bpi() const {
-  for (const PlannerSettings& p : planners)
-    if (p.name == "bpi") return p.bpi;
+  for (const auto& p : planners)
+    if (const auto* b = dynamic_cast<const BpiPlanner*>(p.get())) return b->options();
   BpiOptions o;
   o.iterations = 1;
   return o;

@@ -26,7 +26,7 @@ struct KernelContext {
   const FactorGraph& graph;
   const InferenceProgram& program;
   const KernelApplication& step;
-  const std::vector<PlannerSettings>& planners;  ///< the plan chain
+  const PlanChain& planners;  ///< the plan chain
 
   /// The checked call of the factor's entry (world prior, policy prior or coupling); nullptr when
   /// the graph has no such factor.

@@ -565,6 +565,13 @@ const Entry& Registry::add(Entry entry) {
                                               kind_name(entry.kind), entry.name, p.name));
     check_default(entry, p);
   }
+  const auto lacks = [&](const char* what) {
+    return std::invalid_argument(fmt::format("cannot register {} '{}': it has no {}", kind_name(entry.kind), entry.name, what));
+  };
+  if (entry.kind == EntryKind::environment && !entry.make_environment) throw lacks("make_environment");
+  if (entry.kind == EntryKind::planner && !entry.make_planner) throw lacks("make_planner");
+  if (entry.kind == EntryKind::schedule && !entry.schedule_value) throw lacks("schedule_value");
+  if (entry.kind == EntryKind::kernel && !entry.make_kernel && !entry.make_prior_kernel) throw lacks("make_kernel or make_prior_kernel");
   entry.origin = origin_;
   entries_.push_back(std::make_unique<Entry>(std::move(entry)));
   const Entry* e = entries_.back().get();

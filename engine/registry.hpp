@@ -326,8 +326,8 @@ struct Entry {
   /// Environments: when an episode ends before the step cap under a rule, for the problem
   /// make_environment built (empty: never; no function: the problem's largest reward, unless cap).
   std::function<EpisodeEnd(const ResolvedCall&, const Pomdp&, EpisodeEndRule)> episode_end;
-  /// Planners: the planner settings of a checked call.
-  std::function<PlannerSettings(const ResolvedCall&)> make_planner;
+  /// Planners: the planner of a checked call, its options bound.
+  std::function<std::shared_ptr<const Planner>(const ResolvedCall&)> make_planner;
   /// Schedules: a_k at sweep k = 1, 2, ...
   std::function<double(const ResolvedCall&, long long sweep)> schedule_value;
 
@@ -341,7 +341,9 @@ class Registry {
   Registry() = default;
 
   /// Adds an entry; std::invalid_argument when (kind, name) is taken, a name is not a .ppl name,
-  /// a parameter is repeated, or a default does not fit its parameter's type and range.
+  /// a parameter is repeated, a default does not fit its parameter's type and range, or the entry
+  /// lacks what its kind runs (an environment's make_environment, a planner's make_planner, a
+  /// schedule's schedule_value, a kernel's factory).
   const Entry& add(Entry entry);
 
   // The same, with the kind set: what built-ins and user code call.

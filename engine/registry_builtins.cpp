@@ -432,27 +432,28 @@ void register_schedules(Registry& r) {
 // ---- planners ---------------------------------------------------------------------------------
 
 void register_planners(Registry& r) {
-  const PlannerSettings d;
+  const PbviOptions pbvi_defaults;
+  const BpiOptions bpi_defaults = default_bpi_options();
+  const QmdpOptions qmdp_defaults;
   Entry pbvi = entry("pbvi", "point-based value iteration over a fixed belief set (Pineau, Gordon & Thrun 2003)",
-                     {Param::integer("beliefs", "size of the belief set expanded from b0 before the first backup").range(1, 10000000).defaults_to(d.pbvi.beliefs),
-                      Param::integer("backups", "backups; Γ_0 = the one-step rewards counts as the first").range(1, 1000000).defaults_to(d.pbvi.backups),
-                      Param::real("tolerance", "stop once no belief's value changes by more (0: run every backup)").at_least(0).defaults_to(d.pbvi.tolerance),
+                     {Param::integer("beliefs", "size of the belief set expanded from b0 before the first backup").range(1, 10000000).defaults_to(pbvi_defaults.beliefs),
+                      Param::integer("backups", "backups; Γ_0 = the one-step rewards counts as the first").range(1, 1000000).defaults_to(pbvi_defaults.backups),
+                      Param::real("tolerance", "stop once no belief's value changes by more (0: run every backup)").at_least(0).defaults_to(pbvi_defaults.tolerance),
                       Param::word("expansion", belief_expansion_names(), "belief set: farthest successor ≥ 0.05 away (L1) or Pineau et al.'s SSEA")
-                          .defaults_to(Value::of_word(to_string(d.pbvi.expansion))),
-                      Param::real("prune", "after each backup drop vectors costing ≤ prune·max|Γ| at every belief (0: keep all)").at_least(0).defaults_to(d.pbvi.prune),
+                          .defaults_to(Value::of_word(to_string(pbvi_defaults.expansion))),
+                      Param::real("prune", "after each backup drop vectors costing ≤ prune·max|Γ| at every belief (0: keep all)").at_least(0).defaults_to(pbvi_defaults.prune),
                       Param::word("init", pbvi_init_names(), "Γ_0: the one-step rewards (V_Γ is the backups-step value) or the blind policies' values (V_Γ is a lower bound on V*)")
-                          .defaults_to(Value::of_word(to_string(d.pbvi.init)))},
+                          .defaults_to(Value::of_word(to_string(pbvi_defaults.init)))},
                      "plan pbvi(beliefs = 500, backups = 25);");
   pbvi.make_planner = [](const ResolvedCall& c) {
-    PlannerSettings s;
-    s.name = "pbvi";
-    s.pbvi.beliefs = static_cast<int>(c.integer("beliefs"));
-    s.pbvi.backups = static_cast<int>(c.integer("backups"));
-    s.pbvi.tolerance = c.number("tolerance");
-    s.pbvi.expansion = parse_belief_expansion(c.word("expansion"));
-    s.pbvi.init = parse_pbvi_init(c.word("init"));
-    s.pbvi.prune = c.number("prune");
-    return s;
+    PbviOptions o;
+    o.beliefs = static_cast<int>(c.integer("beliefs"));
+    o.backups = static_cast<int>(c.integer("backups"));
+    o.tolerance = c.number("tolerance");
+    o.expansion = parse_belief_expansion(c.word("expansion"));
+    o.init = parse_pbvi_init(c.word("init"));
+    o.prune = c.number("prune");
+    return std::make_shared<const PbviPlanner>(std::move(o));
   };
   r.register_planner(std::move(pbvi));
 
@@ -460,28 +461,26 @@ void register_planners(Registry& r) {
                     "bounded policy iteration of a finite-state controller (Poupart & Boutilier 2003); in a plan chain it "
                     "starts from the policy graph of the vectors before it (else one blind node), as an expert's planner "
                     "from the policy graph of pbvi() with its defaults",
-                    {Param::integer("iterations", "improvement sweeps (the paper: one per sampled model)").range(0, 1000000).defaults_to(d.bpi.iterations),
-                     Param::integer("nodes", "node cap: of the policy graph BPI starts from in a plan chain, and of its escape step").range(1, 100000).defaults_to(d.bpi.max_nodes)},
+                    {Param::integer("iterations", "improvement sweeps (the paper: one per sampled model)").range(0, 1000000).defaults_to(bpi_defaults.iterations),
+                     Param::integer("nodes", "node cap: of the policy graph BPI starts from in a plan chain, and of its escape step").range(1, 100000).defaults_to(bpi_defaults.max_nodes)},
                     "plan bpi(iterations = 1);");
   bpi.make_planner = [](const ResolvedCall& c) {
-    PlannerSettings s;
-    s.name = "bpi";
-    s.bpi.iterations = static_cast<int>(c.integer("iterations"));
-    s.bpi.max_nodes = static_cast<int>(c.integer("nodes"));
-    return s;
+    BpiOptions o = default_bpi_options();
+    o.iterations = static_cast<int>(c.integer("iterations"));
+    o.max_nodes = static_cast<int>(c.integer("nodes"));
+    return std::make_shared<const BpiPlanner>(o);
   };
   r.register_planner(std::move(bpi));
 
   Entry qmdp = entry("qmdp", "the QMDP approximation: Q of the underlying MDP, maximised under the belief",
-                     {Param::real("tolerance", "bound on the error of the MDP values").above(0).defaults_to(d.qmdp.tolerance),
-                      Param::integer("iterations", "cap on value-iteration sweeps").range(1, 100000000).defaults_to(d.qmdp.max_iterations)},
+                     {Param::real("tolerance", "bound on the error of the MDP values").above(0).defaults_to(qmdp_defaults.tolerance),
+                      Param::integer("iterations", "cap on value-iteration sweeps").range(1, 100000000).defaults_to(qmdp_defaults.max_iterations)},
                      "plan qmdp();");
   qmdp.make_planner = [](const ResolvedCall& c) {
-    PlannerSettings s;
-    s.name = "qmdp";
-    s.qmdp.tolerance = c.number("tolerance");
-    s.qmdp.max_iterations = static_cast<int>(c.integer("iterations"));
-    return s;
+    QmdpOptions o;
+    o.tolerance = c.number("tolerance");
+    o.max_iterations = static_cast<int>(c.integer("iterations"));
+    return std::make_shared<const QmdpPlanner>(o);
   };
   r.register_planner(std::move(qmdp));
 }

@@ -44,14 +44,13 @@ struct SolvedModel {
   Eigen::VectorXd q_values(const Pomdp& pomdp, const Eigen::VectorXd& belief) const;
 };
 
-/// Runs the chain on `pomdp`. PBVI's belief expansion is seeded with `seed` (the caller derives
-/// it from its own stream, so results do not depend on scheduling). Throws ppi::UsageError for an
-/// empty chain or an unknown planner.
-SolvedModel solve_plan_chain(const Pomdp& pomdp, const std::vector<PlannerSettings>& chain, std::uint64_t seed);
+/// Runs the chain on `pomdp`, each planner seeded with `seed` (the caller derives it from its own
+/// stream, so results do not depend on scheduling). Throws ppi::UsageError for an empty chain.
+SolvedModel solve_plan_chain(const Pomdp& pomdp, const PlanChain& chain, std::uint64_t seed);
 
-/// The planners of `chain` whose result an agent acts with: the chain without its BPI steps when
-/// an alpha-vector planner (PBVI, QMDP) is in it, since acting then uses that planner's values and
-/// the controller would change nothing; else the whole chain.
-std::vector<PlannerSettings> acting_planners(const std::vector<PlannerSettings>& chain);
+/// The planners of `chain` whose result an agent acts with: the chain without the steps that only
+/// improve a controller (BPI) when a planner that gives values (PBVI, QMDP) is in it, since acting
+/// then uses those values and the controller would change nothing; else the whole chain.
+PlanChain acting_planners(const PlanChain& chain);
 
 }  // namespace ppi

@@ -4,6 +4,7 @@
 
 #include <chrono>
 
+#include "inference/planning/plan_chain.hpp"
 #include "runtime/belief.hpp"
 #include "runtime/diagnostic.hpp"
 #include "runtime/fsc.hpp"
@@ -57,79 +58,151 @@ Fsc best_blind_controller(const Pomdp& pomdp) {
   return Fsc::deterministic(pomdp.num_actions(), {best}, {std::vector<int>(static_cast<std::size_t>(Z), 0)});
 }
 
-const std::vector<std::string>& planner_names() {
-  static const std::vector<std::string> names = {"pbvi", "bpi", "qmdp"};
-  return names;
+BpiOptions default_bpi_options() {
+  BpiOptions o;
+  o.iterations = 50;
+  o.max_nodes = 20;
+  return o;
 }
 
-PlannedPolicy plan(const Pomdp& pomdp, const PlannerSettings& settings) {
+// ---- PBVI ---------------------------------------------------------------------------------------
+
+std::shared_ptr<const PbviPlanner> PbviPlanner::carrying_out_plans() const {
+  PbviOptions o = options_;
+  o.record_plan = true;
+  return std::make_shared<const PbviPlanner>(std::move(o));
+}
+
+PlannedPolicy PbviPlanner::plan(const Pomdp& pomdp, std::uint64_t seed) const {
   const auto t0 = std::chrono::steady_clock::now();
+  PbviOptions o = options_;
+  o.seed = seed;
+  PbviResult r = solve_pbvi(pomdp, o);
   PlannedPolicy out;
-  out.planner = settings.name;
-  if (settings.name == "pbvi") {
-    PbviResult r = solve_pbvi(pomdp, settings.pbvi);
-    out.value = r.value_at_start;
-    out.value_kind = pbvi_value_kind(r.backups_done, settings.pbvi.init);
-    out.size = r.policy.size();
-    out.size_unit = "alpha_vectors";
-    out.iterations = r.backups_done;
-    out.policy = r.policy.to_json(pomdp.action_names);
-    out.details = {{"beliefs", r.beliefs_used}, {"backups", r.backups_done}};
-    auto policy = std::make_shared<const AlphaVectors>(std::move(r.policy));
-    out.alpha_vectors = policy;
-    if (!r.plan.empty()) {
-      auto steps = std::make_shared<const PbviPlan>(std::move(r.plan));
-      out.make_controller = [&pomdp, policy, steps] { return std::make_unique<PbviPlanController>(pomdp, *policy, *steps); };
-    } else {
-      out.make_controller = [&pomdp, policy] { return std::make_unique<AlphaVectorController>(pomdp, *policy); };
-    }
-  } else if (settings.name == "bpi") {
-    // BPI from one blind node gets stuck there on shuttle (0.0) and RockSample (8.57); from PBVI's
-    // policy graph it starts at PBVI's greedy return (docs/results/planners.md).
-    nlohmann::json start;
-    Fsc start_fsc;
-    if (settings.bpi_start == BpiStart::pbvi) {
-      const PbviResult pbvi = solve_pbvi(pomdp, settings.pbvi);
-      PolicyGraph graph = build_policy_graph(pomdp, pbvi.policy, bpi_start_graph_options(settings.bpi));
-      start = {{"controller", "pbvi"},
-               {"alpha_vectors", pbvi.policy.size()},
-               {"pbvi_value", pbvi.value_at_start},
-               {"pbvi_value_kind", pbvi_value_kind(pbvi.backups_done, settings.pbvi.init)},
-               {"graph_nodes", graph.uncapped_nodes},
-               {"nodes", graph.fsc.num_nodes()},
-               {"improvement_rounds", static_cast<int>(graph.value_trace.size()) - 1}};
-      start_fsc = std::move(graph.fsc);
-    } else {
-      start = {{"controller", "blind"}};
-      start_fsc = best_blind_controller(pomdp);
-    }
-    BpiResult r = bounded_policy_iteration(pomdp, std::move(start_fsc), settings.bpi);
-    start["value"] = r.initial_value;
-    out.value = r.value_trace().back();
-    out.value_kind = "exact";
-    out.size = r.fsc.num_nodes();
-    out.size_unit = "nodes";
-    out.iterations = static_cast<int>(r.trace.size());
-    out.policy = r.fsc.to_json();
-    out.details = {{"value_trace", r.value_trace()}, {"converged", r.converged}, {"start", start}};
-    auto fsc = std::make_shared<Fsc>(std::move(r.fsc));
-    out.make_controller = [fsc] { return std::make_unique<FscController>(*fsc); };
-  } else if (settings.name == "qmdp") {
-    QmdpResult r = solve_qmdp(pomdp, settings.qmdp);
-    out.value = qmdp_value(r.Q, pomdp.start);
-    out.value_kind = "upper bound";
-    out.size = static_cast<int>(r.Q.cols());
-    out.size_unit = "actions";
-    out.iterations = r.iterations;
-    out.policy = qmdp_json(r.Q, pomdp);
-    out.details = {{"residual", r.residual}, {"converged", r.converged}};
-    auto Q = std::make_shared<Eigen::MatrixXd>(std::move(r.Q));
-    out.make_controller = [&pomdp, Q] { return std::make_unique<QmdpController>(pomdp, *Q); };
+  out.planner = name();
+  out.value = r.value_at_start;
+  out.value_kind = pbvi_value_kind(r.backups_done, o.init);
+  out.size = r.policy.size();
+  out.size_unit = "alpha_vectors";
+  out.iterations = r.backups_done;
+  out.policy = r.policy.to_json(pomdp.action_names);
+  out.details = {{"beliefs", r.beliefs_used}, {"backups", r.backups_done}};
+  auto policy = std::make_shared<const AlphaVectors>(std::move(r.policy));
+  out.alpha_vectors = policy;
+  if (!r.plan.empty()) {
+    auto steps = std::make_shared<const PbviPlan>(std::move(r.plan));
+    out.make_controller = [&pomdp, policy, steps] { return std::make_unique<PbviPlanController>(pomdp, *policy, *steps); };
   } else {
-    throw UsageError(fmt::format("unknown planner '{}' (choose pbvi, bpi or qmdp)", settings.name));
+    out.make_controller = [&pomdp, policy] { return std::make_unique<AlphaVectorController>(pomdp, *policy); };
   }
   out.seconds = seconds_since(t0);
   return out;
+}
+
+PlanStep PbviPlanner::solve_step(const Pomdp& pomdp, SolvedModel& model, std::uint64_t seed) const {
+  PbviOptions o = options_;
+  o.seed = seed;
+  PbviResult r = solve_pbvi(pomdp, o);
+  PlanStep step;
+  step.planner = name();
+  step.value = r.value_at_start;
+  step.value_kind = pbvi_value_kind(r.backups_done, o.init);
+  step.size = r.policy.size();
+  model.values = std::move(r.policy);
+  model.lookahead = true;
+  return step;
+}
+
+// ---- BPI ----------------------------------------------------------------------------------------
+
+PlannedPolicy BpiPlanner::plan(const Pomdp& pomdp, std::uint64_t seed) const {
+  const auto t0 = std::chrono::steady_clock::now();
+  // BPI from one blind node gets stuck there on shuttle (0.0) and RockSample (8.57); from PBVI's
+  // policy graph it starts at PBVI's greedy return (docs/results/planners.md).
+  nlohmann::json start;
+  Fsc start_fsc;
+  if (start_ == BpiStart::pbvi) {
+    PbviOptions po = start_pbvi_;
+    po.seed = seed;
+    const PbviResult pbvi = solve_pbvi(pomdp, po);
+    PolicyGraph graph = build_policy_graph(pomdp, pbvi.policy, bpi_start_graph_options(options_));
+    start = {{"controller", "pbvi"},
+             {"alpha_vectors", pbvi.policy.size()},
+             {"pbvi_value", pbvi.value_at_start},
+             {"pbvi_value_kind", pbvi_value_kind(pbvi.backups_done, po.init)},
+             {"graph_nodes", graph.uncapped_nodes},
+             {"nodes", graph.fsc.num_nodes()},
+             {"improvement_rounds", static_cast<int>(graph.value_trace.size()) - 1}};
+    start_fsc = std::move(graph.fsc);
+  } else {
+    start = {{"controller", "blind"}};
+    start_fsc = best_blind_controller(pomdp);
+  }
+  BpiResult r = bounded_policy_iteration(pomdp, std::move(start_fsc), options_);
+  start["value"] = r.initial_value;
+  PlannedPolicy out;
+  out.planner = name();
+  out.value = r.value_trace().back();
+  out.value_kind = "exact";
+  out.size = r.fsc.num_nodes();
+  out.size_unit = "nodes";
+  out.iterations = static_cast<int>(r.trace.size());
+  out.policy = r.fsc.to_json();
+  out.details = {{"value_trace", r.value_trace()}, {"converged", r.converged}, {"start", start}};
+  auto fsc = std::make_shared<Fsc>(std::move(r.fsc));
+  out.make_controller = [fsc] { return std::make_unique<FscController>(*fsc); };
+  out.seconds = seconds_since(t0);
+  return out;
+}
+
+PlanStep BpiPlanner::solve_step(const Pomdp& pomdp, SolvedModel& model, std::uint64_t) const {
+  // The policy graph is capped at BPI's node budget: one BPI sweep costs an LP per node, and an
+  // uncapped graph of a large value function (hallway: 420 nodes) takes minutes.
+  Fsc start = model.controller ? *model.controller
+              : model.values   ? policy_graph(pomdp, *model.values, bpi_start_graph_options(options_))
+                               : best_blind_controller(pomdp);
+  BpiResult r = bounded_policy_iteration(pomdp, std::move(start), options_);
+  PlanStep step;
+  step.planner = name();
+  step.value = r.value_trace().back();
+  step.value_kind = "exact";
+  step.size = r.fsc.num_nodes();
+  model.controller = std::move(r.fsc);
+  return step;
+}
+
+// ---- QMDP ---------------------------------------------------------------------------------------
+
+PlannedPolicy QmdpPlanner::plan(const Pomdp& pomdp, std::uint64_t) const {
+  const auto t0 = std::chrono::steady_clock::now();
+  QmdpResult r = solve_qmdp(pomdp, options_);
+  PlannedPolicy out;
+  out.planner = name();
+  out.value = qmdp_value(r.Q, pomdp.start);
+  out.value_kind = "upper bound";
+  out.size = static_cast<int>(r.Q.cols());
+  out.size_unit = "actions";
+  out.iterations = r.iterations;
+  out.policy = qmdp_json(r.Q, pomdp);
+  out.details = {{"residual", r.residual}, {"converged", r.converged}};
+  auto Q = std::make_shared<Eigen::MatrixXd>(std::move(r.Q));
+  out.make_controller = [&pomdp, Q] { return std::make_unique<QmdpController>(pomdp, *Q); };
+  out.seconds = seconds_since(t0);
+  return out;
+}
+
+PlanStep QmdpPlanner::solve_step(const Pomdp& pomdp, SolvedModel& model, std::uint64_t) const {
+  const QmdpResult r = solve_qmdp(pomdp, options_);
+  std::vector<int> actions(static_cast<std::size_t>(r.Q.cols()));
+  for (std::size_t a = 0; a < actions.size(); ++a) actions[a] = static_cast<int>(a);
+  model.values = AlphaVectors(r.Q, std::move(actions));
+  model.lookahead = false;
+  PlanStep step;
+  step.planner = name();
+  step.value = qmdp_value(r.Q, pomdp.start);
+  step.value_kind = "upper bound";
+  step.size = static_cast<int>(r.Q.cols());
+  return step;
 }
 
 LoadedPolicy load_policy(const nlohmann::json& doc, const std::string& name) {

@@ -1,9 +1,10 @@
 #pragma once
-// One entry point for "solve this model with the named planner": PBVI (alpha vectors), BPI
-// (a finite-state controller) or QMDP. The CLI and the agents use it so every planner is
-// reachable the same way and yields a runnable Controller plus a serialisable policy.
+// Planners as the registry makes them: PBVI (alpha vectors), BPI (a finite-state controller) and
+// QMDP built in, others from plugins. Each solves a model on its own, yielding a runnable
+// Controller and a serialisable policy, and as one step of a plan chain.
 #include <nlohmann/json.hpp>
 
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <string>
@@ -17,31 +18,6 @@
 #include "runtime/pomdp.hpp"
 
 namespace ppi {
-
-/// The controller plan()'s BPI starts from.
-enum class BpiStart {
-  pbvi,   ///< the policy graph of PBVI's vectors (solved with PlannerSettings::pbvi), as in the chain pbvi, bpi
-  blind,  ///< one deterministic node taking the best blind action
-};
-
-/// Which planner to run and its parameters (only the chosen planner's fields are used).
-struct PlannerSettings {
-  std::string name = "pbvi";  ///< pbvi | bpi | qmdp
-  PbviOptions pbvi;
-  /// BPI starts from `bpi_start`, then runs bpi.iterations sweeps with node addition up to
-  /// bpi.max_nodes.
-  BpiStart bpi_start = BpiStart::pbvi;
-  BpiOptions bpi = [] {
-    BpiOptions o;
-    o.iterations = 50;
-    o.max_nodes = 20;
-    return o;
-  }();
-  QmdpOptions qmdp;
-};
-
-/// The planners `PlannerSettings::name` accepts.
-const std::vector<std::string>& planner_names();
 
 /// A solved policy, whatever the planner.
 struct PlannedPolicy {
@@ -60,6 +36,87 @@ struct PlannedPolicy {
   std::function<std::unique_ptr<Controller>()> make_controller;
 };
 
+struct SolvedModel;
+struct PlanStep;
+
+/// A planner, as a planner entry's factory makes it from a checked call (its options bound). It
+/// solves a model on its own (`ppi solve`, an expert) and as one step of a plan chain, where it
+/// reads and extends what the steps before it left (plan_chain.hpp).
+class Planner {
+ public:
+  virtual ~Planner() = default;
+  /// The entry's name ("pbvi"), for records and messages.
+  virtual std::string name() const = 0;
+  /// Solves `pomdp` on its own, seeded with `seed`; the controllers it makes refer to `pomdp`.
+  virtual PlannedPolicy plan(const Pomdp& pomdp, std::uint64_t seed) const = 0;
+  /// One step of a plan chain: sets or improves `model`'s value function or controller.
+  virtual PlanStep solve_step(const Pomdp& pomdp, SolvedModel& model, std::uint64_t seed) const = 0;
+  /// Whether the step leaves a value function the agent acts with (PBVI, QMDP); a step that only
+  /// improves a controller (BPI) changes no action of an agent that acts on values.
+  virtual bool gives_values() const = 0;
+  PlannedPolicy plan(Pomdp&&, std::uint64_t) const = delete;
+};
+
+/// The chain of a spec's `plan` declaration, in order.
+using PlanChain = std::vector<std::shared_ptr<const Planner>>;
+
+/// Point-based value iteration (pbvi.hpp): alpha vectors, acted on by the one-step lookahead.
+class PbviPlanner final : public Planner {
+ public:
+  explicit PbviPlanner(PbviOptions options) : options_(std::move(options)) {}
+  std::string name() const override { return "pbvi"; }
+  PlannedPolicy plan(const Pomdp& pomdp, std::uint64_t seed) const override;
+  PlanStep solve_step(const Pomdp& pomdp, SolvedModel& model, std::uint64_t seed) const override;
+  bool gives_values() const override { return true; }
+  const PbviOptions& options() const { return options_; }
+  /// The same planner keeping the backups' choices, so that its controller carries out the best
+  /// vector's plan (an expert `optimal(..., act = plan)`, `ppi solve --act plan`).
+  std::shared_ptr<const PbviPlanner> carrying_out_plans() const;
+
+ private:
+  PbviOptions options_;
+};
+
+/// Where BPI starts when it plans on its own (in a chain it starts from the step before it).
+enum class BpiStart {
+  pbvi,   ///< the policy graph of PBVI's vectors (solved with the planner's PBVI options)
+  blind,  ///< one deterministic node taking the best blind action
+};
+
+/// Bounded policy iteration (bpi.hpp): a finite-state controller.
+class BpiPlanner final : public Planner {
+ public:
+  /// `start_pbvi`: the PBVI options of the start on its own (BpiStart::pbvi).
+  BpiPlanner(BpiOptions options, BpiStart start = BpiStart::pbvi, PbviOptions start_pbvi = {})
+      : options_(options), start_(start), start_pbvi_(std::move(start_pbvi)) {}
+  std::string name() const override { return "bpi"; }
+  PlannedPolicy plan(const Pomdp& pomdp, std::uint64_t seed) const override;
+  PlanStep solve_step(const Pomdp& pomdp, SolvedModel& model, std::uint64_t seed) const override;
+  bool gives_values() const override { return false; }
+  const BpiOptions& options() const { return options_; }
+
+ private:
+  BpiOptions options_;
+  BpiStart start_;
+  PbviOptions start_pbvi_;
+};
+
+/// The QMDP approximation (qmdp.hpp): Q of the underlying MDP, acted on by bᵀQ.
+class QmdpPlanner final : public Planner {
+ public:
+  explicit QmdpPlanner(QmdpOptions options) : options_(options) {}
+  std::string name() const override { return "qmdp"; }
+  PlannedPolicy plan(const Pomdp& pomdp, std::uint64_t seed) const override;
+  PlanStep solve_step(const Pomdp& pomdp, SolvedModel& model, std::uint64_t seed) const override;
+  bool gives_values() const override { return true; }
+
+ private:
+  QmdpOptions options_;
+};
+
+/// BPI's default options when it plans on its own: 50 sweeps, escape nodes up to 20.
+BpiOptions default_bpi_options();
+
 /// Rounds of successor improvement of the policy graph BPI starts from (policy_graph.hpp).
 inline constexpr int kBpiStartImprovementRounds = 50;
 
@@ -77,12 +134,6 @@ std::string pbvi_value_kind(int backups, PbviInit init = PbviInit::reward);
 /// The single-node controller repeating the action with the best blind value at b0 (BPI's start
 /// when no better controller is known).
 Fsc best_blind_controller(const Pomdp& pomdp);
-
-/// Solves `pomdp` with the planner named in `settings`; ppi::UsageError for an unknown name.
-/// BPI's details hold "start": the controller it started from and that controller's exact value.
-/// The controllers it makes hold a reference to `pomdp`, so a temporary is refused.
-PlannedPolicy plan(const Pomdp& pomdp, const PlannerSettings& settings);
-PlannedPolicy plan(Pomdp&&, const PlannerSettings&) = delete;
 
 /// A policy read back from a JSON document written by plan(): alpha vectors
 /// ("format": "ppi-alpha-vectors"), a finite-state controller (has "pi"), or QMDP ("format": "ppi-qmdp").

@@ -1,7 +1,11 @@
 // --plugin and --problems take one value per use and may be repeated; the words after them stay
-// positional arguments (`ppi kernels --plugin LIB NAME` once read NAME as a second plugin).
+// positional arguments (`ppi kernels --plugin LIB NAME` once read NAME as a second plugin). A
+// plugin's planner runs wherever a built-in one does.
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
+#include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "app_runner.hpp"
@@ -71,4 +75,34 @@ TEST_CASE("plugin flags: --plugin A --plugin B loads both, in order, before the 
   CHECK_THAT(twice.err, !Catch::Contains("cannot load plugin 'sticky_dirichlet'"));
   // A --plugin without a value is a usage error.
   CHECK(run_ppi("kernels --plugin").status == 2);
+}
+
+TEST_CASE("plugin planner: a planner a plugin registers runs in ppi solve, in a plan chain and as an expert's", "[cli][registry]") {
+  const std::string plugin = PPI_CUSTOM_PLANNER_PLUGIN;
+  const std::string spec = kSource + "/examples/custom_planner/blind.ppl";
+  // On its own: tiger's best blind policy listens forever, -1 / (1 - 0.95).
+  const auto solved = run_ppi("solve --plugin " + plugin + " --planner blind builtin:tiger --episodes 50 --json");
+  INFO(solved.err);
+  REQUIRE(solved.status == 0);
+  const auto j = nlohmann::json::parse(solved.out);
+  CHECK(j["planner"] == "blind");
+  CHECK(j["value"].get<double>() == Approx(-20).margin(1e-6));
+  CHECK(j["value_kind"] == "lower bound");
+  // Without the plugin the planner is unknown, by name.
+  const auto unknown = run_ppi("solve --planner blind builtin:tiger");
+  CHECK(unknown.status == 2);
+  CHECK_THAT(unknown.err, Catch::Contains("no planner 'blind'"));
+  // In a spec: the agent's plan chain and the expert's planner.
+  const std::string dir = fresh_dir("ppi-blind-plugin-run").string();
+  const auto run = run_ppi("infer --plugin " + plugin + " " + spec + " --out " + dir +
+                           " --force -q --trials 1 --set experiment.iterations=120 --set experiment.update_every=60"
+                           " --set infer.burnin=5 --set infer.samples=2 --set infer.thin=1");
+  INFO(run.err);
+  REQUIRE(run.status == 0);
+  std::ifstream in(dir + "/run.json");
+  const auto rj = nlohmann::json::parse(in);
+  CHECK(rj["status"] == "complete");
+  CHECK(rj["protocol"]["expert"] == true);
+  CHECK_THAT(rj["graph"].dump(), Catch::Contains("blind"));
+  std::filesystem::remove_all(dir);
 }

@@ -45,11 +45,15 @@ std::shared_ptr<const IpomdpSample> as_sample(const Pomdp& p, const RewardSymbol
 }
 
 std::shared_ptr<const SolvedModel> solved(const Pomdp& p, const std::string& planner = "pbvi") {
-  PlannerSettings s;
-  s.name = planner;
-  s.pbvi.beliefs = 100;
-  s.pbvi.backups = 20;
-  return std::make_shared<const SolvedModel>(solve_plan_chain(p, {s}, 9));
+  PbviOptions pbvi;
+  pbvi.beliefs = 100;
+  pbvi.backups = 20;
+  BpiOptions bpi = default_bpi_options();
+  std::shared_ptr<const Planner> chosen;
+  if (planner == "pbvi") chosen = std::make_shared<const PbviPlanner>(pbvi);
+  else if (planner == "bpi") chosen = std::make_shared<const BpiPlanner>(bpi);
+  else chosen = std::make_shared<const QmdpPlanner>(QmdpOptions{});
+  return std::make_shared<const SolvedModel>(solve_plan_chain(p, {chosen}, 9));
 }
 
 Pomdp tiger_with(double accuracy, double start_left = 0.5, double listen_reward = -1) {

@@ -117,6 +117,7 @@ TEST_CASE("program: a user prior with a user kernel is found by name, like a bui
     k.doc = "beam-sample a sticky HDP-HMM";
     k.updates = "M";
     k.given = "D";
+    k.make_prior_kernel = [](const ppi::ResolvedCall&) -> std::unique_ptr<ppi::PriorKernel> { return nullptr; };
     registry.register_kernel(k);
     const auto r = compile(spec, registry);
     INFO(render(r.sources, r.diagnostics));

@@ -39,13 +39,17 @@ std::shared_ptr<const IpomdpSample> as_sample(const Pomdp& p, const RewardSymbol
 }
 
 std::shared_ptr<const SolvedModel> solved(const Pomdp& p, const std::string& planner = "pbvi") {
-  PlannerSettings s;
-  s.name = planner;
-  s.pbvi.beliefs = 100;
-  s.pbvi.backups = 15;
-  s.bpi.iterations = 2;
-  s.bpi.max_nodes = 5;
-  return std::make_shared<const SolvedModel>(solve_plan_chain(p, {s}, 5));
+  PbviOptions pbvi;
+  pbvi.beliefs = 100;
+  pbvi.backups = 15;
+  BpiOptions bpi = default_bpi_options();
+  bpi.iterations = 2;
+  bpi.max_nodes = 5;
+  std::shared_ptr<const Planner> chosen;
+  if (planner == "pbvi") chosen = std::make_shared<const PbviPlanner>(pbvi);
+  else if (planner == "bpi") chosen = std::make_shared<const BpiPlanner>(bpi);
+  else chosen = std::make_shared<const QmdpPlanner>(QmdpOptions{});
+  return std::make_shared<const SolvedModel>(solve_plan_chain(p, {chosen}, 5));
 }
 
 bool is_distribution(const Eigen::VectorXd& b, double tol = 1e-12) {

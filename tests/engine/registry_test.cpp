@@ -14,6 +14,7 @@
 #include "inference/planning/planner.hpp"
 #include "lang/lang_helpers.hpp"
 #include "lang/lower.hpp"
+#include "engine/kernel.hpp"
 #include "engine/registry.hpp"
 #include "stdlib/domains/builtin.hpp"
 
@@ -37,7 +38,7 @@ TEST_CASE("registry: the built-ins of every kind", "[registry]") {
   CHECK(names_of(r, EntryKind::hyperprior) == std::vector<std::string>{"gamma", "dirichlet", "fixed"});
   CHECK(names_of(r, EntryKind::coupling) == std::vector<std::string>{"delta_plan", "exp_value", "smoothed", "counts"});
   CHECK(names_of(r, EntryKind::schedule) == std::vector<std::string>{"constant", "linear", "geometric", "exponential"});
-  CHECK(names_of(r, EntryKind::planner) == planner_names());
+  CHECK(names_of(r, EntryKind::planner) == std::vector<std::string>{"pbvi", "bpi", "qmdp"});
   CHECK(names_of(r, EntryKind::approach) == std::vector<std::string>{"ipomdp", "weighted_plan", "weighted_policy", "joint", "em"});
   CHECK(names_of(r, EntryKind::settings) == std::vector<std::string>{"experiment"});
   for (const Entry* e : r.all()) {
@@ -84,18 +85,19 @@ TEST_CASE("registry: environments are the built-in problems' own schema, plus po
 
 TEST_CASE("registry: defaults are the algorithms' own option defaults", "[registry]") {
   const Registry& r = default_registry();
-  const PlannerSettings d;
+  const PbviOptions d;
   const auto pbvi = complete_call(r, EntryKind::planner, "pbvi");
-  CHECK(pbvi.integer("beliefs") == d.pbvi.beliefs);
-  CHECK(pbvi.integer("backups") == d.pbvi.backups);
-  const PlannerSettings s = r.find(EntryKind::planner, "pbvi")->make_planner(pbvi);
-  CHECK(s.name == "pbvi");
-  CHECK(s.pbvi.beliefs == d.pbvi.beliefs);
-  const PlannerSettings b = r.find(EntryKind::planner, "bpi")->make_planner(
+  CHECK(pbvi.integer("beliefs") == d.beliefs);
+  CHECK(pbvi.integer("backups") == d.backups);
+  const auto s = r.find(EntryKind::planner, "pbvi")->make_planner(pbvi);
+  CHECK(s->name() == "pbvi");
+  CHECK(dynamic_cast<const PbviPlanner&>(*s).options().beliefs == d.beliefs);
+  const auto b = r.find(EntryKind::planner, "bpi")->make_planner(
       complete_call(r, EntryKind::planner, "bpi", {{"iterations", Value::of_integer(1)}}));
-  CHECK(b.name == "bpi");
-  CHECK(b.bpi.iterations == 1);
-  CHECK(b.bpi.max_nodes == d.bpi.max_nodes);
+  CHECK(b->name() == "bpi");
+  CHECK(dynamic_cast<const BpiPlanner&>(*b).options().iterations == 1);
+  CHECK(dynamic_cast<const BpiPlanner&>(*b).options().max_nodes == default_bpi_options().max_nodes);
+  CHECK(r.find(EntryKind::planner, "qmdp")->make_planner(complete_call(r, EntryKind::planner, "qmdp"))->name() == "qmdp");
   const auto world = complete_call(r, EntryKind::world_prior, "ipomdp");
   const BeamSamplerOptions w = ipomdp_default_options();
   CHECK(world.call("gamma").number("shape") == w.gamma.shape);
@@ -137,6 +139,14 @@ TEST_CASE("registry: registration rules", "[registry]") {
   e.name = "thing";
   e.doc = "a test entry";
   e.params = {Param::integer("n", "a count").range(1, 10).defaults_to(3)};
+  Entry lacking = e;
+  CHECK_THROWS_WITH(r.register_planner(lacking), Catch::Contains("it has no make_planner"));
+  CHECK_THROWS_WITH(r.register_schedule(lacking), Catch::Contains("it has no schedule_value"));
+  CHECK_THROWS_WITH(r.register_environment(lacking), Catch::Contains("it has no make_environment"));
+  CHECK_THROWS_WITH(r.register_kernel(lacking), Catch::Contains("it has no make_kernel or make_prior_kernel"));
+  e.make_planner = [](const ResolvedCall&) { return std::make_shared<const QmdpPlanner>(QmdpOptions{}); };
+  e.schedule_value = [](const ResolvedCall&, long long) { return 1.0; };
+  e.make_kernel = [](const KernelContext&) -> std::unique_ptr<Kernel> { return nullptr; };
   r.register_planner(e);
   CHECK(r.find(EntryKind::planner, "thing"));
   CHECK_FALSE(r.find(EntryKind::world_prior, "thing"));

@@ -24,27 +24,47 @@ using namespace ppi;
 
 namespace {
 
-PlannerSettings pbvi(int beliefs = 100, int backups = 15) {
-  PlannerSettings s;
-  s.name = "pbvi";
-  s.pbvi.beliefs = beliefs;
-  s.pbvi.backups = backups;
-  return s;
+std::shared_ptr<const Planner> pbvi(int beliefs = 100, int backups = 15) {
+  PbviOptions o;
+  o.beliefs = beliefs;
+  o.backups = backups;
+  return std::make_shared<const PbviPlanner>(o);
 }
 
-PlannerSettings bpi(int iterations = 1, int max_nodes = 0) {
-  PlannerSettings s;
-  s.name = "bpi";
-  s.bpi.iterations = iterations;
-  s.bpi.max_nodes = max_nodes;
-  return s;
+std::shared_ptr<const Planner> bpi(int iterations = 1, int max_nodes = 0) {
+  BpiOptions o = default_bpi_options();
+  o.iterations = iterations;
+  o.max_nodes = max_nodes;
+  return std::make_shared<const BpiPlanner>(o);
 }
 
-PlannerSettings qmdp() {
-  PlannerSettings s;
-  s.name = "qmdp";
-  return s;
-}
+BpiOptions bpi_options(int iterations, int max_nodes) { return dynamic_cast<const BpiPlanner&>(*bpi(iterations, max_nodes)).options(); }
+
+std::shared_ptr<const Planner> qmdp() { return std::make_shared<const QmdpPlanner>(QmdpOptions{}); }
+
+/// A planner of the user's own: one vector, the value of repeating `action` forever.
+class RepeatPlanner : public Planner {
+ public:
+  explicit RepeatPlanner(int action) : action_(action) {}
+  std::string name() const override { return "repeat"; }
+  PlannedPolicy plan(const Pomdp&, std::uint64_t) const override { throw std::logic_error("not used here"); }
+  PlanStep solve_step(const Pomdp& pomdp, SolvedModel& model, std::uint64_t) const override {
+    const Fsc f = Fsc::deterministic(pomdp.num_actions(), {action_}, {std::vector<int>(static_cast<std::size_t>(pomdp.num_observations()), 0)});
+    const Eigen::VectorXd v = evaluate_fsc(f, pomdp).V.row(0).transpose();
+    model.values = AlphaVectors(v, {action_});
+    model.lookahead = false;
+    PlanStep step;
+    step.planner = name();
+    step.value = v.dot(pomdp.start);
+    step.value_kind = "exact";
+    step.size = 1;
+    return step;
+  }
+  bool gives_values() const override { return true; }
+
+ private:
+  int action_;
+};
 
 Eigen::VectorXd random_belief(Rng& rng, int S) {
   Eigen::VectorXd b(S);
@@ -68,7 +88,7 @@ TEST_CASE("plan chain: pbvi alone gives a value function acted on by one-step lo
   CHECK(m.steps[0].value == Approx(m.values->value(tiger.start)).epsilon(1e-12));
   CHECK(m.steps[0].value_kind == "15-step value");
   // The same vectors as PBVI run directly with that seed.
-  PbviOptions o = pbvi().pbvi;
+  PbviOptions o = dynamic_cast<const PbviPlanner&>(*pbvi()).options();
   o.seed = 7;
   CHECK(*m.values == solve_pbvi(tiger, o).policy);
   // q_values is the exact one-step lookahead Q at any belief.
@@ -100,7 +120,7 @@ TEST_CASE("plan chain: pbvi then bpi never does worse than the policy graph BPI 
       CHECK(m.steps[1].value_kind == "exact");
       // BPI started from the policy graph of exactly these vectors (bpi does not change them),
       // capped at BPI's node budget and improved for b0.
-      const Fsc start = policy_graph(p, *m.values, bpi_start_graph_options(bpi(2, max_nodes).bpi));
+      const Fsc start = policy_graph(p, *m.values, bpi_start_graph_options(bpi_options(2, max_nodes)));
       const double v_start = fsc_value(start, p);
       const double v = fsc_value(*m.controller, p);
       CHECK(v >= v_start - 1e-8);
@@ -126,7 +146,7 @@ TEST_CASE("plan chain: a bpi without node budget starts from the whole policy gr
     INFO(name);
     const Pomdp p = domains::make_builtin(name);
     const SolvedModel m = solve_plan_chain(p, {pbvi(), bpi(1, 0)}, 3);
-    const Fsc start = policy_graph(p, *m.values, bpi_start_graph_options(bpi(1, 0).bpi));
+    const Fsc start = policy_graph(p, *m.values, bpi_start_graph_options(bpi_options(1, 0)));
     CHECK(start.num_nodes() == policy_graph(p, *m.values).num_nodes());
     CHECK(fsc_value(*m.controller, p) >= fsc_value(start, p) - 1e-8);
     CHECK(m.controller->num_nodes() == start.num_nodes());
@@ -147,7 +167,7 @@ void check_bpi_against_greedy(const char* problem, int iterations, int nodes) {
   const SolvedModel m = solve_plan_chain(p, {pbvi(500, 25), bpi(iterations, nodes)}, seed);
   REQUIRE(m.values.has_value());
   REQUIRE(m.controller.has_value());
-  const Fsc start = policy_graph(p, *m.values, bpi_start_graph_options(bpi(iterations, nodes).bpi));
+  const Fsc start = policy_graph(p, *m.values, bpi_start_graph_options(bpi_options(iterations, nodes)));
   const double v_start = fsc_value(start, p), v_bpi = fsc_value(*m.controller, p);
   AlphaVectorController greedy(p, *m.values);
   const int steps = 300;
@@ -217,7 +237,7 @@ TEST_CASE("plan chain: a second bpi continues from the first one's controller", 
   CHECK(twice.steps[0].value == once.steps[0].value);
   CHECK(twice.steps[1].value >= twice.steps[0].value - 1e-8);
   // The chain of two equals BPI from the blind node, then BPI again from its result.
-  BpiOptions one = bpi(1, 4).bpi;
+  BpiOptions one = bpi_options(1, 4);
   one.stop_when_converged = false;
   const BpiResult direct1 = bounded_policy_iteration(tiger, best_blind_controller(tiger), one);
   const BpiResult direct2 = bounded_policy_iteration(tiger, direct1.fsc, one);
@@ -263,18 +283,29 @@ TEST_CASE("plan chain: the last alpha-vector planner gives the value function", 
   CHECK(qp.steps[1].planner == "pbvi");
 }
 
-TEST_CASE("plan chain: an empty chain and an unknown planner are usage errors", "[plan_chain]") {
+TEST_CASE("plan chain: an empty chain is a usage error", "[plan_chain]") {
   const Pomdp tiger = domains::make_builtin("tiger");
   CHECK_THROWS_AS(solve_plan_chain(tiger, {}, 1), UsageError);
-  PlannerSettings bad;
-  bad.name = "sarsop";
-  CHECK_THROWS_AS(solve_plan_chain(tiger, {bad}, 1), UsageError);
-  CHECK_THROWS_WITH(solve_plan_chain(tiger, {pbvi(), bad}, 1), Catch::Contains("sarsop"));
+}
+
+TEST_CASE("plan chain: a planner of the user's own runs as a step like the built-ins", "[plan_chain]") {
+  const Pomdp tiger = domains::make_builtin("tiger");
+  const SolvedModel m = solve_plan_chain(tiger, {std::make_shared<const RepeatPlanner>(0)}, 1);
+  REQUIRE(m.values);
+  CHECK(m.values->size() == 1);
+  CHECK(m.values->action(0) == 0);
+  CHECK(m.steps.at(0).planner == "repeat");
+  CHECK(m.steps.at(0).value == Approx(-1.0 / (1 - tiger.discount)));  // listening forever
+  // BPI after it starts from the policy graph of its one vector: a one-node controller that listens.
+  const SolvedModel chained = solve_plan_chain(tiger, {std::make_shared<const RepeatPlanner>(0), bpi(0, 5)}, 1);
+  REQUIRE(chained.controller);
+  CHECK(chained.controller->num_nodes() == 1);
+  CHECK(acting_planners({std::make_shared<const RepeatPlanner>(0), bpi()}).size() == 1);
 }
 
 TEST_CASE("plan chain: the same seed gives the same solution", "[plan_chain]") {
   const Pomdp shuttle = domains::make_builtin("shuttle");
-  const std::vector<PlannerSettings> chain = {pbvi(60, 10), bpi(1, 10)};
+  const PlanChain chain = {pbvi(60, 10), bpi(1, 10)};
   const SolvedModel a = solve_plan_chain(shuttle, chain, 1234);
   const SolvedModel b = solve_plan_chain(shuttle, chain, 1234);
   REQUIRE(a.values.has_value());
@@ -289,15 +320,15 @@ TEST_CASE("plan chain: the same seed gives the same solution", "[plan_chain]") {
     CHECK(a.steps[i].size == b.steps[i].size);
   }
   // The seed is PBVI's: the chain equals PBVI run with it.
-  PbviOptions o = chain[0].pbvi;
+  PbviOptions o = dynamic_cast<const PbviPlanner&>(*chain[0]).options();
   o.seed = 1234;
   CHECK(*a.values == solve_pbvi(shuttle, o).policy);
 }
 
 TEST_CASE("plan chain: what the agent acts with leaves out a BPI after an alpha-vector planner", "[plan_chain]") {
-  const auto names = [](const std::vector<PlannerSettings>& chain) {
+  const auto names = [](const PlanChain& chain) {
     std::vector<std::string> out;
-    for (const PlannerSettings& p : chain) out.push_back(p.name);
+    for (const auto& p : chain) out.push_back(p->name());
     return out;
   };
   CHECK(names(acting_planners({pbvi(), bpi()})) == std::vector<std::string>{"pbvi"});

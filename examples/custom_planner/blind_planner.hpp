@@ -1,0 +1,14 @@
+#pragma once
+// A planner of one's own for ppi: the blind policies' value function (Hauskrecht 1997). For each
+// action a, the vector α_a solves α_a = R(·, a) + γ T_a α_a, the value of taking a forever whatever
+// is observed; max_a bᵀα_a is a lower bound on the optimal value. Registered as `blind(...)`, it
+// runs wherever a built-in planner does: in a spec's plan chain, as an expert's planner, and in
+// `ppi solve --planner blind`.
+#include "engine/registry.hpp"
+
+namespace blind {
+
+/// Adds the `blind` planner to `registry`.
+void register_blind_planner(ppi::Registry& registry);
+
+}  // namespace blind
