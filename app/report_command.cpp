@@ -17,6 +17,7 @@ struct ReportFlags {
   std::vector<std::string> dirs;
   bool latex = false;
   bool no_plots = false;
+  std::string curves = "return";
   bool samples = false;
   int trial = 1;
   int update = 0;
@@ -31,6 +32,11 @@ Action add_report_command(CLI::App& app, const GlobalOptions& g) {
       ->type_name("DIR");
   app.add_flag("--latex", o->latex, "Also write table.tex (a booktabs tabular)");
   app.add_flag("--no-plots", o->no_plots, "Skip the gnuplot pictures (table and report.html only)");
+  app.add_option("--curves", o->curves,
+                 "What the learning curves show: return (each test episode's undiscounted return) or per_step (its return "
+                 "over its length, the scale of the authors' plotting code)")
+      ->check(CLI::IsMember({"return", "per_step"}))
+      ->capture_default_str();
   app.add_flag("--samples", o->samples,
                "Draw one update's posterior pictures instead: states/nodes histogram, log joint, alpha and gamma per chain, "
                "the weights' ESS over updates");
@@ -72,7 +78,11 @@ Action add_report_command(CLI::App& app, const GlobalOptions& g) {
       return kExitOk;
     }
     std::vector<std::filesystem::path> dirs(o->dirs.begin(), o->dirs.end());
-    const report::ReportOutput r = report::write_report(dirs, out, {o->latex, !o->no_plots});
+    report::ReportOptions options;
+    options.latex = o->latex;
+    options.plots = !o->no_plots;
+    options.curves = o->curves == "per_step" ? report::CurveMeasure::per_step : report::CurveMeasure::episode_return;
+    const report::ReportOutput r = report::write_report(dirs, out, options);
     for (const auto& w : r.warnings) std::cerr << "ppi: warning: " << w << "\n";
     if (g.json) {
       nlohmann::json files = nlohmann::json::array();

@@ -11,19 +11,17 @@
 #include "report/results_table.hpp"
 
 namespace ppi::report {
-namespace {
 
-}  // namespace
-
-CurveSeries aggregate_curve(const std::string& approach, const std::vector<const RunRecord*>& runs) {
+CurveSeries aggregate_curve(const std::string& approach, const std::vector<const RunRecord*>& runs, CurveMeasure measure) {
   CurveSeries s;
   s.approach = approach;
   std::map<int, std::vector<double>> xs, ys;
   for (const RunRecord* r : runs)
     for (const CurvePoint& p : r->curves) {
-      if (!std::isfinite(p.test_return)) continue;
+      const double y = measure == CurveMeasure::per_step ? p.test_per_step : p.test_return;
+      if (!std::isfinite(y)) continue;
       xs[p.update].push_back(static_cast<double>(p.n));
-      ys[p.update].push_back(p.test_return);
+      ys[p.update].push_back(y);
     }
   for (const auto& [u, y] : ys) {
     const MeanCi m = MeanCi::of(y);
@@ -40,9 +38,10 @@ CurveSeries aggregate_curve(const std::string& approach, const std::vector<const
 PlotJob curves_plot(const std::string& problem, const std::vector<CurveSeries>& series, const CurveReferences& refs) {
   PlotJob job;
   std::string cmd = "set datafile separator ','\n";
-  cmd += fmt::format("set title {}\n", gnuplot_quote(problem + ": test return during learning"));
+  const bool per_step = refs.measure == CurveMeasure::per_step;
+  cmd += fmt::format("set title {}\n", gnuplot_quote(problem + (per_step ? ": test reward per step during learning" : ": test return during learning")));
   cmd += "set xlabel 'interactions with the environment (agent steps)'\n";
-  cmd += "set ylabel 'test return per episode (undiscounted)'\n";
+  cmd += per_step ? "set ylabel 'test reward per step (episode return / its length)'\n" : "set ylabel 'test return per episode (undiscounted)'\n";
   cmd += "set grid lc rgb '#dddddd'\nset key bottom right opaque box\n";
   cmd += "set style fill transparent solid 0.18 noborder\n";
   if (refs.iterations > 0) cmd += fmt::format("set xrange [0:{}]\n", refs.iterations);

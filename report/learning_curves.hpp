@@ -11,24 +11,33 @@
 
 namespace ppi::report {
 
+/// What a learning curve shows of the test episodes after each update.
+enum class CurveMeasure {
+  episode_return,  ///< the mean undiscounted return of an episode
+  per_step,        ///< the mean of each episode's return over its length (the authors' plotting code)
+};
+
 /// One approach's curve on one problem, pooled over the trials of every run given.
 struct CurveSeries {
   std::string approach;
   std::vector<double> x;     ///< the mean interaction count of the trials at this update
-  std::vector<double> mean;  ///< the mean over trials of the update's mean test return
+  std::vector<double> mean;  ///< the mean over trials of the update's mean test return (or reward per step)
   std::vector<double> low, high;  ///< the 95% band over trials (= mean with one trial)
   std::vector<int> trials;
 };
 
-/// Aggregates the curves.csv rows of `runs` (one problem and approach) by update index.
-CurveSeries aggregate_curve(const std::string& approach, const std::vector<const RunRecord*>& runs);
+/// Aggregates the curves.csv rows of `runs` (one problem and approach) by update index; rows
+/// without the measure (a run directory written before ppi recorded the reward per step) are left out.
+CurveSeries aggregate_curve(const std::string& approach, const std::vector<const RunRecord*>& runs,
+                            CurveMeasure measure = CurveMeasure::episode_return);
 
 /// What else goes on a problem's picture.
 struct CurveReferences {
   long long iterations = 0;      ///< the x range
   double expert_until = -1;      ///< < 0: no expert cutoff to mark
   bool has_random = false, has_true = false;
-  double random_final = 0, true_final = 0;  ///< the references' mean final test return
+  double random_final = 0, true_final = 0;  ///< the references' mean final test return (in the curves' measure)
+  CurveMeasure measure = CurveMeasure::episode_return;
 };
 
 /// The gnuplot job of one problem's picture (data files c0.csv, c1.csv, …).

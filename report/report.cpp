@@ -71,7 +71,7 @@ ReportOutput write_report(const std::vector<fs::path>& dirs, const fs::path& out
         for (const RunRecord& run : runs)
           if (run.problem() == problem && run.column() == column) group.push_back(&run);
         if (group.empty()) continue;
-        series.push_back(aggregate_curve(column, group));
+        series.push_back(aggregate_curve(column, group, options.curves));
         for (const RunRecord* run : group) {
           refs.iterations = std::max(refs.iterations, run->iterations);
           // The cutoff is marked where some expert demonstration came before it.
@@ -80,7 +80,8 @@ ReportOutput write_report(const std::vector<fs::path>& dirs, const fs::path& out
           if (run->has_expert && demonstrated) refs.expert_until = std::max(refs.expert_until, run->expert_until);
         }
       }
-      const auto& fin = r.table.final_reward[problem];
+      refs.measure = options.curves;
+      const auto& fin = options.curves == CurveMeasure::per_step ? r.table.final_per_step[problem] : r.table.final_reward[problem];
       if (const auto it = fin.find("random"); it != fin.end() && it->second.present)
         refs.has_random = true, refs.random_final = it->second.stat.mean;
       if (const auto it = fin.find("true_model"); it != fin.end() && it->second.present)
@@ -114,9 +115,11 @@ ReportOutput write_report(const std::vector<fs::path>& dirs, const fs::path& out
   if (!pictures.empty()) {
     html += "<h2>Learning curves</h2>\n";
     for (const auto& [problem, svg] : pictures)
-      html += fmt::format("<figure>{}<figcaption>{}: mean test return over trials against interactions, shaded: 95% CI; "
+      html += fmt::format("<figure>{}<figcaption>{}: mean {} over trials against interactions, shaded: 95% CI; "
                           "files {}.png and .svg</figcaption></figure>\n",
-                          inline_svg(svg), text::html_escaped(problem), text::html_escaped(svg.stem().string()));
+                          inline_svg(svg), text::html_escaped(problem),
+                          options.curves == CurveMeasure::per_step ? "test reward per step" : "test return",
+                          text::html_escaped(svg.stem().string()));
   }
   for (const auto& w : r.warnings) html += "<p class=\"note\">" + text::html_escaped(w) + "</p>\n";
   html += "<h2>Runs</h2>\n";

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "report/learning_curves.hpp"
 #include "report/results_table.hpp"
 #include "report/run_reader.hpp"
 
@@ -16,6 +17,7 @@ namespace ppi::report {
 struct ReportOptions {
   bool latex = false;  ///< also table.tex
   bool plots = true;   ///< false: no gnuplot (table and report.html only)
+  CurveMeasure curves = CurveMeasure::episode_return;  ///< what the learning curves show
 };
 
 /// What write_report did.

@@ -102,3 +102,34 @@ TEST_CASE("a missing gnuplot is an error that says what to install", "[report]")
   CHECK(gnuplot_available());
   fs::remove_all(d);
 }
+
+TEST_CASE("learning curves per step: each update's reward per step, rows without it left out, labelled so", "[report]") {
+  RunRecord a, b;
+  for (int u = 1; u <= 2; ++u) {
+    CurvePoint p;
+    p.trial = 1;
+    p.update = u;
+    p.n = 100 * u;
+    p.test_return = 50.0 * u;
+    p.test_per_step = 1.0 * u;
+    a.curves.push_back(p);
+    p.trial = 2;
+    p.test_per_step = 3.0 * u;
+    a.curves.push_back(p);
+    p.trial = 3;
+    p.test_per_step = std::nan("");  // a run directory written before the reward per step was recorded
+    b.curves.push_back(p);
+  }
+  const CurveSeries per_step = aggregate_curve("ipomdp", {&a, &b}, CurveMeasure::per_step);
+  REQUIRE(per_step.mean.size() == 2);
+  CHECK(per_step.mean[0] == Approx(2.0));
+  CHECK(per_step.mean[1] == Approx(4.0));
+  CHECK(per_step.trials[0] == 2);
+  const CurveSeries returns = aggregate_curve("ipomdp", {&a, &b});
+  CHECK(returns.mean[1] == Approx(100.0));
+  CHECK(returns.trials[1] == 3);
+  CurveReferences refs;
+  refs.measure = CurveMeasure::per_step;
+  CHECK_THAT(curves_plot("tiger", {per_step}, refs).commands, Catch::Contains("test reward per step"));
+  CHECK_THAT(curves_plot("tiger", {returns}, {}).commands, Catch::Contains("test return per episode"));
+}
