@@ -58,7 +58,8 @@ class ImportancePlan : public Kernel {
  public:
   explicit ImportancePlan(const KernelContext& ctx) {
     const Argument* e = ctx.program.settings.find("epsilon");
-    epsilon_ = e ? e->value.number() : 0.05;
+    if (!e) throw std::logic_error("importance_plan weighs by the approach's epsilon setting, and the approach has none");
+    epsilon_ = e->value.number();
   }
   double weigh(const InferenceState& state, int i, Rng&) const override {
     const RecordedSample& s = state.samples.at(static_cast<std::size_t>(i));
@@ -79,7 +80,7 @@ class ImportancePlan : public Kernel {
   }
 
  private:
-  double epsilon_ = 0.05;
+  double epsilon_ = 0;
 };
 
 // ---- weight_value -----------------------------------------------------------------------------

@@ -2,27 +2,20 @@
 
 #include <algorithm>
 #include <cmath>
-#include <random>
+#include <span>
 #include <stdexcept>
+
+#include "inference/distributions.hpp"
 
 namespace sticky {
 namespace {
 
 using ppi::RowMatrix;
 
-/// Dirichlet(shape) in log space: a Gamma(s + 1) variate times U^(1/s) keeps small shapes exact.
+/// Dirichlet(shape) into out[0..n): ppi's own draw (log-space Gammas, exact for small shapes).
 void draw_dirichlet(const std::vector<double>& shape, ppi::Rng& rng, double* out, int n) {
-  std::vector<double> logs(static_cast<std::size_t>(n));
-  double top = -INFINITY;
-  for (int i = 0; i < n; ++i) {
-    std::gamma_distribution<double> g(shape[static_cast<std::size_t>(i)] + 1.0, 1.0);
-    const double u = std::max(ppi::uniform01(rng), 1e-300);
-    logs[static_cast<std::size_t>(i)] = std::log(std::max(g(rng), 1e-300)) + std::log(u) / shape[static_cast<std::size_t>(i)];
-    top = std::max(top, logs[static_cast<std::size_t>(i)]);
-  }
-  double total = 0;
-  for (int i = 0; i < n; ++i) total += out[i] = std::exp(logs[static_cast<std::size_t>(i)] - top);
-  for (int i = 0; i < n; ++i) out[i] /= total;
+  ppi::dist::dirichlet(rng, std::span<const double>(shape.data(), static_cast<std::size_t>(n)),
+                       std::span<double>(out, static_cast<std::size_t>(n)));
 }
 
 /// Where channel c's symbol of step t comes from, and the hidden-state positions of an episode.
