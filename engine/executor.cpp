@@ -29,9 +29,10 @@ std::unique_ptr<Kernel> build_kernel(const KernelContext& ctx) {
     return k;
   }
   if (e->make_prior_kernel) {
-    const FactorRole target = ctx.step.updates == "π_e" ? FactorRole::policy_prior : FactorRole::world_prior;
+    const FactorRole target = ctx.step.updates == StepTarget::policy ? FactorRole::policy_prior : FactorRole::world_prior;
     const ResolvedCall* prior = ctx.factor(target);
-    if (!prior) throw std::logic_error(fmt::format("kernel '{}' updates {} but the graph has no prior for it", e->name, ctx.step.updates));
+    if (!prior)
+      throw std::logic_error(fmt::format("kernel '{}' updates {} but the graph has no prior for it", e->name, notation(ctx.step.updates)));
     return make_prior_step(e->make_prior_kernel(*prior), target);
   }
   throw std::logic_error(fmt::format("kernel '{}' is registered without an implementation (no factory)", e->name));

@@ -21,8 +21,15 @@ std::string join(const std::vector<std::string>& v) {
 
 /// Graph variable names by display name, so a template's "D_e^a" is dropped when the graph has no
 /// expert data.
-const std::vector<std::pair<std::string_view, std::string_view>> kDataNames = {
-    {"D_a", kVarAgentData}, {"D_e^{o,r}", kVarExpertObservations}, {"D_e^a", kVarExpertActions}, {"π_e", kVarPolicy}};
+/// The graph variable holding a data input (none: the input is not data).
+std::string_view data_variable(StepInput input) {
+  switch (input) {
+    case StepInput::agent_data: return kVarAgentData;
+    case StepInput::expert_observations: return kVarExpertObservations;
+    case StepInput::expert_actions: return kVarExpertActions;
+    default: return {};
+  }
+}
 
 }  // namespace
 
@@ -125,15 +132,14 @@ ProgramBuild build_inference_program(const FactorGraph& graph, const Registry& r
       }
       k.kernel = kernel;
       k.doc = registry.find(EntryKind::kernel, kernel)->doc;
-      for (const std::string& g : st.given) {
-        const auto data = std::find_if(kDataNames.begin(), kDataNames.end(), [&](const auto& d) { return d.first == g; });
-        if (data != kDataNames.end() && !graph.has_variable(data->second)) continue;
-        if (g == "f_M(π_e)") {
+      for (StepInput g : st.given) {
+        if (const std::string_view data = data_variable(g); !data.empty() && !graph.has_variable(data)) continue;
+        if (g == StepInput::coupling) {
           if (!coupling) continue;
-          k.given.push_back(tempered ? "f_M(π_e; a_k)" : g);
+          k.given.push_back(tempered ? "f_M(π_e; a_k)" : std::string(notation(g)));
           continue;
         }
-        k.given.push_back(g);
+        k.given.push_back(std::string(notation(g)));
       }
       phase.steps.push_back(std::move(k));
     }
@@ -149,12 +155,12 @@ std::string InferenceProgram::to_text(bool with_docs) const {
   for (const ProgramPhase& ph : phases)
     for (const KernelApplication& k : ph.steps) {
       kw = std::max(kw, width(k.kernel));
-      gw = std::max(gw, width(fmt::format("{} | {}", k.updates, join(k.given))));
+      gw = std::max(gw, width(fmt::format("{} | {}", notation(k.updates), join(k.given))));
     }
   for (const ProgramPhase& ph : phases) {
     out += fmt::format("  {}\n", ph.when);
     for (const KernelApplication& k : ph.steps) {
-      const std::string draw = k.given.empty() ? k.updates : fmt::format("{} | {}", k.updates, join(k.given));
+      const std::string draw = k.given.empty() ? std::string(notation(k.updates)) : fmt::format("{} | {}", notation(k.updates), join(k.given));
       out += fmt::format("    {}. {}  {}", k.index, pad(k.kernel, kw), k.via.empty() ? draw : pad(draw, gw));
       if (!k.via.empty()) out += fmt::format("  [{}]", k.via);
       out += '\n';
@@ -184,7 +190,7 @@ nlohmann::json InferenceProgram::to_json() const {
   for (const ProgramPhase& p : phases) {
     nlohmann::json steps = nlohmann::json::array();
     for (const KernelApplication& k : p.steps) {
-      nlohmann::json j = {{"index", k.index}, {"kernel", k.kernel}, {"updates", k.updates}, {"given", k.given}, {"doc", k.doc}};
+      nlohmann::json j = {{"index", k.index}, {"kernel", k.kernel}, {"updates", notation(k.updates)}, {"given", k.given}, {"doc", k.doc}};
       if (!k.via.empty()) j["via"] = k.via, j["role"] = k.role;
       steps.push_back(j);
     }

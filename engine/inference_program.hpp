@@ -30,7 +30,7 @@ namespace ppi {
 struct KernelApplication {
   int index = 0;                   ///< 1-based position in the whole program
   std::string kernel;              ///< registry kernel entry
-  std::string updates;             ///< "M", "π_e", "w(M)"
+  StepTarget updates = StepTarget::world;  ///< listed in the paper's notation: "M", "π_e", "w(M)"
   std::vector<std::string> given;  ///< "D_a", "D_e^{o,r}", "f_M(π_e; a_k)", ...
   std::string via;                 ///< "world-model prior ipomdp" (the entry whose role it is); "" when named
   std::string role;                ///< the role, when `via` is set

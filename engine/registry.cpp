@@ -540,6 +540,27 @@ void check_default(const Entry& e, const Param& p) {
 
 }  // namespace
 
+std::string_view notation(StepTarget target) {
+  switch (target) {
+    case StepTarget::world: return "M";
+    case StepTarget::policy: return "π_e";
+    case StepTarget::weights: return "w(M)";
+  }
+  return "?";
+}
+
+std::string_view notation(StepInput input) {
+  switch (input) {
+    case StepInput::agent_data: return "D_a";
+    case StepInput::expert_observations: return "D_e^{o,r}";
+    case StepInput::expert_actions: return "D_e^a";
+    case StepInput::plans: return "plan(M)";
+    case StepInput::policy_samples: return "π_1..π_J";
+    case StepInput::coupling: return "f_M(π_e)";
+  }
+  return "?";
+}
+
 const Entry& Registry::add(Entry entry) {
   if (!is_ppl_name(entry.name))
     throw std::invalid_argument(fmt::format("cannot register {} '{}': not a .ppl name (letters, digits, _)",

@@ -252,12 +252,33 @@ enum class PhaseRepeat {
   fit,         ///< an optimisation: `restarts` × up to `iterations`
 };
 
+/// What a program step draws or weighs.
+enum class StepTarget {
+  world,    ///< M, the world model
+  policy,   ///< π_e, the expert's policy
+  weights,  ///< w(M), the recorded samples' weights
+};
+
+/// What a program step conditions on.
+enum class StepInput {
+  agent_data,           ///< D_a, the agent's own histories
+  expert_observations,  ///< D_e^{o,r}, the observations and rewards of the expert's
+  expert_actions,       ///< D_e^a, the expert's actions
+  plans,                ///< plan(M), every recorded model solved by the plan chain
+  policy_samples,       ///< π_1..π_J, the recorded policy samples
+  coupling,             ///< f_M(π_e), spelt out with its schedule when tempered
+};
+
+/// The paper's notation of each, as listings print it: "M", "π_e", "w(M)"; "D_a", "D_e^{o,r}",
+/// "D_e^a", "plan(M)", "π_1..π_J", "f_M(π_e)".
+std::string_view notation(StepTarget target);
+std::string_view notation(StepInput input);
+
 struct StepTemplate {
   KernelSource source = KernelSource::named;
-  std::string role;                ///< the role (sources other than `named`) or the kernel name
-  std::string updates;             ///< the variable the step draws or weighs: "M", "π_e", "w(M)"
-  std::vector<std::string> given;  ///< what it conditions on; graph variables absent from the
-                                   ///< graph are dropped, "f_M" is spelt out with the schedule
+  std::string role;               ///< the role (sources other than `named`) or the kernel name
+  StepTarget updates = StepTarget::world;
+  std::vector<StepInput> given;   ///< data absent from the graph are dropped, f_M absent without a coupling
 };
 
 struct PhaseTemplate {

@@ -582,17 +582,17 @@ std::vector<Param> sampling_settings() {
               .defaults_to(Value::of_word("off"))};
 }
 
-const std::vector<std::string> kWorldData = {"D_a", "D_e^{o,r}"};
+const std::vector<StepInput> kWorldData = {StepInput::agent_data, StepInput::expert_observations};
 
-StepTemplate step(KernelSource source, std::string role, std::string updates, std::vector<std::string> given) {
-  return {source, std::move(role), std::move(updates), std::move(given)};
+StepTemplate step(KernelSource source, std::string role, StepTarget updates, std::vector<StepInput> given) {
+  return {source, std::move(role), updates, std::move(given)};
 }
 
 void register_approaches(Registry& r) {
   Entry ipomdp = entry("ipomdp", "the iPOMDP baseline: world models from p(M | D); expert actions carry no information",
                        sampling_settings(), "infer ipomdp { burnin = 500; samples = 50; thin = 10; }");
   ipomdp.approach.paper = "the iPOMDP baseline (Doshi-Velez 2009)";
-  ipomdp.approach.phases = {{"sweeps", PhaseRepeat::sweeps, {step(KernelSource::world_prior, "posterior", "M", kWorldData)}}};
+  ipomdp.approach.phases = {{"sweeps", PhaseRepeat::sweeps, {step(KernelSource::world_prior, "posterior", StepTarget::world, kWorldData)}}};
   ipomdp.approach.records = "M every `thin` sweeps after the burn-in, equal weights";
   r.register_approach(std::move(ipomdp));
 
@@ -608,8 +608,8 @@ void register_approaches(Registry& r) {
     return std::optional<ResolvedCall>(complete_call(r, EntryKind::coupling, "delta_plan"));
   };
   weighted_plan.approach.phases = {
-      {"sweeps", PhaseRepeat::sweeps, {step(KernelSource::world_prior, "posterior", "M", kWorldData)}},
-      {"weights", PhaseRepeat::per_sample, {step(KernelSource::coupling, "weight_plan", "w(M)", {"D_e^a", "plan(M)"})}}};
+      {"sweeps", PhaseRepeat::sweeps, {step(KernelSource::world_prior, "posterior", StepTarget::world, kWorldData)}},
+      {"weights", PhaseRepeat::per_sample, {step(KernelSource::coupling, "weight_plan", StepTarget::weights, {StepInput::expert_actions, StepInput::plans})}}};
   weighted_plan.approach.records = "M every `thin` sweeps after the burn-in, weighted by p(D_e^a | plan(M))";
   r.register_approach(std::move(weighted_plan));
 
@@ -625,8 +625,8 @@ void register_approaches(Registry& r) {
   weighted_policy.approach.phases = {
       {"sweeps",
        PhaseRepeat::sweeps,
-       {step(KernelSource::world_prior, "posterior", "M", kWorldData), step(KernelSource::policy_prior, "posterior", "π_e", {"D_e^a"})}},
-      {"weights", PhaseRepeat::per_sample, {step(KernelSource::coupling, "weight_policy", "w(M)", {"π_1..π_J", "f_M(π_e)"})}}};
+       {step(KernelSource::world_prior, "posterior", StepTarget::world, kWorldData), step(KernelSource::policy_prior, "posterior", StepTarget::policy, {StepInput::expert_actions})}},
+      {"weights", PhaseRepeat::per_sample, {step(KernelSource::coupling, "weight_policy", StepTarget::weights, {StepInput::policy_samples, StepInput::coupling})}}};
   weighted_policy.approach.records = "M every `thin` sweeps after the burn-in, weighted by Σ_j f_M(π_j)";
   r.register_approach(std::move(weighted_policy));
 
@@ -651,11 +651,11 @@ void register_approaches(Registry& r) {
     return std::optional<ResolvedCall>(complete_call(r, EntryKind::coupling, "counts", {{"scale", schedule}}));
   };
   joint.approach.phases = {
-      {"pool", PhaseRepeat::pool, {step(KernelSource::world_prior, "posterior", "M", kWorldData)}},
+      {"pool", PhaseRepeat::pool, {step(KernelSource::world_prior, "posterior", StepTarget::world, kWorldData)}},
       {"sweeps",
        PhaseRepeat::sweeps,
-       {step(KernelSource::coupling, "policy_step", "π_e", {"D_e^a", "f_M(π_e)"}),
-        step(KernelSource::coupling, "world_step", "M", {"D_a", "D_e^{o,r}", "f_M(π_e)"})}}};
+       {step(KernelSource::coupling, "policy_step", StepTarget::policy, {StepInput::expert_actions, StepInput::coupling}),
+        step(KernelSource::coupling, "world_step", StepTarget::world, {StepInput::agent_data, StepInput::expert_observations, StepInput::coupling})}}};
   joint.approach.requires_roles = {{KernelSource::policy_prior, "posterior"}};
   joint.approach.records = "(M, π_e) every `thin` sweeps after the burn-in";
   r.register_approach(std::move(joint));
@@ -669,7 +669,7 @@ void register_approaches(Registry& r) {
                    "world F ~ finite(states = 2);\ninfer em { iterations = 100; restarts = 5; }");
   em.approach.paper = "the EM baseline (Baum–Welch, paper §4)";
   em.approach.default_world = "finite";  // `infer em;` alone fits the paper's EM baseline
-  em.approach.phases = {{"fit", PhaseRepeat::fit, {step(KernelSource::world_prior, "em", "M", kWorldData)}}};
+  em.approach.phases = {{"fit", PhaseRepeat::fit, {step(KernelSource::world_prior, "em", StepTarget::world, kWorldData)}}};
   em.approach.records = "the fitted M";
   r.register_approach(std::move(em));
 }

@@ -75,8 +75,8 @@ std::string step_text(const StepTemplate& s) {
     case KernelSource::named: from = fmt::format("`{}`", s.role); break;
   }
   std::string given;
-  for (std::size_t i = 0; i < s.given.size(); ++i) given += fmt::format("{}{}", i ? ", " : "", s.given[i]);
-  return fmt::format("{} for {} | {}", from, s.updates, given);
+  for (std::size_t i = 0; i < s.given.size(); ++i) given += fmt::format("{}{}", i ? ", " : "", notation(s.given[i]));
+  return fmt::format("{} for {} | {}", from, notation(s.updates), given);
 }
 
 std::string phase_name(const PhaseTemplate& p) {
@@ -206,8 +206,11 @@ nlohmann::json registry_json(const Registry& registry, const std::vector<std::st
         nlohmann::json phases = nlohmann::json::array();
         for (const PhaseTemplate& ph : e->approach.phases) {
           nlohmann::json steps = nlohmann::json::array();
-          for (const StepTemplate& s : ph.steps)
-            steps.push_back({{"source", source_id(s.source)}, {"role", s.role}, {"updates", s.updates}, {"given", s.given}});
+          for (const StepTemplate& s : ph.steps) {
+            nlohmann::json given = nlohmann::json::array();
+            for (StepInput g : s.given) given.push_back(notation(g));
+            steps.push_back({{"source", source_id(s.source)}, {"role", s.role}, {"updates", notation(s.updates)}, {"given", given}});
+          }
           phases.push_back({{"name", ph.name}, {"repeat", repeat_id(ph.repeat)}, {"steps", steps}});
         }
         j["approach"] = {{"paper", e->approach.paper},

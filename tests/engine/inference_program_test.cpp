@@ -79,7 +79,8 @@ TEST_CASE("program: approach #3 has a pool phase, then Gibbs and MH steps temper
   CHECK(p.phases[1].repeats == 1000);
   const auto& gibbs = p.phases[1].steps.at(0);
   CHECK(gibbs.kernel == "gibbs_policy");
-  CHECK(gibbs.updates == "π_e");
+  CHECK(gibbs.updates == ppi::StepTarget::policy);
+  CHECK(notation(gibbs.updates) == "π_e");
   CHECK(gibbs.given == std::vector<std::string>{"D_e^a", "f_M(π_e; a_k)"});
   CHECK(gibbs.via == "coupling counts");
   const auto& mh = p.phases[1].steps.at(1);
