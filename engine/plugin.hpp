@@ -19,8 +19,9 @@
 
 #include "engine/registry.hpp"
 
-/// Bumped whenever Registry, Entry, Param, Value or PriorKernel change layout.
-#define PPI_PLUGIN_API_VERSION 2
+/// Bumped whenever Registry, Entry, Param, Value, PriorKernel, Planner or the approach templates
+/// change layout.
+#define PPI_PLUGIN_API_VERSION 3
 
 #define PPI_PLUGIN(registry)                                                           \
   extern "C" __attribute__((visibility("default"))) int ppi_plugin_api_version() {   \
