@@ -25,13 +25,15 @@
 #include <string_view>
 #include <vector>
 
-#include "inference/beam_sampler.hpp"
-#include "inference/prior_chain.hpp"
-#include "inference/planning/planner.hpp"
 #include "runtime/episode_end.hpp"
 #include "runtime/pomdp.hpp"
 
 namespace ppi {
+
+// What the entries' factories make: declared here, defined by the layers below (a spec's front end
+// compiles against the registry without the samplers' and planners' headers).
+class PriorKernel;  // inference/prior_chain.hpp
+class Planner;      // inference/planning/planner.hpp
 
 // ---- kinds ------------------------------------------------------------------------------------
 

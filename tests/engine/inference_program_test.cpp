@@ -5,6 +5,7 @@
 #include "lang/lower.hpp"
 #include "lang/lang_helpers.hpp"
 #include "engine/inference_program.hpp"
+#include "inference/prior_chain.hpp"
 
 using namespace lang_test;
 
