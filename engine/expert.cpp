@@ -38,53 +38,60 @@ class PerturbedController : public Controller {
 }  // namespace
 
 Expert make_expert(const ResolvedCall& call, const Registry& registry, const Pomdp& world, std::uint64_t seed) {
-  Expert out;
-  out.description = format_call(call);
   const Entry* entry = registry.find(EntryKind::expert, call.entry);
-  if (entry && entry->no_demonstrations) return out;
-  if (call.entry == "optimal") {
-    const ResolvedCall& planner_call = call.call("planner");
-    const Entry* p = registry.find(EntryKind::planner, planner_call.entry);
-    if (!p || !p->make_planner) throw UsageError(fmt::format("the expert's planner '{}' cannot plan", planner_call.entry));
-    std::shared_ptr<const Planner> planner = p->make_planner(planner_call);
-    if (call.word("act") == "plan") {
-      const auto* pbvi = dynamic_cast<const PbviPlanner*>(planner.get());
-      if (!pbvi) throw std::logic_error("optimal(act = plan) reached a planner other than PBVI, which the checker refuses");
-      planner = pbvi->carrying_out_plans();
-    }
-    auto planned = std::make_shared<PlannedPolicy>(planner->plan(world, seed));
-    out.make_controller = [planned] { return planned->make_controller(); };
-    return out;
+  if (!entry) throw UsageError(fmt::format("expert '{}' is not registered", call.entry));
+  if (entry->no_demonstrations) return {format_call(call), {}};
+  Expert out = entry->make_expert(call, registry, world, seed);
+  out.description = format_call(call);
+  return out;
+}
+
+Expert optimal_expert(const ResolvedCall& call, const Registry& registry, const Pomdp& world, std::uint64_t seed) {
+  const ResolvedCall& planner_call = call.call("planner");
+  const Entry* p = registry.find(EntryKind::planner, planner_call.entry);
+  if (!p) throw UsageError(fmt::format("the expert's planner '{}' is not registered", planner_call.entry));
+  std::shared_ptr<const Planner> planner = p->make_planner(planner_call);
+  if (call.word("act") == "plan") {
+    const auto* pbvi = dynamic_cast<const PbviPlanner*>(planner.get());
+    if (!pbvi) throw std::logic_error("optimal(act = plan) reached a planner other than PBVI, which the checker refuses");
+    planner = pbvi->carrying_out_plans();
   }
-  if (call.entry == "policy_file") {
-    const Value& f = call.at("file");
-    const std::string path = f.path.empty() ? f.text : f.path;
-    std::ifstream in(path);
-    if (!in) throw UsageError(fmt::format("cannot open the expert's policy file '{}'", path));
-    nlohmann::json doc;
-    try {
-      doc = nlohmann::json::parse(in);
-    } catch (const nlohmann::json::exception& e) {
-      throw UsageError(fmt::format("{}: not valid JSON ({})", path, e.what()));
-    }
-    auto policy = std::make_shared<LoadedPolicy>(load_policy(doc, path));
-    policy->check_fits(world);
-    out.make_controller = [policy, &world] { return policy->make_controller(world); };
-    return out;
+  auto planned = std::make_shared<PlannedPolicy>(planner->plan(world, seed));
+  Expert out;
+  out.make_controller = [planned] { return planned->make_controller(); };
+  return out;
+}
+
+Expert policy_file_expert(const ResolvedCall& call, const Registry&, const Pomdp& world, std::uint64_t) {
+  const Value& f = call.at("file");
+  const std::string path = f.path.empty() ? f.text : f.path;
+  std::ifstream in(path);
+  if (!in) throw UsageError(fmt::format("cannot open the expert's policy file '{}'", path));
+  nlohmann::json doc;
+  try {
+    doc = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw UsageError(fmt::format("{}: not valid JSON ({})", path, e.what()));
   }
-  if (call.entry == "epsilon_greedy" || call.entry == "noisy") {
-    const bool noisy = call.entry == "noisy";
-    Expert inner = make_expert(call.call("expert"), registry, world, seed);
-    if (!inner.gives_demonstrations()) return out;  // perturbing nobody gives nothing
-    const double p = call.number(noisy ? "probability" : "epsilon");
-    const int actions = world.num_actions();
-    auto make_inner = inner.make_controller;
-    out.make_controller = [make_inner, actions, p, noisy] {
-      return std::make_unique<PerturbedController>(make_inner(), actions, p, noisy);
-    };
-    return out;
-  }
-  throw UsageError(fmt::format("expert '{}' is not one ppi can run (optimal, policy_file, epsilon_greedy, noisy, none)", call.entry));
+  auto policy = std::make_shared<LoadedPolicy>(load_policy(doc, path));
+  policy->check_fits(world);
+  Expert out;
+  out.make_controller = [policy, &world] { return policy->make_controller(world); };
+  return out;
+}
+
+Expert perturbed_expert(const ResolvedCall& call, const Registry& registry, const Pomdp& world, std::uint64_t seed) {
+  const bool noisy = call.entry == "noisy";
+  Expert out;
+  const Expert inner = make_expert(call.call("expert"), registry, world, seed);
+  if (!inner.gives_demonstrations()) return out;  // perturbing nobody gives nothing
+  const double p = call.number(noisy ? "probability" : "epsilon");
+  const int actions = world.num_actions();
+  auto make_inner = inner.make_controller;
+  out.make_controller = [make_inner, actions, p, noisy] {
+    return std::make_unique<PerturbedController>(make_inner(), actions, p, noisy);
+  };
+  return out;
 }
 
 }  // namespace ppi

@@ -24,8 +24,18 @@ struct Expert {
 };
 
 /// Builds the expert of a checked `expert` call for the world `world` (which must outlive the
-/// expert). `seed` seeds the expert's planner. Throws ppi::UsageError for an unreadable or
-/// unfitting policy file.
+/// expert) through its entry's make_expert. `seed` seeds the expert's planner. Throws
+/// ppi::UsageError for an unreadable or unfitting policy file.
 Expert make_expert(const ResolvedCall& call, const Registry& registry, const Pomdp& world, std::uint64_t seed);
+
+// The built-in experts' factories (Entry::make_expert), registered by engine/registry_builtins.cpp.
+
+/// `optimal`: the plan of the call's planner in the true problem, acted greedily or carried out.
+Expert optimal_expert(const ResolvedCall& call, const Registry& registry, const Pomdp& world, std::uint64_t seed);
+/// `policy_file`: a saved policy.
+Expert policy_file_expert(const ResolvedCall& call, const Registry& registry, const Pomdp& world, std::uint64_t seed);
+/// `epsilon_greedy` and `noisy`: the inner expert, its action replaced by a random one (any, or a
+/// different one) with the call's probability.
+Expert perturbed_expert(const ResolvedCall& call, const Registry& registry, const Pomdp& world, std::uint64_t seed);
 
 }  // namespace ppi

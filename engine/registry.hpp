@@ -34,6 +34,8 @@ namespace ppi {
 // compiles against the registry without the samplers' and planners' headers).
 class PriorKernel;  // inference/prior_chain.hpp
 class Planner;      // inference/planning/planner.hpp
+struct Expert;      // engine/expert.hpp
+class Registry;
 
 // ---- kinds ------------------------------------------------------------------------------------
 
@@ -332,6 +334,10 @@ struct Entry {
   bool uniform = false;
   /// Experts: gives no demonstrations (D_e is empty: `none`).
   bool no_demonstrations = false;
+  /// Experts (all but `no_demonstrations` ones): the demonstrator of a checked call in the true
+  /// problem `world` (which outlives it), its planner seeded with `seed`; `registry` builds the
+  /// entries the call names (an inner expert, a planner).
+  std::function<Expert(const ResolvedCall&, const Registry& registry, const Pomdp& world, std::uint64_t seed)> make_expert;
 
   /// Approaches.
   ApproachRules approach;
@@ -365,8 +371,8 @@ class Registry {
 
   /// Adds an entry; std::invalid_argument when (kind, name) is taken, a name is not a .ppl name,
   /// a parameter is repeated, a default does not fit its parameter's type and range, or the entry
-  /// lacks what its kind runs (an environment's make_environment, a planner's make_planner, a
-  /// schedule's schedule_value, a kernel's factory).
+  /// lacks what its kind runs (an environment's make_environment, an expert's make_expert, a
+  /// planner's make_planner, a schedule's schedule_value, a kernel's factory).
   const Entry& add(Entry entry);
 
   // The same, with the kind set: what built-ins and user code call.

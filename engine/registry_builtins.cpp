@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "engine/builtin_kernels.hpp"
+#include "engine/expert.hpp"
 #include "inference/em.hpp"
 #include "inference/finite_gibbs.hpp"
 #include "inference/ifsc_posterior.hpp"
@@ -218,21 +219,27 @@ void register_experts(Registry& r) {
       out.push_back({"act", fmt::format("act = plan carries out PBVI's plans; the planner here is {}", c.call("planner").entry)});
     return out;
   };
+  optimal.make_expert = optimal_expert;
   r.register_expert(std::move(optimal));
-  r.register_expert(entry("policy_file", "a saved policy (alpha vectors, a controller or QMDP), as `ppi solve --out` writes it",
-                          {Param::path("file", "the policy document (JSON), relative to the spec").require()},
-                          "expert given = policy_file(\"expert_policy.json\");"));
-  r.register_expert(entry("epsilon_greedy",
-                          "another expert that takes a uniformly random action with probability epsilon",
-                          {Param::entry("expert", {EntryKind::expert}, "the expert whose actions are perturbed").require(),
-                           Param::real("epsilon", "probability of a uniformly random action (any action)").range(0, 1).defaults_to(0.1)},
-                          "expert noisy = epsilon_greedy(optimal(tiger), epsilon = 0.1);"));
-  r.register_expert(entry("noisy", "another expert whose action is replaced by a different, random one with a probability",
-                          {Param::entry("expert", {EntryKind::expert}, "the expert whose actions are perturbed").require(),
-                           Param::real("probability", "probability of replacing the action by a uniformly random other action")
-                               .range(0, 1)
-                               .defaults_to(0.1)},
-                          "expert shaky = noisy(optimal(tiger), probability = 0.2);"));
+  Entry policy_file = entry("policy_file", "a saved policy (alpha vectors, a controller or QMDP), as `ppi solve --out` writes it",
+                            {Param::path("file", "the policy document (JSON), relative to the spec").require()},
+                            "expert given = policy_file(\"expert_policy.json\");");
+  policy_file.make_expert = policy_file_expert;
+  r.register_expert(std::move(policy_file));
+  Entry epsilon_greedy = entry("epsilon_greedy", "another expert that takes a uniformly random action with probability epsilon",
+                               {Param::entry("expert", {EntryKind::expert}, "the expert whose actions are perturbed").require(),
+                                Param::real("epsilon", "probability of a uniformly random action (any action)").range(0, 1).defaults_to(0.1)},
+                               "expert noisy = epsilon_greedy(optimal(tiger), epsilon = 0.1);");
+  epsilon_greedy.make_expert = perturbed_expert;
+  r.register_expert(std::move(epsilon_greedy));
+  Entry noisy = entry("noisy", "another expert whose action is replaced by a different, random one with a probability",
+                      {Param::entry("expert", {EntryKind::expert}, "the expert whose actions are perturbed").require(),
+                       Param::real("probability", "probability of replacing the action by a uniformly random other action")
+                           .range(0, 1)
+                           .defaults_to(0.1)},
+                      "expert shaky = noisy(optimal(tiger), probability = 0.2);");
+  noisy.make_expert = perturbed_expert;
+  r.register_expert(std::move(noisy));
   Entry none = entry("none", "no demonstrations: the agent learns from its own histories only (D_e is empty)", {},
                      "expert nobody = none;\ninfer ipomdp;");
   none.no_demonstrations = true;

@@ -1,6 +1,7 @@
-# A planner of one's own for ppi, built as a plugin (MODULE library) for
+# A planner and an expert of one's own for ppi, built as a plugin (MODULE library) for
 #   ppi solve --plugin libblind_planner.so --planner blind PROBLEM
-#   ppi infer --plugin libblind_planner.so blind.ppl
+#   ppi infer --plugin libblind_planner.so blind.ppl      (the planner: agent and expert)
+#   ppi infer --plugin libblind_planner.so repeat.ppl     (the expert)
 # It links only ppi's headers: its calls into ppi resolve to the ppi executable that loads it.
 # Standalone, against an installed ppi:
 #   cmake -S examples/custom_planner -B build-blind -G Ninja -DCMAKE_PREFIX_PATH=/where/ppi/is/installed
@@ -28,6 +29,10 @@ if(TARGET ppi::cli)
   add_test(NAME custom_planner.plugin_infer
            COMMAND ${PPI_COMMAND} infer --plugin $<TARGET_FILE:blind_planner> ${CMAKE_CURRENT_SOURCE_DIR}/blind.ppl
                    --out ${CMAKE_CURRENT_BINARY_DIR}/blind-plugin-run --force -q)
+  # The plugin's expert gives the demonstrations of a run.
+  add_test(NAME custom_planner.plugin_expert
+           COMMAND ${PPI_COMMAND} infer --plugin $<TARGET_FILE:blind_planner> ${CMAKE_CURRENT_SOURCE_DIR}/repeat.ppl
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/repeat-plugin-run --force -q)
 endif()
 get_property(custom_planner_tests DIRECTORY PROPERTY TESTS)
 set_tests_properties(${custom_planner_tests} PROPERTIES LABELS quick)

@@ -8,6 +8,8 @@
 #include "inference/planning/alpha_vectors.hpp"
 #include "inference/planning/plan_chain.hpp"
 #include "inference/planning/planner.hpp"
+#include "runtime/diagnostic.hpp"
+#include "runtime/policy.hpp"
 
 namespace blind {
 namespace {
@@ -69,6 +71,18 @@ class BlindPlanner final : public ppi::Planner {
   double tolerance_;
 };
 
+/// The expert's controller: one action, whatever is observed.
+class RepeatController final : public ppi::Controller {
+ public:
+  explicit RepeatController(int action) : action_(action) {}
+  void reset(ppi::Rng&) override {}
+  int act(ppi::Rng&) override { return action_; }
+  void observe(int, int, ppi::Rng&) override {}
+
+ private:
+  int action_;
+};
+
 }  // namespace
 
 void register_blind_planner(ppi::Registry& registry) {
@@ -79,6 +93,26 @@ void register_blind_planner(ppi::Registry& registry) {
   e.params = {ppi::Param::real("tolerance", "value iteration stops once no entry changes by more").above(0).defaults_to(1e-9)};
   e.make_planner = [](const ppi::ResolvedCall& c) { return std::make_shared<const BlindPlanner>(c.number("tolerance")); };
   registry.register_planner(std::move(e));
+
+  ppi::Entry x;
+  x.name = "repeat";
+  x.doc = "an expert who does not look: repeats one action (by default the best blind policy's at b0)";
+  x.example = "expert demo = repeat(action = 0);";
+  x.params = {ppi::Param::integer("action", "the action repeated (-1: the one of the best blind policy at b0)").at_least(-1).defaults_to(-1)};
+  x.make_expert = [](const ppi::ResolvedCall& c, const ppi::Registry&, const ppi::Pomdp& world, std::uint64_t) {
+    int action = static_cast<int>(c.integer("action"));
+    if (action >= world.num_actions())
+      throw ppi::UsageError("repeat: action " + std::to_string(action) + " is out of range (the problem has " +
+                            std::to_string(world.num_actions()) + " actions)");
+    if (action < 0) {
+      const ppi::AlphaVectors v = blind_vectors(world, 1e-9);
+      action = v.best_action(world.start);
+    }
+    ppi::Expert out;
+    out.make_controller = [action] { return std::make_unique<RepeatController>(action); };
+    return out;
+  };
+  registry.register_expert(std::move(x));
 }
 
 }  // namespace blind

@@ -106,3 +106,25 @@ TEST_CASE("plugin planner: a planner a plugin registers runs in ppi solve, in a 
   CHECK_THAT(rj["graph"].dump(), Catch::Contains("blind"));
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("plugin expert: an expert a plugin registers gives the demonstrations of ppi infer", "[cli][registry]") {
+  const std::string plugin = PPI_CUSTOM_PLANNER_PLUGIN;
+  const std::string spec = kSource + "/examples/custom_planner/repeat.ppl";
+  const auto without = run_ppi("check " + spec);
+  CHECK(without.status == 2);
+  CHECK_THAT(without.err, Catch::Contains("'repeat'"));
+  const std::string dir = fresh_dir("ppi-repeat-plugin-run").string();
+  const auto run = run_ppi("infer --plugin " + plugin + " " + spec + " --out " + dir +
+                           " --force -q --trials 1 --set experiment.iterations=120 --set experiment.update_every=60"
+                           " --set experiment.expert_probability=1 --set experiment.expert_until=120"
+                           " --set infer.burnin=5 --set infer.samples=2 --set infer.thin=1");
+  INFO(run.err);
+  REQUIRE(run.status == 0);
+  std::ifstream in(dir + "/summary.json");
+  const auto s = nlohmann::json::parse(in);
+  const auto& trial = s["per_trial"][0];
+  // The expert only listens, so its episodes run to the cap (tiger ends at the +10 open).
+  CHECK(trial["expert_episodes"].get<int>() >= 1);
+  CHECK(trial["expert_steps"].get<int>() == 50 * trial["expert_episodes"].get<int>());
+  std::filesystem::remove_all(dir);
+}
