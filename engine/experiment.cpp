@@ -217,246 +217,302 @@ World make_world(const FactorGraph& graph, const Registry& registry, EpisodeEndR
 
 // ---- the protocol -----------------------------------------------------------------------------
 
-ExperimentResult run_experiment(const FactorGraph& graph, const InferenceProgram& program, const Registry& registry,
-                                const ExperimentOptions& options, const ExperimentObserver& observer) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const Protocol protocol = Protocol::from(graph.experiment);
-  const World world = make_world(graph, registry, protocol.episode_end);
-  const std::uint64_t seed = options.seed;
+namespace {
 
+/// What every trial of a run shares, built once: the protocol, the world and its expert, the plan
+/// chain, the reference agents, and the run's options and observer.
+struct TrialSetup {
+  const FactorGraph& graph;
+  const InferenceProgram& program;
+  const Registry& registry;
+  const ExperimentOptions& options;
+  const ExperimentObserver& observer;
+  Protocol protocol;
+  World world;
+  PlanChain planners;
+  IpomdpProblem problem;
+  Expert expert;
+  SampleAgent random_agent, true_agent;
+  bool warm_start = false;
+  int inner_threads = 1;  ///< threads each trial's inference may use
+
+  bool stop() const { return observer.interrupted && observer.interrupted(); }
+};
+
+/// One trial of the protocol: its streams, data and agent, advanced an episode and an update at a
+/// time from the start or from a checkpoint.
+class Trial {
+ public:
+  Trial(const TrialSetup& setup, int trial)
+      : s_(setup),
+        trial_(trial),
+        t_(static_cast<std::uint64_t>(trial)),
+        world_rng_(make_rng(setup.options.seed, {t_, kWorldStream})),
+        expert_rng_(make_rng(setup.options.seed, {t_, kExpertStream})),
+        act_rng_(make_rng(setup.options.seed, {t_, kActStream})),
+        agent_(setup.random_agent) {
+    rec_.trial = trial;
+  }
+
+  /// The update in progress or last done (for a failure's coordinates).
+  int update() const { return update_; }
+
+  /// Runs the trial to its end: its record, or nothing when it stopped (a signal, the time limit,
+  /// an interrupted update). The observer is called holding `lock`.
+  std::optional<TrialRecord> run(std::mutex& lock) {
+    const auto& resume = s_.options.resume;
+    const auto resumed = resume ? resume->find(trial_) : std::map<int, TrialCheckpoint>::const_iterator{};
+    const bool has_checkpoint = resume && resumed != resume->end();
+    if (has_checkpoint && resumed->second.complete) return resumed->second.record;  // a resumed run's finished trial, as it was
+    if (s_.observer.stop_after_update && s_.observer.stop_after_update()) return std::nullopt;  // stopping: do not start it
+    if (has_checkpoint && !restore(resumed->second)) return std::nullopt;
+    while (n_ < s_.protocol.iterations) {
+      if (s_.stop()) return std::nullopt;
+      demonstrate();
+      act();
+      if (n_ - last_update_ < s_.protocol.update_every) continue;
+      if (!learn(lock)) return std::nullopt;
+    }
+    rec_.agent_steps = n_;
+    rec_.random = run_reference(s_.random_agent, s_.world, s_.protocol, s_.options.seed, trial_, 0);
+    rec_.true_model = run_reference(s_.true_agent, s_.world, s_.protocol, s_.options.seed, trial_, 1);
+    std::lock_guard<std::mutex> g(lock);
+    if (s_.observer.on_trial) s_.observer.on_trial(rec_);
+    save(true);
+    return rec_;
+  }
+
+ private:
+  /// Inference, planning and the agent of update u on the data so far (its own seed: the same
+  /// result whenever it runs, which is what lets a resume rebuild the agent instead of saving it).
+  InferenceResult infer(int u, bool chains_only = false) {
+    auto inputs = std::make_shared<InferenceInputs>();
+    inputs->data = data_;
+    inputs->problem = s_.problem;
+    inputs->true_states = s_.world.pomdp.num_states();
+    inputs->planners = s_.planners;
+    ExecutorOptions eo;
+    eo.threads = s_.inner_threads;
+    eo.seed = derive_seed(s_.options.seed, {t_, kUpdateStream, static_cast<std::uint64_t>(u)});
+    eo.plan_samples = !acts_with_policies(s_.program);
+    eo.plan_controllers = s_.options.keep_samples;
+    eo.interrupted = [this] { return s_.stop(); };
+    if (s_.warm_start) eo.warm_start = &warm_;
+    eo.chains_only = chains_only;
+    return run_inference(s_.program, s_.graph, s_.registry, inputs, eo);
+  }
+
+  /// Continues from a checkpoint's update boundary, the agent rebuilt from its update; false when
+  /// interrupted.
+  bool restore(const TrialCheckpoint& c) {
+    rec_ = c.record;
+    data_ = c.data;
+    n_ = c.n;
+    last_update_ = c.last_update;
+    update_ = c.update;
+    world_rng_ = rng_from_state(c.world_rng);
+    expert_rng_ = rng_from_state(c.expert_rng);
+    act_rng_ = rng_from_state(c.act_rng);
+    if (update_ > 0 && s_.warm_start) {
+      // Update u's chains started where update u-1's stopped: replay the chains of updates 1..u-1
+      // on the data each saw (same seeds, same starts) to reach that state again.
+      const Dataset all = data_;
+      for (int k = 1; k < update_; ++k) {
+        const int h = rec_.updates[static_cast<std::size_t>(k - 1)].histories;
+        if (h < 0 || static_cast<std::size_t>(h) > all.histories.size())
+          throw std::runtime_error("this checkpoint does not say how many histories each update saw (written by an older ppi)");
+        data_.histories.assign(all.histories.begin(), all.histories.begin() + h);
+        const InferenceResult replay = infer(k, /*chains_only=*/true);
+        if (replay.interrupted) return false;
+        warm_ = replay.final_states;
+      }
+      data_ = all;
+    }
+    if (update_ > 0) {
+      const InferenceResult res = infer(update_);
+      if (res.interrupted) return false;
+      if (s_.warm_start) warm_ = res.final_states;
+      agent_ = agent_of(res, s_.program, s_.problem);
+    }
+    fallbacks_before_ = c.fallbacks_before;
+    return true;
+  }
+
+  /// An expert episode before the agent's, with the protocol's probability until expert_until.
+  void demonstrate() {
+    const Protocol& p = s_.protocol;
+    if (!s_.expert.gives_demonstrations() || !(static_cast<double>(n_) < p.expert_until) ||
+        !(uniform01(expert_rng_) < p.expert_probability_at(n_)))
+      return;
+    std::unique_ptr<Controller> c = s_.expert.make_controller();
+    c->reset(expert_rng_);
+    Episode ep = run_episode(
+        s_.world, expert_rng_, p.episode_cap, -1, Source::expert, [&] { return c->act(expert_rng_); },
+        [&](int a, int o, double) { c->observe(a, o, expert_rng_); });
+    rec_.expert_steps += ep.history.size();
+    ++rec_.expert_episodes;
+    data_.histories.push_back(std::move(ep.history));
+  }
+
+  /// One episode of the agent's own, within the trial's interactions.
+  void act() {
+    const Protocol& p = s_.protocol;
+    agent_.begin_episode();
+    Episode ep = run_episode(
+        s_.world, world_rng_, p.episode_cap, p.iterations - n_, Source::agent, [&] { return agent_.act(p.act, act_rng_); },
+        [&](int a, int o, double r) { agent_.observe(a, o, r); });
+    n_ += ep.history.size();
+    rec_.cumulative_reward += ep.reward;
+    ++rec_.agent_episodes;
+    data_.histories.push_back(std::move(ep.history));
+  }
+
+  /// An update: inference from scratch on everything so far, plan, test; false when interrupted
+  /// or when the run is to stop at this boundary.
+  bool learn(std::mutex& lock) {
+    last_update_ = n_;
+    ++update_;
+    UpdateRecord row;
+    row.trial = trial_;
+    row.update = update_;
+    row.n = n_;
+    row.expert_steps = rec_.expert_steps;
+    row.expert_episodes = rec_.expert_episodes;
+    row.cumulative_reward = rec_.cumulative_reward;
+    row.fallbacks = agent_.fallbacks() - fallbacks_before_;
+    row.histories = static_cast<int>(data_.histories.size());
+    const InferenceResult res = infer(update_);
+    if (res.interrupted) return false;
+    if (s_.warm_start) warm_ = res.final_states;
+    row.seconds_inference = res.seconds_sampling + res.seconds_weighting;
+    row.seconds_planning = res.seconds_planning;
+    agent_ = agent_of(res, s_.program, s_.problem);
+    fallbacks_before_ = agent_.fallbacks();
+    row.samples = agent_.size();
+    row.ess = agent_.effective_sample_size();
+    row.mh_acceptance = res.mh_proposals > 0 ? static_cast<double>(res.mh_accepted) / res.mh_proposals : -1.0;
+    std::vector<double> ks, nodes;
+    for (const RecordedSample& r : res.samples) {
+      if (r.world) ks.push_back(r.world->num_instantiated);
+      if (r.policy) nodes.push_back(r.policy->num_instantiated);
+    }
+    row.world_states = mean_or(ks, -1);
+    row.policy_nodes = mean_or(nodes, -1);
+    const auto t_test = std::chrono::steady_clock::now();
+    const TestReturns test =
+        test_agent(agent_, s_.world, s_.protocol, derive_seed(s_.options.seed, {t_, kTestStream, static_cast<std::uint64_t>(update_)}));
+    row.test_return = test.undiscounted;
+    row.test_discounted = test.discounted;
+    row.test_per_step = test.per_step;
+    row.seconds_test = seconds_since(t_test);
+    rec_.updates.push_back(row);
+    UpdateTrace trace;
+    trace.trial = trial_;
+    trace.update = update_;
+    trace.sweeps = res.trace;
+    for (const RecordedSample& r : res.samples) trace.log_weights.push_back(r.log_weight);
+    trace.weights = res.weights();
+    std::lock_guard<std::mutex> g(lock);
+    if (s_.observer.on_update) s_.observer.on_update(row, trace);
+    if (s_.options.keep_samples && s_.observer.on_samples) s_.observer.on_samples(trial_, update_, res);
+    save(false);
+    return !(s_.observer.stop_after_update && s_.observer.stop_after_update() && n_ < s_.protocol.iterations);
+  }
+
+  /// Hands the trial's state to the observer (`ppi infer --resume`).
+  void save(bool complete) const {
+    if (!s_.observer.on_checkpoint) return;
+    TrialCheckpoint c;
+    c.trial = trial_;
+    c.complete = complete;
+    c.record = rec_;
+    c.data = data_;
+    c.n = n_;
+    c.last_update = last_update_;
+    c.update = update_;
+    c.fallbacks_before = fallbacks_before_;
+    c.world_rng = rng_state(world_rng_);
+    c.expert_rng = rng_state(expert_rng_);
+    c.act_rng = rng_state(act_rng_);
+    s_.observer.on_checkpoint(c);
+  }
+
+  const TrialSetup& s_;
+  int trial_;
+  std::uint64_t t_;
+  TrialRecord rec_;
+  Rng world_rng_, expert_rng_, act_rng_;
+  Dataset data_;
+  long long n_ = 0, last_update_ = 0;
+  int update_ = 0;
+  int fallbacks_before_ = 0;
+  std::vector<WarmStart> warm_;  // where the last update's chains stopped (warm_start = on)
+  SampleAgent agent_;
+};
+
+PlanChain plan_chain_of(const FactorGraph& graph, const Registry& registry) {
   PlanChain planners;
   for (const ResolvedCall& c : graph.planners) {
     const Entry* p = registry.find(EntryKind::planner, c.entry);
-    if (!p || !p->make_planner) throw UsageError(fmt::format("planner '{}' cannot plan", c.entry));
+    if (!p) throw UsageError(fmt::format("planner '{}' is not registered", c.entry));
     planners.push_back(p->make_planner(c));
   }
-  const IpomdpProblem problem = IpomdpProblem::from_domain(world.pomdp);
-  const Expert expert = graph.has_variable(kVarExpertObservations)
-                            ? make_expert(graph.expert.value, registry, world.pomdp, derive_seed(seed, {kExpertStream}))
-                            : Expert{};
+  return planners;
+}
 
-  // The references: random actions, and the true model's plan (the ceiling).
-  const SampleAgent random_agent = SampleAgent::random(world.pomdp.num_actions());
+}  // namespace
+
+ExperimentResult run_experiment(const FactorGraph& graph, const InferenceProgram& program, const Registry& registry,
+                                const ExperimentOptions& options, const ExperimentObserver& observer) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::uint64_t seed = options.seed;
+  const Protocol protocol = Protocol::from(graph.experiment);
+  World world = make_world(graph, registry, protocol.episode_end);
+  PlanChain planners = plan_chain_of(graph, registry);
+  const IpomdpProblem problem = IpomdpProblem::from_domain(world.pomdp);
+  // The true model's agent is set below, once its plan is solved.
+  TrialSetup setup{graph,   program, registry, options, observer, protocol, std::move(world), std::move(planners),
+                   problem, {},      SampleAgent::random(problem.num_actions), SampleAgent::random(problem.num_actions)};
+  const Pomdp& pomdp = setup.world.pomdp;
+  if (graph.has_variable(kVarExpertObservations))
+    setup.expert = make_expert(graph.expert.value, registry, pomdp, derive_seed(seed, {kExpertStream}));
+
+  // The references: random actions (set above), and the true model's plan (the ceiling).
   auto truth = std::make_shared<IpomdpSample>();
-  truth->pomdp = world.pomdp;
-  truth->reward_probs = deterministic_reward_probs(world.pomdp, problem.rewards);
+  truth->pomdp = pomdp;
+  truth->reward_probs = deterministic_reward_probs(pomdp, problem.rewards);
   truth->rvals = problem.rewards.values();
-  truth->num_instantiated = world.pomdp.num_states();
+  truth->num_instantiated = pomdp.num_states();
   // The ceiling is the true model's alpha-vector plan (the chain's PBVI or QMDP): BPI on the policy
   // graph of a large true model would cost minutes and does not change how the agent acts.
   const auto truth_plan = std::make_shared<const SolvedModel>(
-      solve_plan_chain(world.pomdp, acting_planners(planners), derive_seed(seed, {kReferenceStream})));
-  const SampleAgent true_agent = SampleAgent::of_models({ModelTracker(truth, truth_plan)}, {}, problem.rewards);
+      solve_plan_chain(pomdp, acting_planners(setup.planners), derive_seed(seed, {kReferenceStream})));
+  setup.true_agent = SampleAgent::of_models({ModelTracker(truth, truth_plan)}, {}, problem.rewards);
+  const Argument* warm_setting = program.settings.find("warm_start");
+  setup.warm_start = warm_setting && warm_setting->value.text == "on";
 
   std::vector<int> mine;  // 0-based indices of the trials this process runs
   for (int i = 0; i < protocol.trials; ++i)
     if (!options.runs_trial || options.runs_trial(i + 1)) mine.push_back(i);
   const int outer = std::max(1, std::min(options.threads, static_cast<int>(mine.size())));
-  const int inner = std::max(1, options.threads / outer);
+  setup.inner_threads = std::max(1, options.threads / outer);
   std::mutex lock;
   std::vector<std::optional<TrialRecord>> trials(static_cast<std::size_t>(protocol.trials));
   bool interrupted = false;
-  const auto stop = [&] { return observer.interrupted && observer.interrupted(); };
-  // A trial that stops here (a signal, the time limit, an interrupted update) marks the result.
-  const auto stop_trial = [&] {
-    std::lock_guard<std::mutex> g(lock);
-    interrupted = true;
-  };
-  const Argument* warm_setting = program.settings.find("warm_start");
-  const bool warm_start = warm_setting && warm_setting->value.text == "on";
-
   parallel_for(static_cast<int>(mine.size()), outer, [&](int k) {
     const int index = mine[static_cast<std::size_t>(k)];
-    const int trial = index + 1;
-    int update = 0;
+    Trial trial(setup, index + 1);
+    std::optional<TrialRecord> record;
     try {
-      TrialRecord rec;
-      rec.trial = trial;
-      const auto t = static_cast<std::uint64_t>(trial);
-      Rng world_rng = make_rng(seed, {t, kWorldStream});
-      Rng expert_rng = make_rng(seed, {t, kExpertStream});
-      Rng act_rng = make_rng(seed, {t, kActStream});
-      Dataset data;
-      long long n = 0, last_update = 0;
-      int fallbacks_before = 0;
-      std::vector<WarmStart> warm;  // where the last update's chains stopped (warm_start = on)
-      SampleAgent agent = random_agent;
-      // Inference, planning and the agent of update u on `data` (its own seed: the same result
-      // whenever it runs, which is what lets a resume rebuild the agent instead of saving it).
-      const auto infer_update = [&](int u, bool chains_only = false) {
-        auto inputs = std::make_shared<InferenceInputs>();
-        inputs->data = data;
-        inputs->problem = problem;
-        inputs->true_states = world.pomdp.num_states();
-        inputs->planners = planners;
-        ExecutorOptions eo;
-        eo.threads = inner;
-        eo.seed = derive_seed(seed, {t, kUpdateStream, static_cast<std::uint64_t>(u)});
-        eo.plan_samples = !acts_with_policies(program);
-        eo.plan_controllers = options.keep_samples;
-        eo.interrupted = stop;
-        if (warm_start) eo.warm_start = &warm;
-        eo.chains_only = chains_only;
-        return run_inference(program, graph, registry, inputs, eo);
-      };
-      const auto checkpoint = [&](bool complete) {
-        if (!observer.on_checkpoint) return;
-        TrialCheckpoint c;
-        c.trial = trial;
-        c.complete = complete;
-        c.record = rec;
-        c.data = data;
-        c.n = n;
-        c.last_update = last_update;
-        c.update = update;
-        c.fallbacks_before = fallbacks_before;
-        c.world_rng = rng_state(world_rng);
-        c.expert_rng = rng_state(expert_rng);
-        c.act_rng = rng_state(act_rng);
-        observer.on_checkpoint(c);
-      };
-      const auto resumed = options.resume ? options.resume->find(trial) : std::map<int, TrialCheckpoint>::const_iterator{};
-      const bool has_checkpoint = options.resume && resumed != options.resume->end();
-      if (has_checkpoint && resumed->second.complete) {  // a resumed run's finished trial, as it was
-        std::lock_guard<std::mutex> g(lock);
-        trials[static_cast<std::size_t>(index)] = resumed->second.record;
-        return;
-      }
-      if (observer.stop_after_update && observer.stop_after_update()) {  // stopping: do not start this trial
-        stop_trial();
-        return;
-      }
-      if (has_checkpoint) {  // continue from the update boundary, the agent rebuilt from its update
-        const TrialCheckpoint& c = resumed->second;
-        rec = c.record;
-        data = c.data;
-        n = c.n;
-        last_update = c.last_update;
-        update = c.update;
-        world_rng = rng_from_state(c.world_rng);
-        expert_rng = rng_from_state(c.expert_rng);
-        act_rng = rng_from_state(c.act_rng);
-        if (update > 0 && warm_start) {
-          // Update u's chains started where update u-1's stopped: replay the chains of updates
-          // 1..u-1 on the data each saw (same seeds, same starts) to reach that state again.
-          const Dataset all = data;
-          for (int k = 1; k < update; ++k) {
-            const int h = rec.updates[static_cast<std::size_t>(k - 1)].histories;
-            if (h < 0 || static_cast<std::size_t>(h) > all.histories.size())
-              throw std::runtime_error("this checkpoint does not say how many histories each update saw (written by an older ppi)");
-            data.histories.assign(all.histories.begin(), all.histories.begin() + h);
-            const InferenceResult replay = infer_update(k, /*chains_only=*/true);
-            if (replay.interrupted) {
-              stop_trial();
-              return;
-            }
-            warm = replay.final_states;
-          }
-          data = all;
-        }
-        if (update > 0) {
-          const InferenceResult res = infer_update(update);
-          if (res.interrupted) {
-            stop_trial();
-            return;
-          }
-          if (warm_start) warm = res.final_states;
-          agent = agent_of(res, program, problem);
-        }
-        fallbacks_before = c.fallbacks_before;
-      }
-      while (n < protocol.iterations) {
-        if (stop()) {
-          stop_trial();
-          return;
-        }
-        if (expert.gives_demonstrations() && static_cast<double>(n) < protocol.expert_until &&
-            uniform01(expert_rng) < protocol.expert_probability_at(n)) {
-          std::unique_ptr<Controller> c = expert.make_controller();
-          c->reset(expert_rng);
-          Episode ep = run_episode(
-              world, expert_rng, protocol.episode_cap, -1, Source::expert, [&] { return c->act(expert_rng); },
-              [&](int a, int o, double) { c->observe(a, o, expert_rng); });
-          rec.expert_steps += ep.history.size();
-          ++rec.expert_episodes;
-          data.histories.push_back(std::move(ep.history));
-        }
-        agent.begin_episode();
-        Episode ep = run_episode(
-            world, world_rng, protocol.episode_cap, protocol.iterations - n, Source::agent,
-            [&] { return agent.act(protocol.act, act_rng); }, [&](int a, int o, double r) { agent.observe(a, o, r); });
-        n += ep.history.size();
-        rec.cumulative_reward += ep.reward;
-        ++rec.agent_episodes;
-        data.histories.push_back(std::move(ep.history));
-        if (n - last_update < protocol.update_every) continue;
-
-        // An update: inference from scratch on everything so far, plan, test.
-        last_update = n;
-        ++update;
-        UpdateRecord row;
-        row.trial = trial;
-        row.update = update;
-        row.n = n;
-        row.expert_steps = rec.expert_steps;
-        row.expert_episodes = rec.expert_episodes;
-        row.cumulative_reward = rec.cumulative_reward;
-        row.fallbacks = agent.fallbacks() - fallbacks_before;
-        row.histories = static_cast<int>(data.histories.size());
-        const InferenceResult res = infer_update(update);
-        if (res.interrupted) {
-          stop_trial();
-          return;
-        }
-        if (warm_start) warm = res.final_states;
-        row.seconds_inference = res.seconds_sampling + res.seconds_weighting;
-        row.seconds_planning = res.seconds_planning;
-        agent = agent_of(res, program, problem);
-        fallbacks_before = agent.fallbacks();
-        row.samples = agent.size();
-        row.ess = agent.effective_sample_size();
-        row.mh_acceptance = res.mh_proposals > 0 ? static_cast<double>(res.mh_accepted) / res.mh_proposals : -1.0;
-        std::vector<double> ks, nodes;
-        for (const RecordedSample& s : res.samples) {
-          if (s.world) ks.push_back(s.world->num_instantiated);
-          if (s.policy) nodes.push_back(s.policy->num_instantiated);
-        }
-        row.world_states = mean_or(ks, -1);
-        row.policy_nodes = mean_or(nodes, -1);
-        const auto t_test = std::chrono::steady_clock::now();
-        const TestReturns test = test_agent(agent, world, protocol, derive_seed(seed, {t, kTestStream, static_cast<std::uint64_t>(update)}));
-        row.test_return = test.undiscounted;
-        row.test_discounted = test.discounted;
-        row.test_per_step = test.per_step;
-        row.seconds_test = seconds_since(t_test);
-        rec.updates.push_back(row);
-        UpdateTrace trace;
-        trace.trial = trial;
-        trace.update = update;
-        trace.sweeps = res.trace;
-        for (const RecordedSample& s : res.samples) trace.log_weights.push_back(s.log_weight);
-        trace.weights = res.weights();
-        std::lock_guard<std::mutex> g(lock);
-        if (observer.on_update) observer.on_update(row, trace);
-        if (options.keep_samples && observer.on_samples) observer.on_samples(trial, update, res);
-        checkpoint(false);
-        if (observer.stop_after_update && observer.stop_after_update() && n < protocol.iterations) {
-          interrupted = true;
-          return;
-        }
-      }
-      rec.agent_steps = n;
-      rec.random = run_reference(random_agent, world, protocol, seed, trial, 0);
-      rec.true_model = run_reference(true_agent, world, protocol, seed, trial, 1);
-      std::lock_guard<std::mutex> g(lock);
-      trials[static_cast<std::size_t>(index)] = rec;
-      if (observer.on_trial) observer.on_trial(rec);
-      checkpoint(true);
+      record = trial.run(lock);
     } catch (const ExperimentFailure&) {
       throw;
     } catch (const std::exception& e) {
-      throw ExperimentFailure(trial, update, seed, e.what());
+      throw ExperimentFailure(index + 1, trial.update(), seed, e.what());
     }
+    std::lock_guard<std::mutex> g(lock);
+    if (record) trials[static_cast<std::size_t>(index)] = std::move(record);
+    else interrupted = true;
   });
 
   ExperimentResult out;
