@@ -92,7 +92,7 @@ RunInfo run_info(const RunRequest& rq, const GlobalOptions& g) {
   info.overrides = rq.overrides;
   info.program = c.program.to_json();
   info.graph = c.graph.to_json();
-  const Protocol protocol = Protocol::from(c.graph.experiment);
+  const Protocol protocol = Protocol::from(c.graph.experiment, *rq.registry);
   set_protocol(info, protocol, c.graph.has_variable(kVarExpertObservations));
   info.time_limit = rq.time_limit;
   const World w = make_world(c.graph, *rq.registry, protocol.episode_end);
@@ -121,7 +121,7 @@ class OpenRun {
  public:
   /// `live`: a terminal's redrawn line is allowed (one run at a time on the screen).
   OpenRun(const RunRequest& rq, const GlobalOptions& g, bool live)
-      : rq_(rq), g_(g), protocol_(Protocol::from(rq.run->graph.experiment)), who_(who_of(rq)) {
+      : rq_(rq), g_(g), protocol_(Protocol::from(rq.run->graph.experiment, *rq.registry)), who_(who_of(rq)) {
     const RunInfo info = run_info(rq, g);
     if (rq.mode == RunRequest::Mode::resume)
       run_.emplace(rq.dir, info, RunDirectory::Resume{});
@@ -284,7 +284,7 @@ std::vector<RunOutcome> run_in_directories(const std::vector<RunRequest>& reques
   std::vector<std::map<int, int>> owner(n);
   for (std::size_t i = 0, k = 0; i < n; ++i)
     if (plan[i].go)
-      for (int t = 1; t <= Protocol::from(requests[i].run->graph.experiment).trials; ++t) owner[i][t] = static_cast<int>(k++ % Ranks::size());
+      for (int t = 1; t <= Protocol::from(requests[i].run->graph.experiment, *requests[i].registry).trials; ++t) owner[i][t] = static_cast<int>(k++ % Ranks::size());
 
   RemoteOutcome remote;
   std::thread receiver;

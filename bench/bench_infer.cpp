@@ -161,7 +161,7 @@ int main(int argc, char** argv) {
           if (approach != "em" || std::string(s).rfind("infer.", 0) != 0) apply_override(graph, registry, s);
       if (quick && approach == "joint") apply_override(graph, registry, "infer.pool=10");
       const InferenceProgram program = *build_inference_program(graph, registry).program;
-      const Protocol protocol = Protocol::from(graph.experiment);
+      const Protocol protocol = Protocol::from(graph.experiment, registry);
       const World world = make_world(graph, registry, EpisodeEndRule::task);
       const Expert expert = make_expert(graph.expert.value, registry, world.pomdp, 7);
       for (const long long steps : sizes) {

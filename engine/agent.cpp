@@ -18,16 +18,6 @@ int uniform_action(Rng& rng, int actions) {
 
 }  // namespace
 
-std::string ActionRule::name() const {
-  switch (kind) {
-    case Kind::weighted_sample: return "weighted_sample";
-    case Kind::greedy_mean: return "greedy_mean";
-    case Kind::epsilon_greedy: return "epsilon_greedy";
-    case Kind::forward_search: return "forward_search";
-  }
-  return "?";
-}
-
 SampleAgent SampleAgent::random(int actions) {
   if (actions < 1) throw std::invalid_argument("SampleAgent::random: at least one action");
   SampleAgent a;
@@ -109,33 +99,39 @@ Eigen::VectorXd SampleAgent::mean_scores() const {
 
 int SampleAgent::act(const ActionRule& rule, Rng& rng) const {
   if (is_random()) return uniform_action(rng, actions_);
-  switch (rule.kind) {
-    case ActionRule::Kind::weighted_sample:
-      if (!rule.per_episode) return preferred(sample_index(rng, weights_, 1.0), rng);
-      // Drawn at the first step of the episode; kept while its weight stays positive.
-      if (episode_sample_ < 0 || weights_[static_cast<std::size_t>(episode_sample_)] == 0)
-        episode_sample_ = sample_index(rng, weights_, 1.0);
-      return preferred(episode_sample_, rng);
-    case ActionRule::Kind::greedy_mean:
-      return greedy_action(mean_scores(), rng);
-    case ActionRule::Kind::epsilon_greedy:
-      if (uniform01(rng) < rule.epsilon) return uniform_action(rng, actions_);
-      return greedy_action(mean_scores(), rng);
-    case ActionRule::Kind::forward_search: {
-      if (models_.empty()) throw std::invalid_argument("forward_search acts with world-model samples; this approach acts with controllers (set act_with = models)");
-      std::vector<SearchModel> search;
-      std::vector<Eigen::VectorXd> beliefs;
-      for (const ModelTracker& m : models_) {
-        if (!m.plan().values || !m.plan().lookahead)
-          throw std::invalid_argument("forward_search needs a PBVI value function for every model (plan pbvi(...))");
-        search.push_back({&m.model().pomdp, &*m.plan().values});
-        beliefs.push_back(m.belief());
-      }
-      const Eigen::Map<const Eigen::VectorXd> w(weights_.data(), static_cast<Eigen::Index>(weights_.size()));
-      return forward_search_action(search, beliefs, w, rule.search, rng);
-    }
+  return rule.act(*this, rng);
+}
+
+// ---- the built-in action rules ------------------------------------------------------------------
+
+int WeightedSample::act(const SampleAgent& agent, Rng& rng) const {
+  if (!per_episode_) return agent.preferred(sample_index(rng, agent.weights(), 1.0), rng);
+  // Drawn at the first step of the episode; kept while its weight stays positive.
+  int& chosen = agent.episode_sample();
+  if (chosen < 0 || agent.weights()[static_cast<std::size_t>(chosen)] == 0) chosen = sample_index(rng, agent.weights(), 1.0);
+  return agent.preferred(chosen, rng);
+}
+
+int GreedyMean::act(const SampleAgent& agent, Rng& rng) const { return greedy_action(agent.mean_scores(), rng); }
+
+int EpsilonGreedy::act(const SampleAgent& agent, Rng& rng) const {
+  if (uniform01(rng) < epsilon_) return uniform_action(rng, agent.num_actions());
+  return greedy_action(agent.mean_scores(), rng);
+}
+
+int ForwardSearch::act(const SampleAgent& agent, Rng& rng) const {
+  if (agent.models().empty())
+    throw std::invalid_argument("forward_search acts with world-model samples; this approach acts with controllers (set act_with = models)");
+  std::vector<SearchModel> search;
+  std::vector<Eigen::VectorXd> beliefs;
+  for (const ModelTracker& m : agent.models()) {
+    if (!m.plan().values || !m.plan().lookahead)
+      throw std::invalid_argument("forward_search needs a PBVI value function for every model (plan pbvi(...))");
+    search.push_back({&m.model().pomdp, &*m.plan().values});
+    beliefs.push_back(m.belief());
   }
-  return 0;
+  const Eigen::Map<const Eigen::VectorXd> w(agent.weights().data(), static_cast<Eigen::Index>(agent.weights().size()));
+  return forward_search_action(search, beliefs, w, options_, rng);
 }
 
 void SampleAgent::observe(int action, int observation, double reward) {

@@ -4,7 +4,7 @@
 // its node distribution, PolicyTracker, when approach #3 acts with policies). After every real
 // step each model's weight is multiplied by the probability it gave to what happened (observation
 // and reward) and its belief moves on; weights carry over across episodes until the next update;
-// beliefs restart at every episode. Actions follow an ActionRule.
+// beliefs restart at every episode. Actions follow an ActionRule (engine/action_rule.hpp).
 //
 // All weights zero. When every model gives the step probability zero, the agent keeps the weights
 // it had before the step (they remain the best information it has) and every model's belief
@@ -21,27 +21,12 @@
 #include <tuple>
 #include <vector>
 
+#include "engine/action_rule.hpp"
 #include "engine/model_tracker.hpp"
-#include "inference/forward_search.hpp"
 #include "inference/iohmm_data.hpp"
 #include "runtime/rng.hpp"
 
 namespace ppi {
-
-/// How the agent picks its action (the `act` and `test_act` settings of `experiment`).
-struct ActionRule {
-  enum class Kind {
-    weighted_sample,  ///< draw a sample by weight, take its preferred action (the paper's rule, §3.3)
-    greedy_mean,      ///< argmax_a Σ_i w_i score_i(a) (test episodes: no exploration)
-    epsilon_greedy,   ///< greedy_mean, or a uniformly random action with probability ε
-    forward_search,   ///< Doshi-Velez 2009 stochastic forward search over the weighted models
-  };
-  Kind kind = Kind::weighted_sample;
-  bool per_episode = false;       ///< weighted_sample: draw the sample once per episode, not at every step
-  double epsilon = 0.1;           ///< epsilon_greedy
-  ForwardSearchOptions search;    ///< forward_search
-  std::string name() const;
-};
 
 class SampleAgent {
  public:
@@ -55,8 +40,7 @@ class SampleAgent {
   int num_actions() const { return actions_; }
   /// Back to the start of an episode (beliefs to b0, start nodes); weights are kept.
   void begin_episode();
-  /// The action under `rule`. forward_search needs model samples with value functions
-  /// (std::invalid_argument otherwise).
+  /// The action under `rule` (uniformly random before the first update, whatever the rule).
   int act(const ActionRule& rule, Rng& rng) const;
   /// The world answered (observation, reward) to `action`.
   void observe(int action, int observation, double reward);
@@ -74,11 +58,20 @@ class SampleAgent {
   int size() const { return static_cast<int>(weights_.size()); }
   bool is_random() const { return models_.empty() && policies_.empty(); }
 
+  // What action rules read.
+  /// Σ_i w_i score_i(·): the weighted mean of the samples' action scores (memoised, see
+  /// share_episode_scores).
+  Eigen::VectorXd mean_scores() const;
+  /// The action sample `sample` prefers (ties broken from `rng`).
+  int preferred(int sample, Rng& rng) const;
+  /// The world-model samples (empty when the agent acts with controllers).
+  const std::vector<ModelTracker>& models() const { return models_; }
+  /// A sample a rule chose for this episode (-1: none yet); begin_episode forgets it.
+  int& episode_sample() const { return episode_sample_; }
+
  private:
   SampleAgent() = default;
   void set_log_weights(std::vector<double> log_weights);
-  Eigen::VectorXd mean_scores() const;
-  int preferred(int sample, Rng& rng) const;
 
   int actions_ = 0;
   std::vector<ModelTracker> models_;
@@ -96,7 +89,7 @@ class SampleAgent {
   std::shared_ptr<ScoreMemo> memo_;
   int memo_node_ = 0;
   bool memo_moved_ = false;  ///< observed a step since the memo's root state
-  mutable int episode_sample_ = -1;  ///< weighted_sample(per = episode): this episode's draw
+  mutable int episode_sample_ = -1;  ///< a rule's choice for this episode (weighted_sample(per = episode))
 };
 
 }  // namespace ppi

@@ -24,19 +24,10 @@ using timing::seconds_since;
 
 Formula formula_of(const Value& v) { return v.type == Value::Type::formula ? *v.formula : Formula::constant(v.number()); }
 
-ActionRule action_rule_of(const ResolvedCall& c) {
-  ActionRule r;
-  if (c.entry == "weighted_sample") r.kind = ActionRule::Kind::weighted_sample, r.per_episode = c.word("per") == "episode";
-  else if (c.entry == "greedy_mean") r.kind = ActionRule::Kind::greedy_mean;
-  else if (c.entry == "epsilon_greedy") r.kind = ActionRule::Kind::epsilon_greedy, r.epsilon = c.number("epsilon");
-  else if (c.entry == "forward_search") {
-    r.kind = ActionRule::Kind::forward_search;
-    r.search.depth = static_cast<int>(c.integer("depth"));
-    r.search.branching = static_cast<int>(c.integer("branching"));
-  } else {
-    throw UsageError(fmt::format("action rule '{}' is not one ppi can run", c.entry));
-  }
-  return r;
+std::shared_ptr<const ActionRule> action_rule_of(const ResolvedCall& c, const Registry& registry) {
+  const Entry* e = registry.find(EntryKind::action_rule, c.entry);
+  if (!e) throw UsageError(fmt::format("action rule '{}' is not registered", c.entry));
+  return e->make_action_rule(c);
 }
 
 /// The outcome of one episode.
@@ -80,7 +71,7 @@ TestReturns test_agent(const SampleAgent& agent, const World& world, const Proto
     SampleAgent a = start;
     a.begin_episode();
     const Episode ep = run_episode(
-        world, rng, protocol.episode_cap, -1, Source::agent, [&] { return a.act(protocol.test_act, rng); },
+        world, rng, protocol.episode_cap, -1, Source::agent, [&] { return a.act(*protocol.test_act, rng); },
         [&](int act, int o, double r) { a.observe(act, o, r); });
     u.push_back(ep.reward);
     d.push_back(ep.discounted);
@@ -103,7 +94,7 @@ ReferenceRecord run_reference(const SampleAgent& agent, const World& world, cons
   while (n < protocol.iterations) {
     a.begin_episode();
     const Episode ep = run_episode(
-        world, rng, protocol.episode_cap, protocol.iterations - n, Source::agent, [&] { return a.act(protocol.act, rng); },
+        world, rng, protocol.episode_cap, protocol.iterations - n, Source::agent, [&] { return a.act(*protocol.act, rng); },
         [&](int act, int o, double r) { a.observe(act, o, r); });
     n += ep.history.size();
     rec.cumulative_reward += ep.reward;
@@ -158,7 +149,7 @@ double mean_or(const std::vector<double>& v, double fallback) {
 
 // ---- settings and statistics ------------------------------------------------------------------
 
-Protocol Protocol::from(const ResolvedCall& c) {
+Protocol Protocol::from(const ResolvedCall& c, const Registry& registry) {
   Protocol p;
   p.trials = static_cast<int>(c.integer("trials"));
   p.iterations = c.integer("iterations");
@@ -167,8 +158,8 @@ Protocol Protocol::from(const ResolvedCall& c) {
   p.test_episodes = static_cast<int>(c.integer("test_episodes"));
   p.expert_probability = formula_of(c.at("expert_probability"));
   p.expert_until = formula_of(c.at("expert_until")).evaluate({{"N", static_cast<double>(p.iterations)}});
-  p.act = action_rule_of(c.call("act"));
-  p.test_act = action_rule_of(c.call("test_act"));
+  p.act = action_rule_of(c.call("act"), registry);
+  p.test_act = action_rule_of(c.call("test_act"), registry);
   p.episode_end = episode_end_rule_of(c.word("episode_end"));
   return p;
 }
@@ -359,7 +350,7 @@ class Trial {
     const Protocol& p = s_.protocol;
     agent_.begin_episode();
     Episode ep = run_episode(
-        s_.world, world_rng_, p.episode_cap, p.iterations - n_, Source::agent, [&] { return agent_.act(p.act, act_rng_); },
+        s_.world, world_rng_, p.episode_cap, p.iterations - n_, Source::agent, [&] { return agent_.act(*p.act, act_rng_); },
         [&](int a, int o, double r) { agent_.observe(a, o, r); });
     n_ += ep.history.size();
     rec_.cumulative_reward += ep.reward;
@@ -466,7 +457,7 @@ ExperimentResult run_experiment(const FactorGraph& graph, const InferenceProgram
                                 const ExperimentOptions& options, const ExperimentObserver& observer) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::uint64_t seed = options.seed;
-  const Protocol protocol = Protocol::from(graph.experiment);
+  const Protocol protocol = Protocol::from(graph.experiment, registry);
   World world = make_world(graph, registry, protocol.episode_end);
   PlanChain planners = plan_chain_of(graph, registry);
   const IpomdpProblem problem = IpomdpProblem::from_domain(world.pomdp);

@@ -44,12 +44,12 @@ struct Protocol {
   int test_episodes = 50;
   Formula expert_probability;    ///< in n and N
   double expert_until = 1875;    ///< in interactions
-  ActionRule act;                ///< training episodes
-  ActionRule test_act;           ///< test episodes
+  std::shared_ptr<const ActionRule> act;       ///< training episodes
+  std::shared_ptr<const ActionRule> test_act;  ///< test episodes
   EpisodeEndRule episode_end = EpisodeEndRule::task;
 
-  /// From the checked `experiment` call.
-  static Protocol from(const ResolvedCall& experiment);
+  /// From the checked `experiment` call; its action rules through their entries in `registry`.
+  static Protocol from(const ResolvedCall& experiment, const Registry& registry);
   double expert_probability_at(long long n) const;
 };
 

@@ -592,6 +592,7 @@ const Entry& Registry::add(Entry entry) {
   if (entry.kind == EntryKind::environment && !entry.make_environment) throw lacks("make_environment");
   if (entry.kind == EntryKind::expert && !entry.make_expert && !entry.no_demonstrations) throw lacks("make_expert");
   if (entry.kind == EntryKind::planner && !entry.make_planner) throw lacks("make_planner");
+  if (entry.kind == EntryKind::action_rule && !entry.make_action_rule) throw lacks("make_action_rule");
   if (entry.kind == EntryKind::schedule && !entry.schedule_value) throw lacks("schedule_value");
   if (entry.kind == EntryKind::kernel && !entry.make_kernel && !entry.make_prior_kernel) throw lacks("make_kernel or make_prior_kernel");
   entry.origin = origin_;

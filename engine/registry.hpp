@@ -35,6 +35,7 @@ namespace ppi {
 class PriorKernel;  // inference/prior_chain.hpp
 class Planner;      // inference/planning/planner.hpp
 struct Expert;      // engine/expert.hpp
+class ActionRule;   // engine/action_rule.hpp
 class Registry;
 
 // ---- kinds ------------------------------------------------------------------------------------
@@ -357,6 +358,8 @@ struct Entry {
   std::function<EpisodeEnd(const ResolvedCall&, const Pomdp&, EpisodeEndRule)> episode_end;
   /// Planners: the planner of a checked call, its options bound.
   std::function<std::shared_ptr<const Planner>(const ResolvedCall&)> make_planner;
+  /// Action rules: the rule of a checked call.
+  std::function<std::shared_ptr<const ActionRule>(const ResolvedCall&)> make_action_rule;
   /// Schedules: a_k at sweep k = 1, 2, ...
   std::function<double(const ResolvedCall&, long long sweep)> schedule_value;
 
@@ -372,7 +375,8 @@ class Registry {
   /// Adds an entry; std::invalid_argument when (kind, name) is taken, a name is not a .ppl name,
   /// a parameter is repeated, a default does not fit its parameter's type and range, or the entry
   /// lacks what its kind runs (an environment's make_environment, an expert's make_expert, a
-  /// planner's make_planner, a schedule's schedule_value, a kernel's factory).
+  /// planner's make_planner, an action rule's make_action_rule, a schedule's schedule_value, a
+  /// kernel's factory).
   const Entry& add(Entry entry);
 
   // The same, with the kind set: what built-ins and user code call.

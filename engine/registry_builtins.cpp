@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "engine/action_rule.hpp"
 #include "engine/builtin_kernels.hpp"
 #include "engine/expert.hpp"
 #include "inference/em.hpp"
@@ -495,21 +496,33 @@ void register_planners(Registry& r) {
 // ---- action rules -----------------------------------------------------------------------------
 
 void register_action_rules(Registry& r) {
-  r.register_action_rule(entry("weighted_sample", "draw a sample by its weight and take its preferred action (the paper's rule, §3.3)",
-                               {Param::word("per", {"step", "episode"},
-                                            "draw a new sample at every step (the literal reading), or once per episode and follow it")
-                                    .defaults_to(Value::of_word("step"))},
-                               "experiment { act = weighted_sample(per = episode); }"));
-  r.register_action_rule(entry("greedy_mean", "the action with the best weighted mean score Σ_i w_i Q_i(b_i, a) (the test episodes' default)", {},
-                               "experiment { test_act = greedy_mean; }"));
-  r.register_action_rule(entry("epsilon_greedy", "greedy_mean, or a uniformly random action with probability epsilon",
-                               {Param::real("epsilon", "probability of a uniformly random action").range(0, 1).defaults_to(0.1)},
-                               "experiment { act = epsilon_greedy(epsilon = 0.1); }"));
+  Entry weighted = entry("weighted_sample", "draw a sample by its weight and take its preferred action (the paper's rule, §3.3)",
+                         {Param::word("per", {"step", "episode"},
+                                      "draw a new sample at every step (the literal reading), or once per episode and follow it")
+                              .defaults_to(Value::of_word("step"))},
+                         "experiment { act = weighted_sample(per = episode); }");
+  weighted.make_action_rule = [](const ResolvedCall& c) { return std::make_shared<const WeightedSample>(c.word("per") == "episode"); };
+  r.register_action_rule(std::move(weighted));
+  Entry greedy = entry("greedy_mean", "the action with the best weighted mean score Σ_i w_i Q_i(b_i, a) (the test episodes' default)", {},
+                       "experiment { test_act = greedy_mean; }");
+  greedy.make_action_rule = [](const ResolvedCall&) { return std::make_shared<const GreedyMean>(); };
+  r.register_action_rule(std::move(greedy));
+  Entry epsilon = entry("epsilon_greedy", "greedy_mean, or a uniformly random action with probability epsilon",
+                        {Param::real("epsilon", "probability of a uniformly random action").range(0, 1).defaults_to(0.1)},
+                        "experiment { act = epsilon_greedy(epsilon = 0.1); }");
+  epsilon.make_action_rule = [](const ResolvedCall& c) { return std::make_shared<const EpsilonGreedy>(c.number("epsilon")); };
+  r.register_action_rule(std::move(epsilon));
   Entry search = entry("forward_search", "stochastic forward search over the weighted models (Doshi-Velez 2009)",
                        {Param::integer("depth", "D, the search depth (0: greedy on the weighted Q)").range(0, 20).defaults_to(4),
                         Param::integer("branching", "K, observations drawn per node (and root repetitions)").range(1, 1000).defaults_to(3)},
                        "experiment { act = forward_search(depth = 2, branching = 3); }");
   search.details = "Costs about (|A|·K)^D belief updates per model and step: use it on small problems.";
+  search.make_action_rule = [](const ResolvedCall& c) {
+    ForwardSearchOptions o;
+    o.depth = static_cast<int>(c.integer("depth"));
+    o.branching = static_cast<int>(c.integer("branching"));
+    return std::make_shared<const ForwardSearch>(o);
+  };
   r.register_action_rule(std::move(search));
 }
 

@@ -39,7 +39,7 @@ int main(int argc, char** argv) {
     info.environment = ppi::format_call(c.graph->environment.value);
     info.program = c.program->to_json();
     info.graph = c.graph->to_json();
-    ppi::set_protocol(info, ppi::Protocol::from(c.graph->experiment), c.graph->has_variable(ppi::kVarExpertObservations));
+    ppi::set_protocol(info, ppi::Protocol::from(c.graph->experiment, registry), c.graph->has_variable(ppi::kVarExpertObservations));
     const std::string dir = argc > 2 ? argv[2] : "sticky-run";
     ppi::RunDirectory run(dir, info, /*force=*/true);
     ppi::ExperimentObserver observer;

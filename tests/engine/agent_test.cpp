@@ -91,11 +91,23 @@ std::vector<int> action_counts(const SampleAgent& agent, const ActionRule& rule,
   return counts;
 }
 
-ActionRule rule(ActionRule::Kind kind, double epsilon = 0.1) {
-  ActionRule r;
-  r.kind = kind;
-  r.epsilon = epsilon;
-  return r;
+enum class Rule { weighted_sample, greedy_mean, epsilon_greedy, forward_search };
+
+/// A built-in rule, usable where a `const ActionRule&` is.
+struct RuleHolder {
+  std::shared_ptr<const ActionRule> p;
+  operator const ActionRule&() const { return *p; }
+  std::string name() const { return p->name(); }
+};
+
+RuleHolder rule(Rule kind, double epsilon = 0.1) {
+  switch (kind) {
+    case Rule::weighted_sample: return {std::make_shared<const WeightedSample>()};
+    case Rule::greedy_mean: return {std::make_shared<const GreedyMean>()};
+    case Rule::epsilon_greedy: return {std::make_shared<const EpsilonGreedy>(epsilon)};
+    case Rule::forward_search: return {std::make_shared<const ForwardSearch>(ForwardSearchOptions{})};
+  }
+  return {};
 }
 
 /// argmax_a Σ_i w_i Q_i(b_i, a) computed from the trackers' own plans and beliefs (lowest on ties).
@@ -252,7 +264,7 @@ TEST_CASE("agent: greedy_mean takes the argmax of the weighted mean Q", "[agent]
     std::vector<ModelTracker> independent = trackers(models, rewards);
     for (int t = 0; t < 2; ++t) {
       INFO("w0 = " << w0 << " step " << t);
-      const int a = agent.act(rule(ActionRule::Kind::greedy_mean), rng);
+      const int a = agent.act(rule(Rule::greedy_mean), rng);
       CHECK(a == weighted_argmax(independent, agent.weights()));
       seen.insert(a);
       agent.observe(kListen, kHearRight, -1.0);
@@ -273,14 +285,14 @@ TEST_CASE("agent: weighted_sample picks a model by weight and takes its preferre
   const std::vector<double> w = {0.5, 0.3, 0.2};
   const SampleAgent agent = SampleAgent::of_models(models, {std::log(w[0]), std::log(w[1]), std::log(w[2])}, rewards);
   const int draws = 20000;
-  const std::vector<int> counts = action_counts(agent, rule(ActionRule::Kind::weighted_sample), draws, 53);
+  const std::vector<int> counts = action_counts(agent, rule(Rule::weighted_sample), draws, 53);
   // Action frequencies: listen ← model 2 (0.2), open-left ← model 1 (0.3), open-right ← model 0 (0.5).
   const double x = chi_square(counts, {w[2], w[1], w[0]});
   INFO("counts " << counts[0] << " " << counts[1] << " " << counts[2] << ", chi-square " << x);
   CHECK(x < kChi2Dof2);
   // A model of weight zero is never drawn.
   const SampleAgent one = SampleAgent::of_models(models, {0.0, -std::numeric_limits<double>::infinity(), 0.0}, rewards);
-  CHECK(action_counts(one, rule(ActionRule::Kind::weighted_sample), 2000, 54)[kOpenLeft] == 0);
+  CHECK(action_counts(one, rule(Rule::weighted_sample), 2000, 54)[kOpenLeft] == 0);
 }
 
 TEST_CASE("agent: the random agent and epsilon_greedy with epsilon 1 act uniformly", "[agent]") {
@@ -289,7 +301,7 @@ TEST_CASE("agent: the random agent and epsilon_greedy with epsilon 1 act uniform
     SampleAgent agent = SampleAgent::random(3);
     CHECK(agent.is_random());
     CHECK(agent.size() == 0);
-    for (ActionRule::Kind k : {ActionRule::Kind::weighted_sample, ActionRule::Kind::greedy_mean, ActionRule::Kind::forward_search}) {
+    for (Rule k : {Rule::weighted_sample, Rule::greedy_mean, Rule::forward_search}) {
       const std::vector<int> counts = action_counts(agent, rule(k), draws, 55);
       const double x = chi_square(counts, {1.0 / 3, 1.0 / 3, 1.0 / 3});
       INFO(rule(k).name() << ": counts " << counts[0] << " " << counts[1] << " " << counts[2] << ", chi-square " << x);
@@ -304,14 +316,14 @@ TEST_CASE("agent: the random agent and epsilon_greedy with epsilon 1 act uniform
   SECTION("epsilon_greedy") {
     const RewardSymbolTable rewards = RewardSymbolTable::from_pomdp(domains::tiger());
     const SampleAgent agent = SampleAgent::of_models(trackers({tiger_with(0.85)}, rewards), {}, rewards);
-    const std::vector<int> counts = action_counts(agent, rule(ActionRule::Kind::epsilon_greedy, 1.0), draws, 56);
+    const std::vector<int> counts = action_counts(agent, rule(Rule::epsilon_greedy, 1.0), draws, 56);
     const double x = chi_square(counts, {1.0 / 3, 1.0 / 3, 1.0 / 3});
     INFO("counts " << counts[0] << " " << counts[1] << " " << counts[2] << ", chi-square " << x);
     CHECK(x < kChi2Dof2);
     // ε = 0 is greedy_mean: always listen at b0.
-    CHECK(action_counts(agent, rule(ActionRule::Kind::epsilon_greedy, 0.0), 500, 57)[kListen] == 500);
+    CHECK(action_counts(agent, rule(Rule::epsilon_greedy, 0.0), 500, 57)[kListen] == 500);
     // ε = 0.3: the greedy action gets 1 − ε + ε/3 = 0.8, the others 0.1 each.
-    const std::vector<int> mixed = action_counts(agent, rule(ActionRule::Kind::epsilon_greedy, 0.3), draws, 58);
+    const std::vector<int> mixed = action_counts(agent, rule(Rule::epsilon_greedy, 0.3), draws, 58);
     const double xm = chi_square(mixed, {0.8, 0.1, 0.1});
     INFO("ε = 0.3 counts " << mixed[0] << " " << mixed[1] << " " << mixed[2] << ", chi-square " << xm);
     CHECK(xm < kChi2Dof2);
@@ -321,9 +333,10 @@ TEST_CASE("agent: the random agent and epsilon_greedy with epsilon 1 act uniform
 TEST_CASE("agent: forward_search at depth 0 equals greedy_mean", "[agent]") {
   const RewardSymbolTable rewards = RewardSymbolTable::from_pomdp(domains::tiger());
   const std::vector<Pomdp> models = {tiger_with(0.85, 0.99), tiger_with(0.85, 0.01), tiger_with(0.7, 0.5)};
-  ActionRule search = rule(ActionRule::Kind::forward_search);
-  search.search.depth = 0;
-  search.search.branching = 2;
+  ForwardSearchOptions depth0;
+  depth0.depth = 0;
+  depth0.branching = 2;
+  const ForwardSearch search(depth0);
   Rng rng = make_rng(59, {0xd3});
   std::set<int> seen;
   for (int trial = 0; trial < 12; ++trial) {
@@ -331,7 +344,7 @@ TEST_CASE("agent: forward_search at depth 0 equals greedy_mean", "[agent]") {
     SampleAgent agent = SampleAgent::of_models(trackers(models, rewards), log_w, rewards);
     for (int t = 0; t < 3; ++t) {
       INFO("trial " << trial << " step " << t);
-      const int greedy = agent.act(rule(ActionRule::Kind::greedy_mean), rng);
+      const int greedy = agent.act(rule(Rule::greedy_mean), rng);
       CHECK(agent.act(search, rng) == greedy);
       seen.insert(greedy);
       agent.observe(kListen, uniform01(rng) < 0.5 ? kHearLeft : kHearRight, -1.0);
@@ -343,14 +356,14 @@ TEST_CASE("agent: forward_search at depth 0 equals greedy_mean", "[agent]") {
 TEST_CASE("agent: forward_search needs models with PBVI value functions", "[agent]") {
   const RewardSymbolTable rewards = RewardSymbolTable::from_pomdp(domains::tiger());
   Rng rng = make_rng(60);
-  const ActionRule search = rule(ActionRule::Kind::forward_search);
+  const RuleHolder search = rule(Rule::forward_search);
   const SampleAgent policies = SampleAgent::of_policies({PolicyTracker(std::make_shared<const Fsc>(listen_twice()))}, {});
   CHECK_THROWS_AS(policies.act(search, rng), std::invalid_argument);
   const SampleAgent qmdp = SampleAgent::of_models(trackers({tiger_with(0.85)}, rewards, "qmdp"), {}, rewards);
   CHECK_THROWS_AS(qmdp.act(search, rng), std::invalid_argument);
   // greedy_mean works with either.
-  CHECK(policies.act(rule(ActionRule::Kind::greedy_mean), rng) == kListen);
-  CHECK_NOTHROW(qmdp.act(rule(ActionRule::Kind::greedy_mean), rng));
+  CHECK(policies.act(rule(Rule::greedy_mean), rng) == kListen);
+  CHECK_NOTHROW(qmdp.act(rule(Rule::greedy_mean), rng));
 }
 
 TEST_CASE("agent: copies are independent (test episodes run on a copy)", "[agent]") {
@@ -359,17 +372,17 @@ TEST_CASE("agent: copies are independent (test episodes run on a copy)", "[agent
   agent.observe(kListen, kHearLeft, -1.0);
   const std::vector<double> weights = agent.weights();
   Rng rng = make_rng(61);
-  const int action = agent.act(rule(ActionRule::Kind::greedy_mean), rng);
+  const int action = agent.act(rule(Rule::greedy_mean), rng);
   SampleAgent copy = agent;
   copy.begin_episode();
   copy.observe(kListen, kHearRight, -1.0);
   copy.observe(kListen, kHearRight, -1.0);
   copy.observe(kListen, kHearRight, -1.0);
   CHECK(copy.weights() != weights);
-  CHECK(copy.act(rule(ActionRule::Kind::greedy_mean), rng) == kOpenLeft);
+  CHECK(copy.act(rule(Rule::greedy_mean), rng) == kOpenLeft);
   // The original is untouched: same weights, same belief (same greedy action), same fallbacks.
   CHECK(agent.weights() == weights);
-  CHECK(agent.act(rule(ActionRule::Kind::greedy_mean), rng) == action);
+  CHECK(agent.act(rule(Rule::greedy_mean), rng) == action);
   CHECK(agent.fallbacks() == 0);
   // And it continues as if the copy never existed.
   SampleAgent twin = SampleAgent::of_models(trackers({tiger_with(0.85), tiger_with(0.6), tiger_with(1.0)}, rewards), {}, rewards);
@@ -386,7 +399,7 @@ TEST_CASE("agent: shared episode scores give the actions computed without them",
   SampleAgent start = plain;
   start.share_episode_scores();
   const Pomdp world = domains::tiger();
-  const ActionRule greedy = rule(ActionRule::Kind::greedy_mean);
+  const RuleHolder greedy = rule(Rule::greedy_mean);
   // Test episodes: every one from a fresh copy, many sharing their first steps.
   int steps = 0;
   for (std::uint64_t e = 0; e < 200; ++e) {
@@ -431,11 +444,11 @@ TEST_CASE("agent: begin_episode restarts beliefs and keeps weights", "[agent]") 
   SampleAgent agent = SampleAgent::of_models(trackers({tiger_with(0.85), tiger_with(0.7)}, rewards), {}, rewards);
   Rng rng = make_rng(62);
   for (int t = 0; t < 3; ++t) agent.observe(kListen, kHearLeft, -1.0);
-  CHECK(agent.act(rule(ActionRule::Kind::greedy_mean), rng) == kOpenRight);
+  CHECK(agent.act(rule(Rule::greedy_mean), rng) == kOpenRight);
   const std::vector<double> w = agent.weights();
   agent.begin_episode();
   CHECK(agent.weights() == w);
-  CHECK(agent.act(rule(ActionRule::Kind::greedy_mean), rng) == kListen);
+  CHECK(agent.act(rule(Rule::greedy_mean), rng) == kListen);
 }
 
 TEST_CASE("agent: controller samples keep their weights and act by node distribution", "[agent]") {
@@ -445,8 +458,8 @@ TEST_CASE("agent: controller samples keep their weights and act by node distribu
   CHECK(agent.weights()[0] == Approx(0.7));
   CHECK(agent.weights()[1] == Approx(0.3));
   Rng rng = make_rng(63);
-  CHECK(agent.act(rule(ActionRule::Kind::greedy_mean), rng) == kListen);  // 0.7·ψ_listen > 0.3·ψ_open
-  const std::vector<int> counts = action_counts(agent, rule(ActionRule::Kind::weighted_sample), 20000, 64);
+  CHECK(agent.act(rule(Rule::greedy_mean), rng) == kListen);  // 0.7·ψ_listen > 0.3·ψ_open
+  const std::vector<int> counts = action_counts(agent, rule(Rule::weighted_sample), 20000, 64);
   CHECK(counts[kOpenRight] == 0);
   const double x = chi_square({counts[kListen], counts[kOpenLeft]}, {0.7, 0.3});  // 1 dof here
   INFO("counts " << counts[0] << " " << counts[1] << ", chi-square " << x);
@@ -457,9 +470,9 @@ TEST_CASE("agent: controller samples keep their weights and act by node distribu
   CHECK(agent.weights()[0] == Approx(0.7));
   CHECK(agent.weights()[1] == Approx(0.3));
   CHECK(agent.fallbacks() == 0);
-  CHECK(agent.act(rule(ActionRule::Kind::greedy_mean), rng) == kOpenRight);
+  CHECK(agent.act(rule(Rule::greedy_mean), rng) == kOpenRight);
   agent.begin_episode();
-  CHECK(agent.act(rule(ActionRule::Kind::greedy_mean), rng) == kListen);
+  CHECK(agent.act(rule(Rule::greedy_mean), rng) == kListen);
 }
 
 TEST_CASE("agent: construction checks its inputs and normalises log-weights", "[agent]") {
@@ -479,10 +492,10 @@ TEST_CASE("agent: construction checks its inputs and normalises log-weights", "[
   CHECK(agent.num_actions() == 3);
   CHECK_THROWS_AS(agent.observe(3, 0, -1.0), std::invalid_argument);
   CHECK_THROWS_AS(agent.observe(-1, 0, -1.0), std::invalid_argument);
-  CHECK(rule(ActionRule::Kind::weighted_sample).name() == "weighted_sample");
-  CHECK(rule(ActionRule::Kind::greedy_mean).name() == "greedy_mean");
-  CHECK(rule(ActionRule::Kind::epsilon_greedy).name() == "epsilon_greedy");
-  CHECK(rule(ActionRule::Kind::forward_search).name() == "forward_search");
+  CHECK(rule(Rule::weighted_sample).name() == "weighted_sample");
+  CHECK(rule(Rule::greedy_mean).name() == "greedy_mean");
+  CHECK(rule(Rule::epsilon_greedy).name() == "epsilon_greedy");
+  CHECK(rule(Rule::forward_search).name() == "forward_search");
 }
 
 TEST_CASE("soft greedy probability: sums to 1, ties share the greedy mass, epsilon 0 is greedy", "[agent][soft_greedy]") {
@@ -532,7 +545,7 @@ TEST_CASE("agent: equally good actions are chosen uniformly at random, by every 
   const auto uniform = std::make_shared<const Fsc>(
       Fsc::from_action_independent(psi, {Eigen::MatrixXd::Ones(1, 1), Eigen::MatrixXd::Ones(1, 1)}, Eigen::VectorXd::Ones(1)));
   const SampleAgent agent = SampleAgent::of_policies({PolicyTracker(uniform)}, {});
-  for (ActionRule::Kind k : {ActionRule::Kind::weighted_sample, ActionRule::Kind::greedy_mean}) {
+  for (Rule k : {Rule::weighted_sample, Rule::greedy_mean}) {
     INFO(rule(k).name());
     Rng rng = make_rng(61, {static_cast<std::uint64_t>(k)});
     std::vector<int> counts(3, 0);

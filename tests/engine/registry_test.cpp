@@ -143,6 +143,8 @@ TEST_CASE("registry: registration rules", "[registry]") {
   CHECK_THROWS_WITH(r.register_planner(lacking), Catch::Contains("it has no make_planner"));
   CHECK_THROWS_WITH(r.register_schedule(lacking), Catch::Contains("it has no schedule_value"));
   CHECK_THROWS_WITH(r.register_environment(lacking), Catch::Contains("it has no make_environment"));
+  CHECK_THROWS_WITH(r.register_expert(lacking), Catch::Contains("it has no make_expert"));
+  CHECK_THROWS_WITH(r.register_action_rule(lacking), Catch::Contains("it has no make_action_rule"));
   CHECK_THROWS_WITH(r.register_kernel(lacking), Catch::Contains("it has no make_kernel or make_prior_kernel"));
   e.make_planner = [](const ResolvedCall&) { return std::make_shared<const QmdpPlanner>(QmdpOptions{}); };
   e.schedule_value = [](const ResolvedCall&, long long) { return 1.0; };
