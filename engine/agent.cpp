@@ -12,10 +12,6 @@ namespace {
 
 constexpr double kNegInf = -std::numeric_limits<double>::infinity();
 
-int uniform_action(Rng& rng, int actions) {
-  return std::min(static_cast<int>(uniform01(rng) * actions), actions - 1);
-}
-
 }  // namespace
 
 SampleAgent SampleAgent::random(int actions) {
@@ -98,40 +94,8 @@ Eigen::VectorXd SampleAgent::mean_scores() const {
 }
 
 int SampleAgent::act(const ActionRule& rule, Rng& rng) const {
-  if (is_random()) return uniform_action(rng, actions_);
+  if (is_random()) return uniform_index(rng, actions_);
   return rule.act(*this, rng);
-}
-
-// ---- the built-in action rules ------------------------------------------------------------------
-
-int WeightedSample::act(const SampleAgent& agent, Rng& rng) const {
-  if (!per_episode_) return agent.preferred(sample_index(rng, agent.weights(), 1.0), rng);
-  // Drawn at the first step of the episode; kept while its weight stays positive.
-  int& chosen = agent.episode_sample();
-  if (chosen < 0 || agent.weights()[static_cast<std::size_t>(chosen)] == 0) chosen = sample_index(rng, agent.weights(), 1.0);
-  return agent.preferred(chosen, rng);
-}
-
-int GreedyMean::act(const SampleAgent& agent, Rng& rng) const { return greedy_action(agent.mean_scores(), rng); }
-
-int EpsilonGreedy::act(const SampleAgent& agent, Rng& rng) const {
-  if (uniform01(rng) < epsilon_) return uniform_action(rng, agent.num_actions());
-  return greedy_action(agent.mean_scores(), rng);
-}
-
-int ForwardSearch::act(const SampleAgent& agent, Rng& rng) const {
-  if (agent.models().empty())
-    throw std::invalid_argument("forward_search acts with world-model samples; this approach acts with controllers (set act_with = models)");
-  std::vector<SearchModel> search;
-  std::vector<Eigen::VectorXd> beliefs;
-  for (const ModelTracker& m : agent.models()) {
-    if (!m.plan().values || !m.plan().lookahead)
-      throw std::invalid_argument("forward_search needs a PBVI value function for every model (plan pbvi(...))");
-    search.push_back({&m.model().pomdp, &*m.plan().values});
-    beliefs.push_back(m.belief());
-  }
-  const Eigen::Map<const Eigen::VectorXd> w(agent.weights().data(), static_cast<Eigen::Index>(agent.weights().size()));
-  return forward_search_action(search, beliefs, w, options_, rng);
 }
 
 void SampleAgent::observe(int action, int observation, double reward) {

@@ -19,9 +19,6 @@
 namespace ppi {
 namespace {
 
-int uniform_index(Rng& rng, std::size_t n) {
-  return std::min(static_cast<int>(uniform01(rng) * static_cast<double>(n)), static_cast<int>(n) - 1);
-}
 
 // ---- baum_welch -------------------------------------------------------------------------------
 
@@ -162,10 +159,10 @@ class MhWorld : public Kernel {
   }
   void begin(InferenceState& state, Rng& rng) override {
     if (state.pool.empty()) throw std::logic_error("mh_world proposes from the pool of world models, and the pool is empty");
-    state.set_world(state.pool[static_cast<std::size_t>(uniform_index(rng, state.pool.size()))]);
+    state.set_world(state.pool[static_cast<std::size_t>(uniform_index(rng, static_cast<int>(state.pool.size())))]);
   }
   void sweep(InferenceState& state, Rng& rng) override {
-    const auto& proposal = state.pool[static_cast<std::size_t>(uniform_index(rng, state.pool.size()))];
+    const auto& proposal = state.pool[static_cast<std::size_t>(uniform_index(rng, static_cast<int>(state.pool.size())))];
     const double u = uniform01(rng);
     bool accept = true;
     if (state.has_policy() && state.temperature > 0) {

@@ -22,8 +22,8 @@ class PerturbedController : public Controller {
   int act(Rng& rng) override {
     const int a = inner_->act(rng);
     if (uniform01(rng) >= p_) return a;
-    if (!different_ || actions_ < 2) return std::min(static_cast<int>(uniform01(rng) * actions_), actions_ - 1);
-    const int other = std::min(static_cast<int>(uniform01(rng) * (actions_ - 1)), actions_ - 2);
+    if (!different_ || actions_ < 2) return uniform_index(rng, actions_);
+    const int other = uniform_index(rng, actions_ - 1);
     return other >= a ? other + 1 : other;
   }
   void observe(int action, int observation, Rng& rng) override { inner_->observe(action, observation, rng); }

@@ -21,7 +21,7 @@ int greedy_action(const Eigen::VectorXd& q, Rng& rng) {
   if (q.size() == 0) throw std::invalid_argument("greedy_action: no actions");
   const double floor = greedy_floor(q);
   const int ties = count_at_least(q, floor);
-  int pick = ties == 1 ? 0 : std::min(static_cast<int>(uniform01(rng) * ties), ties - 1);
+  int pick = ties == 1 ? 0 : uniform_index(rng, ties);
   for (int a = 0; a < q.size(); ++a)
     if (q[a] >= floor && pick-- == 0) return a;
   return static_cast<int>(q.size()) - 1;  // not reached

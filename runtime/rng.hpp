@@ -3,6 +3,7 @@
 // Rng derived from the user's seed and the coordinates of the work (trial, chain, ...), so the
 // numbers do not depend on how work is scheduled across threads.
 #include <boost/random/mersenne_twister.hpp>
+#include <algorithm>
 #include <cstdint>
 #include <initializer_list>
 
@@ -20,6 +21,9 @@ std::uint64_t derive_seed(std::uint64_t seed, std::initializer_list<std::uint64_
 
 /// A uniform double in [0, 1).
 double uniform01(Rng& rng);
+
+/// A uniform index in [0, n), from one uniform01 draw (n ≥ 1).
+inline int uniform_index(Rng& rng, int n) { return std::min(static_cast<int>(uniform01(rng) * n), n - 1); }
 
 /// Draws an index from unnormalised non-negative weights (linear scan; fine for short vectors).
 template <class Weights>
