@@ -169,7 +169,7 @@ int main(int argc, char** argv) {
         inputs->data = make_data(world, expert, steps, 11);
         inputs->problem = IpomdpProblem::from_domain(world.pomdp);
         inputs->true_states = world.pomdp.num_states();
-        for (const ResolvedCall& p : graph.planners) inputs->planners.push_back(registry.find(EntryKind::planner, p.entry)->make_planner(p));
+        inputs->planners = plan_chain_of(graph, registry);
         ExecutorOptions eo;
         eo.seed = 3;
         eo.plan_samples = !acts_with_policies(program);

@@ -25,9 +25,7 @@ using timing::seconds_since;
 Formula formula_of(const Value& v) { return v.type == Value::Type::formula ? *v.formula : Formula::constant(v.number()); }
 
 std::shared_ptr<const ActionRule> action_rule_of(const ResolvedCall& c, const Registry& registry) {
-  const Entry* e = registry.find(EntryKind::action_rule, c.entry);
-  if (!e) throw UsageError(fmt::format("action rule '{}' is not registered", c.entry));
-  return e->make_action_rule(c);
+  return registry.require(EntryKind::action_rule, c.entry).make_action_rule(c);
 }
 
 /// The outcome of one episode.
@@ -206,6 +204,12 @@ World make_world(const FactorGraph& graph, const Registry& registry, EpisodeEndR
   return w;
 }
 
+PlanChain plan_chain_of(const FactorGraph& graph, const Registry& registry) {
+  PlanChain planners;
+  for (const ResolvedCall& c : graph.planners) planners.push_back(registry.require(EntryKind::planner, c.entry).make_planner(c));
+  return planners;
+}
+
 // ---- the protocol -----------------------------------------------------------------------------
 
 namespace {
@@ -218,12 +222,12 @@ struct TrialSetup {
   const Registry& registry;
   const ExperimentOptions& options;
   const ExperimentObserver& observer;
-  Protocol protocol;
-  World world;
-  PlanChain planners;
-  IpomdpProblem problem;
-  Expert expert;
-  SampleAgent random_agent, true_agent;
+  const Protocol& protocol;
+  const World& world;
+  const PlanChain& planners;
+  const IpomdpProblem& problem;
+  const Expert& expert;
+  SampleAgent random_agent, true_agent;  ///< the references: random actions, the true model's plan
   bool warm_start = false;
   int inner_threads = 1;  ///< threads each trial's inference may use
 
@@ -441,15 +445,18 @@ class Trial {
   SampleAgent agent_;
 };
 
-PlanChain plan_chain_of(const FactorGraph& graph, const Registry& registry) {
-  PlanChain planners;
-  for (const ResolvedCall& c : graph.planners) {
-    const Entry* p = registry.find(EntryKind::planner, c.entry);
-    if (!p) throw UsageError(fmt::format("planner '{}' is not registered", c.entry));
-    planners.push_back(p->make_planner(c));
-  }
-  return planners;
+/// The true model's agent, the ceiling: its alpha-vector plan (the chain's PBVI or QMDP); BPI on
+/// the policy graph of a large true model would cost minutes and does not change how it acts.
+SampleAgent true_model_agent(const Pomdp& pomdp, const IpomdpProblem& problem, const PlanChain& planners, std::uint64_t seed) {
+  auto truth = std::make_shared<IpomdpSample>();
+  truth->pomdp = pomdp;
+  truth->reward_probs = deterministic_reward_probs(pomdp, problem.rewards);
+  truth->rvals = problem.rewards.values();
+  truth->num_instantiated = pomdp.num_states();
+  const auto plan = std::make_shared<const SolvedModel>(solve_plan_chain(pomdp, acting_planners(planners), derive_seed(seed, {kReferenceStream})));
+  return SampleAgent::of_models({ModelTracker(truth, plan)}, {}, problem.rewards);
 }
+
 
 }  // namespace
 
@@ -458,35 +465,32 @@ ExperimentResult run_experiment(const FactorGraph& graph, const InferenceProgram
   const auto t0 = std::chrono::steady_clock::now();
   const std::uint64_t seed = options.seed;
   const Protocol protocol = Protocol::from(graph.experiment, registry);
-  World world = make_world(graph, registry, protocol.episode_end);
-  PlanChain planners = plan_chain_of(graph, registry);
+  const World world = make_world(graph, registry, protocol.episode_end);
+  const PlanChain planners = plan_chain_of(graph, registry);
   const IpomdpProblem problem = IpomdpProblem::from_domain(world.pomdp);
-  // The true model's agent is set below, once its plan is solved.
-  TrialSetup setup{graph,   program, registry, options, observer, protocol, std::move(world), std::move(planners),
-                   problem, {},      SampleAgent::random(problem.num_actions), SampleAgent::random(problem.num_actions)};
-  const Pomdp& pomdp = setup.world.pomdp;
-  if (graph.has_variable(kVarExpertObservations))
-    setup.expert = make_expert(graph.expert.value, registry, pomdp, derive_seed(seed, {kExpertStream}));
-
-  // The references: random actions (set above), and the true model's plan (the ceiling).
-  auto truth = std::make_shared<IpomdpSample>();
-  truth->pomdp = pomdp;
-  truth->reward_probs = deterministic_reward_probs(pomdp, problem.rewards);
-  truth->rvals = problem.rewards.values();
-  truth->num_instantiated = pomdp.num_states();
-  // The ceiling is the true model's alpha-vector plan (the chain's PBVI or QMDP): BPI on the policy
-  // graph of a large true model would cost minutes and does not change how the agent acts.
-  const auto truth_plan = std::make_shared<const SolvedModel>(
-      solve_plan_chain(pomdp, acting_planners(setup.planners), derive_seed(seed, {kReferenceStream})));
-  setup.true_agent = SampleAgent::of_models({ModelTracker(truth, truth_plan)}, {}, problem.rewards);
+  const Expert expert = graph.has_variable(kVarExpertObservations)
+                            ? make_expert(graph.expert.value, registry, world.pomdp, derive_seed(seed, {kExpertStream}))
+                            : Expert{};
   const Argument* warm_setting = program.settings.find("warm_start");
-  setup.warm_start = warm_setting && warm_setting->value.text == "on";
 
   std::vector<int> mine;  // 0-based indices of the trials this process runs
   for (int i = 0; i < protocol.trials; ++i)
     if (!options.runs_trial || options.runs_trial(i + 1)) mine.push_back(i);
   const int outer = std::max(1, std::min(options.threads, static_cast<int>(mine.size())));
-  setup.inner_threads = std::max(1, options.threads / outer);
+  const TrialSetup setup{graph,
+                         program,
+                         registry,
+                         options,
+                         observer,
+                         protocol,
+                         world,
+                         planners,
+                         problem,
+                         expert,
+                         SampleAgent::random(world.pomdp.num_actions()),
+                         true_model_agent(world.pomdp, problem, planners, seed),
+                         warm_setting && warm_setting->value.text == "on",
+                         std::max(1, options.threads / outer)};
   std::mutex lock;
   std::vector<std::optional<TrialRecord>> trials(static_cast<std::size_t>(protocol.trials));
   bool interrupted = false;

@@ -158,6 +158,9 @@ struct World {
 /// Builds the environment of `graph` through its registry entry.
 World make_world(const FactorGraph& graph, const Registry& registry, EpisodeEndRule episode_end);
 
+/// The planners of the graph's `plan` chain, through their registry entries.
+PlanChain plan_chain_of(const FactorGraph& graph, const Registry& registry);
+
 /// What the test episodes of one update give: their returns, undiscounted and discounted, and each
 /// episode's undiscounted return divided by its length (its reward per step).
 struct TestReturns {

@@ -1,4 +1,6 @@
 #include "engine/registry.hpp"
+
+#include "runtime/diagnostic.hpp"
 #include "runtime/text.hpp"
 
 #include <fmt/format.h>
@@ -625,6 +627,11 @@ const Entry& Registry::register_kernel(Entry e) { return add(with_kind(std::move
 const Entry* Registry::find(EntryKind kind, std::string_view name) const {
   const auto it = index_.find(std::make_pair(kind, std::string(name)));
   return it == index_.end() ? nullptr : it->second;
+}
+
+const Entry& Registry::require(EntryKind kind, std::string_view name) const {
+  if (const Entry* e = find(kind, name)) return *e;
+  throw UsageError(fmt::format("{} '{}' is not registered", kind_name(kind), name));
 }
 
 std::vector<const Entry*> Registry::find_any(std::string_view name) const {

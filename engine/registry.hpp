@@ -395,6 +395,8 @@ class Registry {
 
   /// The entry (kind, name), or nullptr.
   const Entry* find(EntryKind kind, std::string_view name) const;
+  /// The entry (kind, name); ppi::UsageError "planner 'x' is not registered" when there is none.
+  const Entry& require(EntryKind kind, std::string_view name) const;
   /// Every entry named `name`, whatever its kind (for "X is a planner, not a world-model prior").
   std::vector<const Entry*> find_any(std::string_view name) const;
   /// The entries of one kind, in registration order.

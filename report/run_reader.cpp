@@ -163,7 +163,6 @@ RunRecord read_run(const fs::path& dir) {
       c.test_return = number(row, "test_return_mean", where);
       c.test_return_ci95 = number(row, "test_return_ci95", where, 0);
       c.test_per_step = number(row, "test_per_step_mean", where);
-      c.test_per_step_ci95 = number(row, "test_per_step_ci95", where);
       // Run directories whose summary.json is version 1 call the column cumulative_reward.
       c.training_reward = row.count("training_reward") ? number(row, "training_reward", where)
                                                         : number(row, "cumulative_reward", where);

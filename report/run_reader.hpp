@@ -18,7 +18,7 @@ struct CurvePoint {
   int trial = 0, update = 0;
   long long n = 0, expert_steps = 0;
   double test_return = 0, test_return_ci95 = 0;
-  double test_per_step = 0, test_per_step_ci95 = 0;  ///< NaN: a run directory without the column
+  double test_per_step = 0;  ///< each episode's return over its length (NaN: a run directory without the column)
   double training_reward = 0;  ///< the agent's training rewards so far
   int samples = 0;
   double ess = 0;

@@ -73,15 +73,19 @@ std::shared_ptr<const PbviPlanner> PbviPlanner::carrying_out_plans() const {
   return std::make_shared<const PbviPlanner>(std::move(o));
 }
 
-PlannedPolicy PbviPlanner::plan(const Pomdp& pomdp, std::uint64_t seed) const {
-  const auto t0 = std::chrono::steady_clock::now();
+PbviResult PbviPlanner::solve(const Pomdp& pomdp, std::uint64_t seed) const {
   PbviOptions o = options_;
   o.seed = seed;
-  PbviResult r = solve_pbvi(pomdp, o);
+  return solve_pbvi(pomdp, o);
+}
+
+PlannedPolicy PbviPlanner::plan(const Pomdp& pomdp, std::uint64_t seed) const {
+  const auto t0 = std::chrono::steady_clock::now();
+  PbviResult r = solve(pomdp, seed);
   PlannedPolicy out;
   out.planner = name();
   out.value = r.value_at_start;
-  out.value_kind = pbvi_value_kind(r.backups_done, o.init);
+  out.value_kind = pbvi_value_kind(r.backups_done, options_.init);
   out.size = r.policy.size();
   out.size_unit = "alpha_vectors";
   out.iterations = r.backups_done;
@@ -100,13 +104,11 @@ PlannedPolicy PbviPlanner::plan(const Pomdp& pomdp, std::uint64_t seed) const {
 }
 
 PlanStep PbviPlanner::solve_step(const Pomdp& pomdp, SolvedModel& model, std::uint64_t seed) const {
-  PbviOptions o = options_;
-  o.seed = seed;
-  PbviResult r = solve_pbvi(pomdp, o);
+  PbviResult r = solve(pomdp, seed);
   PlanStep step;
   step.planner = name();
   step.value = r.value_at_start;
-  step.value_kind = pbvi_value_kind(r.backups_done, o.init);
+  step.value_kind = pbvi_value_kind(r.backups_done, options_.init);
   step.size = r.policy.size();
   model.values = std::move(r.policy);
   model.lookahead = true;
@@ -122,14 +124,12 @@ PlannedPolicy BpiPlanner::plan(const Pomdp& pomdp, std::uint64_t seed) const {
   nlohmann::json start;
   Fsc start_fsc;
   if (start_ == BpiStart::pbvi) {
-    PbviOptions po = start_pbvi_;
-    po.seed = seed;
-    const PbviResult pbvi = solve_pbvi(pomdp, po);
+    const PbviResult pbvi = PbviPlanner(start_pbvi_).solve(pomdp, seed);
     PolicyGraph graph = build_policy_graph(pomdp, pbvi.policy, bpi_start_graph_options(options_));
     start = {{"controller", "pbvi"},
              {"alpha_vectors", pbvi.policy.size()},
              {"pbvi_value", pbvi.value_at_start},
-             {"pbvi_value_kind", pbvi_value_kind(pbvi.backups_done, po.init)},
+             {"pbvi_value_kind", pbvi_value_kind(pbvi.backups_done, start_pbvi_.init)},
              {"graph_nodes", graph.uncapped_nodes},
              {"nodes", graph.fsc.num_nodes()},
              {"improvement_rounds", static_cast<int>(graph.value_trace.size()) - 1}};

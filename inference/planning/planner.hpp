@@ -69,6 +69,8 @@ class PbviPlanner final : public Planner {
   PlanStep solve_step(const Pomdp& pomdp, SolvedModel& model, std::uint64_t seed) const override;
   bool gives_values() const override { return true; }
   const PbviOptions& options() const { return options_; }
+  /// PBVI with these options, its belief expansion seeded with `seed`.
+  PbviResult solve(const Pomdp& pomdp, std::uint64_t seed) const;
   /// The same planner keeping the backups' choices, so that its controller carries out the best
   /// vector's plan (an expert `optimal(..., act = plan)`, `ppi solve --act plan`).
   std::shared_ptr<const PbviPlanner> carrying_out_plans() const;
