@@ -30,9 +30,11 @@ std::unique_ptr<Registry> load_registry(const SpecFlags& flags) {
   return registry;
 }
 
-lang::Compilation compile_spec(const SpecFlags& flags, const Registry& registry, bool quiet_diagnostics, bool sweep) {
+lang::Compilation compile_spec(const SpecFlags& flags, const Registry& registry, bool quiet_diagnostics, bool sweep,
+                               const std::vector<std::string>& overrides) {
   lang::CompileOptions options;
   options.sweep = sweep;
+  options.overrides = overrides;
   std::vector<std::filesystem::path> dirs(flags.problems.begin(), flags.problems.end());
   options.check.search_path = lang::problem_search_path(dirs);
   lang::Compilation c = lang::compile_file(flags.spec, registry, options);

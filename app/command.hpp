@@ -59,9 +59,10 @@ void add_spec_flags(CLI::App& app, SpecFlags& flags, bool with_spec = true);
 /// The built-ins plus every --plugin, loaded in order (ppi::UsageError when one fails to load).
 std::unique_ptr<Registry> load_registry(const SpecFlags& flags);
 /// Runs the front end on flags.spec; prints the diagnostics (warnings too) on stderr unless
-/// `quiet_diagnostics`. `sweep`: compile a sweep's cells (lang::CompileOptions::sweep).
+/// `quiet_diagnostics`. `sweep`: compile a sweep's cells (lang::CompileOptions::sweep);
+/// `overrides`: the --set assignments (lang::CompileOptions::overrides).
 lang::Compilation compile_spec(const SpecFlags& flags, const Registry& registry, bool quiet_diagnostics = false,
-                               bool sweep = false);
+                               bool sweep = false, const std::vector<std::string>& overrides = {});
 
 Action add_evaluate_command(CLI::App& app, const GlobalOptions& g);
 Action add_solve_command(CLI::App& app, const GlobalOptions& g);

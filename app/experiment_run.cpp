@@ -19,7 +19,6 @@
 #include "engine/run_directory.hpp"
 #include "lang/ast_printer.hpp"
 #include "lang/lower.hpp"
-#include "lang/overrides.hpp"
 #include "lang/source.hpp"
 #include "report/report.hpp"
 #include "runtime/diagnostic.hpp"
@@ -27,16 +26,6 @@
 #include "runtime/timing.hpp"
 
 namespace ppi::cli {
-
-CompiledRun with_overrides(lang::CheckedSpec checked, FactorGraph graph, InferenceProgram program, const Registry& registry,
-                           const std::vector<std::string>& sets) {
-  if (sets.empty()) return {std::move(checked), std::move(graph), std::move(program)};
-  lang::apply_overrides(checked, registry, sets);
-  FactorGraph lowered = lang::lower(checked, registry);
-  ProgramBuild rebuilt = build_inference_program(lowered, registry);
-  if (!rebuilt.ok()) throw UsageError("the overridden settings do not give an inference program");
-  return {std::move(checked), std::move(lowered), std::move(*rebuilt.program)};
-}
 
 ResumableRun read_resumable_run(const std::filesystem::path& dir) {
   const auto text = read_file(dir / "run.json");
@@ -57,8 +46,9 @@ ResumableRun read_resumable_run(const std::filesystem::path& dir) {
 }
 
 lang::Compilation compile_recorded_spec(const ResumableRun& run, const SpecFlags& flags, const Registry& registry,
-                                        bool quiet_diagnostics) {
+                                        bool quiet_diagnostics, const std::vector<std::string>& overrides) {
   lang::CompileOptions options;
+  options.overrides = overrides;
   std::vector<std::filesystem::path> dirs(flags.problems.begin(), flags.problems.end());
   options.check.search_path = lang::problem_search_path(dirs);
   lang::Compilation c = lang::compile_text(run.spec_path, run.spec_text, registry, options);
@@ -74,29 +64,18 @@ using timing::seconds_since;
 
 std::string who_of(const RunRequest& rq) { return rq.cell.empty() ? "ppi infer" : fmt::format("ppi sweep: {}", rq.cell); }
 
-/// run.json's metadata of the request.
-RunInfo run_info(const RunRequest& rq, const GlobalOptions& g) {
-  const CompiledRun& c = *rq.run;
-  RunInfo info;
+/// run.json's metadata of the request, bound as `plan`.
+RunInfo run_info(const RunRequest& rq, const RunPlan& plan, const GlobalOptions& g) {
+  RunInfo info = describe_run(plan);
   info.spec_path = rq.spec_path;
-  info.spec_text = lang::format_spec(lang::to_ast(c.checked));
-  info.approach = c.program.approach;
-  info.paper = c.program.paper;
+  info.spec_text = lang::format_spec(lang::to_ast(rq.run->checked));
   info.variant = rq.variant;
-  info.environment = format_call(c.graph.environment.value);
-  info.problem = problem_name(c.graph.environment);
   info.seed = g.seed;
   info.threads = g.threads;
   info.ranks = Ranks::size();
   info.command_line = g.command_line;
   info.overrides = rq.overrides;
-  info.program = c.program.to_json();
-  info.graph = c.graph.to_json();
-  const Protocol protocol = Protocol::from(c.graph.experiment, *rq.registry);
-  set_protocol(info, protocol, c.graph.has_variable(kVarExpertObservations));
   info.time_limit = rq.time_limit;
-  const World w = make_world(c.graph, *rq.registry, protocol.episode_end);
-  info.episode_end = w.episode_end.describe(w.pomdp);
   return info;
 }
 
@@ -120,9 +99,9 @@ bool complete_already(const RunRequest& rq, const GlobalOptions& g) {
 class OpenRun {
  public:
   /// `live`: a terminal's redrawn line is allowed (one run at a time on the screen).
-  OpenRun(const RunRequest& rq, const GlobalOptions& g, bool live)
-      : rq_(rq), g_(g), protocol_(Protocol::from(rq.run->graph.experiment, *rq.registry)), who_(who_of(rq)) {
-    const RunInfo info = run_info(rq, g);
+  OpenRun(const RunRequest& rq, const RunPlan& plan, const GlobalOptions& g, bool live)
+      : rq_(rq), g_(g), protocol_(plan.protocol), who_(who_of(rq)) {
+    const RunInfo info = run_info(rq, plan, g);
     if (rq.mode == RunRequest::Mode::resume)
       run_.emplace(rq.dir, info, RunDirectory::Resume{});
     else
@@ -255,6 +234,11 @@ std::vector<RunOutcome> run_in_directories(const std::vector<RunRequest>& reques
   // another rank's trial of any of them may report first).
   std::vector<std::unique_ptr<OpenRun>> open(n);
   std::vector<RunGoAhead> plan(n);
+  std::vector<std::optional<RunPlan>> bound(n);  // each run that goes, bound once
+  const auto bind = [&](std::size_t i) {
+    if (!bound[i]) bound[i] = bind_run(requests[i].run->graph, requests[i].run->program, *requests[i].registry);
+    return &*bound[i];
+  };
   if (root) {
     try {
       for (std::size_t i = 0; i < n; ++i) {
@@ -270,7 +254,7 @@ std::vector<RunOutcome> run_in_directories(const std::vector<RunRequest>& reques
           out[i] = {"complete", kExitOk, seconds_since(rq.started)};
           continue;
         }
-        open[i] = std::make_unique<OpenRun>(rq, g, n == 1);
+        open[i] = std::make_unique<OpenRun>(rq, *bind(i), g, n == 1);
         plan[i] = {true, open[i]->checkpoints()};
       }
     } catch (...) {  // a directory that cannot be opened: no rank starts anything
@@ -284,7 +268,7 @@ std::vector<RunOutcome> run_in_directories(const std::vector<RunRequest>& reques
   std::vector<std::map<int, int>> owner(n);
   for (std::size_t i = 0, k = 0; i < n; ++i)
     if (plan[i].go)
-      for (int t = 1; t <= Protocol::from(requests[i].run->graph.experiment, *requests[i].registry).trials; ++t) owner[i][t] = static_cast<int>(k++ % Ranks::size());
+      for (int t = 1; t <= bind(i)->protocol.trials; ++t) owner[i][t] = static_cast<int>(k++ % Ranks::size());
 
   RemoteOutcome remote;
   std::thread receiver;
@@ -311,10 +295,11 @@ std::vector<RunOutcome> run_in_directories(const std::vector<RunRequest>& reques
              : forwarding_observer(static_cast<int>(i), [] { return stop_signal() != 0; },
                                    [&rq] { return stop_signal() != 0 || (rq.time_limit > 0 && seconds_since(rq.started) >= rq.time_limit); });
     try {
-      mine[i].interrupted = run_experiment(rq.run->graph, rq.run->program, *rq.registry, options, observer).interrupted;
+      mine[i].interrupted = run_experiment(*bound[i], options, observer).interrupted;
     } catch (const std::exception& e) {
       mine[i].failure = e.what();
     }
+    bound[i].reset();  // a sweep's later cells need not hold this one's world
   }
   if (!root) {
     send_done(mine);

@@ -15,15 +15,12 @@
 
 namespace ppi::cli {
 
-/// The checked spec with `sets` (--set assignments) applied, lowered again and its program rebuilt
-/// (nothing changes when `sets` is empty). ppi::UsageError naming the key on a bad assignment.
+/// A compiled spec that runs: the checked spec (its --set overrides applied), its graph and program.
 struct CompiledRun {
   lang::CheckedSpec checked;
   FactorGraph graph;
   InferenceProgram program;
 };
-CompiledRun with_overrides(lang::CheckedSpec checked, FactorGraph graph, InferenceProgram program, const Registry& registry,
-                           const std::vector<std::string>& sets);
 
 /// What a run directory's run.json says about the run it holds, for `ppi infer --resume DIR`.
 struct ResumableRun {
@@ -36,9 +33,9 @@ struct ResumableRun {
 /// Reads DIR/run.json. ppi::UsageError when DIR holds no run or its run.json is not one.
 ResumableRun read_resumable_run(const std::filesystem::path& dir);
 /// Compiles the run's recorded spec (includes and problem files resolve from its spec path, as
-/// they did) and prints its diagnostics like compile_spec.
+/// they did) with `overrides` (--set) and prints its diagnostics like compile_spec.
 lang::Compilation compile_recorded_spec(const ResumableRun& run, const SpecFlags& flags, const Registry& registry,
-                                        bool quiet_diagnostics);
+                                        bool quiet_diagnostics, const std::vector<std::string>& overrides);
 
 /// What one run is asked to do.
 struct RunRequest {

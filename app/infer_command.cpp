@@ -62,6 +62,7 @@ Action add_infer_command(CLI::App& app, const GlobalOptions& g) {
     GlobalOptions run_g = g;
     std::vector<std::string> recorded_overrides;
     const auto registry = load_registry(o->spec);
+    if (o->trials > 0) o->sets.insert(o->sets.begin(), fmt::format("experiment.trials={}", o->trials));
     lang::Compilation c;
     if (o->spec.spec.empty()) {
       // The run's own resolved spec: it already holds its --set overrides.
@@ -69,17 +70,16 @@ Action add_infer_command(CLI::App& app, const GlobalOptions& g) {
       if (!g.seed_given) run_g.seed = recorded.seed;
       recorded_overrides = recorded.overrides;
       o->spec.spec = recorded.spec_path;
-      c = compile_recorded_spec(recorded, o->spec, *registry, g.quiet);
+      c = compile_recorded_spec(recorded, o->spec, *registry, g.quiet, o->sets);
     } else {
-      c = compile_spec(o->spec, *registry, g.quiet);
+      c = compile_spec(o->spec, *registry, g.quiet, /*sweep=*/false, o->sets);
       if (!o->resume.empty() && !g.seed_given) run_g.seed = read_resumable_run(o->resume).seed;
     }
     if (!c.ok()) {
       if (g.quiet && Ranks::rank() == 0) std::cerr << lang::render(c.sources, c.diagnostics) << std::flush;  // --quiet keeps the errors
       return kExitBadInput;
     }
-    if (o->trials > 0) o->sets.insert(o->sets.begin(), fmt::format("experiment.trials={}", o->trials));
-    const CompiledRun compiled = with_overrides(std::move(*c.checked), std::move(*c.graph), std::move(*c.program), *registry, o->sets);
+    const CompiledRun compiled{std::move(*c.checked), std::move(*c.graph), std::move(*c.program)};
 
     RunRequest rq;
     rq.run = &compiled;

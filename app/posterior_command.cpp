@@ -2,13 +2,18 @@
 // parallel chains, with samples, a per-sweep trace and an R-hat/ESS summary.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <optional>
 
 #include "app/command.hpp"
+#include "engine/ipomdp_settings.hpp"
+#include "engine/registry.hpp"
+#include "lang/overrides.hpp"
 #include "inference/chains.hpp"
 #include "inference/mcmc_diagnostics.hpp"
 #include "runtime/build_info.hpp"
@@ -21,6 +26,12 @@
 namespace ppi::cli {
 namespace {
 
+/// `--split-merge` for the parameter split_merge.
+std::string flag_name(std::string name) {
+  std::replace(name.begin(), name.end(), '_', '-');
+  return name;
+}
+
 struct PosteriorOptions {
   std::string kind;  ///< model | policy
   std::string data;
@@ -31,13 +42,24 @@ struct PosteriorOptions {
   int burnin = 500;
   int thin = 10;
   int chains = 4;
-  WorldKernel kernel = IpomdpOptions{}.kernel;
-  bool kernel_given = false;
-  int truncation = IpomdpOptions{}.truncation;
-  int split_merge = IpomdpOptions{}.split_merge;
-  int initial_states = 0;  // 0: the sampler's default
-  TemperingOptions tempering = IpomdpOptions{}.tempering;
+  /// The world-model prior's flags given (`--split-merge 2` as split_merge → "2"): parameters of
+  /// the ipomdp entry; `--initial-states` is also the policy chains' K0.
+  std::map<std::string, std::string> world;
 };
+
+/// The ipomdp prior's call with the given flags as arguments, checked as a spec's values are
+/// (ranges, then the entry's cross-parameter checks).
+ResolvedCall ipomdp_call(const PosteriorOptions& o) {
+  const Registry& registry = default_registry();
+  const Entry& e = registry.require(EntryKind::world_prior, "ipomdp");
+  std::vector<std::pair<std::string, Value>> args;
+  for (const auto& [name, text] : o.world)
+    args.emplace_back(name, lang::parse_setting(*e.param(name), text, registry, "--" + flag_name(name)));
+  ResolvedCall call = complete_call(registry, EntryKind::world_prior, "ipomdp", std::move(args));
+  if (e.validate)
+    for (const Problem& p : e.validate(call)) throw UsageError(p.message);
+  return call;
+}
 
 Dataset read_data(const std::string& path) {
   std::ifstream in(path);
@@ -115,27 +137,19 @@ Action add_posterior_command(CLI::App& app, const GlobalOptions& g) {
   app.add_option("--chains", o->chains, "Independent chains (run in parallel on --threads)")
       ->check(CLI::Range(1, 10000))
       ->capture_default_str();
-  app.add_option_function<std::string>(
-         "--sampler", [o](const std::string& name) { o->kernel = parse_world_kernel(name), o->kernel_given = true; },
-         "model: the MCMC kernel: beam (the beam sampler) or weak_limit (blocked Gibbs on a truncation of the same prior)")
-      ->check(CLI::IsMember(world_kernel_names()))
-      ->default_str(to_string(IpomdpOptions{}.kernel));
-  app.add_option("--truncation", o->truncation, "model, --sampler weak_limit: the number of states of the truncation")
-      ->check(CLI::Range(1, 2000))  // as ipomdp(truncation): K × K rows, 32 MB per action at 2000
-      ->capture_default_str();
-  app.add_option("--initial-states", o->initial_states,
-                 "K0 of the random start (0: the sampler's default: the beam sampler 5, weak_limit all of --truncation)")
-      ->check(CLI::Range(0, 2000))
-      ->capture_default_str();
-  app.add_option("--split-merge", o->split_merge, "model, --sampler weak_limit: split-merge proposals per sweep")
-      ->check(CLI::Range(0, 100000))
-      ->capture_default_str();
-  app.add_option("--replicas", o->tempering.replicas, "model, --sampler weak_limit: parallel-tempering replicas per chain (1: none)")
-      ->check(CLI::Range(1, 64))
-      ->capture_default_str();
-  app.add_option("--hottest", o->tempering.hottest, "model, --replicas > 1: the hottest replica's likelihood power, in (0, 1]")
-      ->check(CLI::Range(1e-6, 1.0))
-      ->capture_default_str();
+  // The world-model prior's settings: one flag per plain parameter of the ipomdp entry (those a
+  // number or word gives; its concentrations take hyperpriors, which a spec writes).
+  for (const Param& p : default_registry().require(EntryKind::world_prior, "ipomdp").params) {
+    if (!p.priors.empty() || !(p.type == ParamType::integer || p.type == ParamType::real || p.type == ParamType::word)) continue;
+    const std::string name = p.name;
+    std::string help = fmt::format("model: the ipomdp prior's {}: {}, {} (default {})", name, p.doc, p.type_text(),
+                                   format_value(*p.default_value));
+    if (name == "initial_states") help += "; policy: K0 of the controller chains (0: the beam sampler's default)";
+    CLI::Option* flag = app.add_option_function<std::string>(
+        "--" + flag_name(name), [o, name](const std::string& v) { o->world[name] = v; }, help);
+    flag->type_name(p.type == ParamType::word ? "WORD" : "VALUE");
+    if (p.type == ParamType::word) flag->check(CLI::IsMember(p.choices));
+  }
 
   return [o, &g] {
     const auto t0 = std::chrono::steady_clock::now();
@@ -157,23 +171,15 @@ Action add_posterior_command(CLI::App& app, const GlobalOptions& g) {
     nlohmann::json options;
     int max_state_hits = 0, skipped = 0, used_steps = 0;
     int truncation_hits = 0;  // weak limit: post-burn-in sweeps whose states visit every one of the K (it binds)
+    int opt_truncation = 0;   // the weak limit's K
     long split_merge_accepted = 0;
     if (model) {
       const IpomdpProblem problem =
           domain ? IpomdpProblem::from_domain(*domain) : IpomdpProblem::from_data(data, A, Z);
       check_data(data, o->data, what, A, Z, &problem.rewards, false);
-      IpomdpOptions opt;
+      IpomdpOptions opt = ipomdp_schema().decode(ipomdp_call(*o));
       opt.schedule = schedule;
-      opt.kernel = o->kernel;
-      opt.truncation = o->truncation;
-      opt.split_merge = o->split_merge;
-      opt.initial_states = o->initial_states;
-      opt.tempering = o->tempering;
-      try {
-        opt.validate();
-      } catch (const std::invalid_argument& e) {
-        throw UsageError(e.what());
-      }
+      opt_truncation = opt.truncation;
       options = sampler_json(opt.beam_options());
       options["kernel"] = to_string(opt.kernel);
       if (opt.kernel == WorldKernel::weak_limit) {
@@ -199,13 +205,13 @@ Action add_posterior_command(CLI::App& app, const GlobalOptions& g) {
           files.emplace_back(fmt::format("samples/model_{}_{}.POMDP", c, i), to_cassandra(chains[c].samples[i].pomdp));
       }
     } else {
-      if (o->kernel_given && o->kernel != WorldKernel::beam)
+      if (o->world.count("sampler") && o->world.at("sampler") != to_string(WorldKernel::beam))
         throw UsageError("--sampler weak_limit is for world models: the policy posterior uses the beam sampler "
                          "(approach #3 gives the policy chain pseudo-counts, which the weak limit does not take)");
       check_data(data, o->data, what, A, Z, nullptr, true);
       IfscOptions opt;
       opt.schedule = schedule;
-      if (o->initial_states > 0) opt.sampler.initial_states = o->initial_states;
+      if (const int k0 = static_cast<int>(ipomdp_call(*o).integer("initial_states")); k0 > 0) opt.sampler.initial_states = k0;
       options = sampler_json(opt.sampler);
       used_steps = data.num_steps(Source::expert);
       if (used_steps == 0)
@@ -299,7 +305,7 @@ Action add_posterior_command(CLI::App& app, const GlobalOptions& g) {
       if (max_state_hits > 0) say(g, fmt::format("warning      the K_max guard fired in {} sweeps\n", max_state_hits));
       if (truncation_hits > 0)
         say(g, fmt::format("warning      the chains used all {} states of the truncation in {} sweeps: raise --truncation\n",
-                           o->truncation, truncation_hits));
+                           opt_truncation, truncation_hits));
       say(g, fmt::format("time         {:.3f} s on {} threads\n", seconds, g.threads));
       if (!g.out_dir.empty())
         say(g, fmt::format("wrote        {} samples, trace.csv, trace.json, summary.json in {}\n", files.size(), g.out_dir));

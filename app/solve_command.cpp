@@ -1,11 +1,14 @@
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <chrono>
 #include <filesystem>
+#include <map>
 #include <optional>
 
 #include "app/command.hpp"
 #include "engine/registry.hpp"
+#include "lang/overrides.hpp"
 #include "runtime/diagnostic.hpp"
 #include "inference/planning/bpi.hpp"
 #include "inference/planning/fsc_evaluation.hpp"
@@ -26,38 +29,50 @@ struct SolveOptions {
   std::string problem;
   std::string planner = "pbvi";
   SpecFlags flags;  ///< --plugin: planners a plugin registers are solved the same way
-  PbviOptions pbvi;  ///< PBVI's flags (also BPI's start on its own)
-  BpiOptions bpi = default_bpi_options();
+  /// The planner flags given (`--beliefs 100` as beliefs → "100"): each a parameter of a planner entry.
+  std::map<std::string, std::string> settings;
   BpiStart bpi_start = BpiStart::pbvi;
   bool act_plan = false;
   int episodes = 1000;
   int steps = 100;
 };
 
-/// The planner `--planner` names, through the registry: the flags the user gave that the entry
-/// declares become the call's arguments (the rest keep the entry's defaults). BPI on its own also
-/// takes its start (--start, and PBVI's flags for the policy graph it starts from).
-std::shared_ptr<const Planner> solve_planner(const SolveOptions& o, const CLI::App& app, const Registry& registry) {
-  const Entry* e = registry.find(EntryKind::planner, o.planner);
-  if (!e) {
+/// The call of planner `name` with the given flags it declares as arguments (checked against its
+/// parameters as a spec's values are); the rest keep the entry's defaults.
+ResolvedCall planner_call(const SolveOptions& o, const std::string& name, const Registry& registry) {
+  const Entry& e = registry.require(EntryKind::planner, name);
+  std::vector<std::pair<std::string, Value>> args;
+  for (const auto& [flag, text] : o.settings)
+    if (const Param* p = e.param(flag)) args.emplace_back(flag, lang::parse_setting(*p, text, registry, "--" + flag));
+  return complete_call(registry, EntryKind::planner, name, std::move(args));
+}
+
+/// The planner `--planner` names, through the registry. BPI on its own also takes its start
+/// (--start, and pbvi's flags for the policy graph it starts from).
+std::shared_ptr<const Planner> solve_planner(const SolveOptions& o, const Registry& registry) {
+  if (!registry.find(EntryKind::planner, o.planner)) {
     std::string names;
     for (std::string_view n : registry.names(EntryKind::planner)) names += (names.empty() ? "" : ", ") + std::string(n);
     throw UsageError(fmt::format("--planner: no planner '{}' (registered: {})", o.planner, names));
   }
-  const std::vector<std::pair<std::string, Value>> flags = {
-      {"beliefs", Value::of_integer(o.pbvi.beliefs)},
-      {"backups", Value::of_integer(o.pbvi.backups)},
-      {"tolerance", Value::of_real(o.pbvi.tolerance)},
-      {"expansion", Value::of_word(to_string(o.pbvi.expansion))},
-      {"init", Value::of_word(to_string(o.pbvi.init))},
-      {"prune", Value::of_real(o.pbvi.prune)},
-      {"iterations", Value::of_integer(o.bpi.iterations)},
-      {"nodes", Value::of_integer(o.bpi.max_nodes)}};
-  std::vector<std::pair<std::string, Value>> args;
-  for (const auto& [name, value] : flags)
-    if (app.count("--" + name) > 0 && e->param(name)) args.emplace_back(name, value);
-  std::shared_ptr<const Planner> planner = e->make_planner(complete_call(registry, EntryKind::planner, o.planner, args));
-  if (const auto* bpi = dynamic_cast<const BpiPlanner*>(planner.get())) planner = std::make_shared<const BpiPlanner>(bpi->options(), o.bpi_start, o.pbvi);
+  const auto make = [&](const std::string& name) {
+    return registry.require(EntryKind::planner, name).make_planner(planner_call(o, name, registry));
+  };
+  std::shared_ptr<const Planner> planner = make(o.planner);
+  const auto* bpi = dynamic_cast<const BpiPlanner*>(planner.get());
+  const bool pbvi_start = bpi && o.bpi_start == BpiStart::pbvi;  // pbvi's flags shape BPI's start
+  const Entry& chosen = registry.require(EntryKind::planner, o.planner);
+  for (const auto& [flag, text] : o.settings)
+    if (!chosen.param(flag) && !(pbvi_start && registry.require(EntryKind::planner, "pbvi").param(flag))) {
+      std::vector<std::string> names;
+      for (const Param& p : chosen.params) names.push_back(p.name);
+      throw UsageError(fmt::format("--{}: planner '{}' has no parameter '{}' (it has: {})", flag, o.planner, flag,
+                                   names.empty() ? std::string("none") : fmt::format("{}", fmt::join(names, ", "))));
+    }
+  if (bpi) {
+    const auto start = std::dynamic_pointer_cast<const PbviPlanner>(make("pbvi"));
+    planner = std::make_shared<const BpiPlanner>(bpi->options(), o.bpi_start, start->options());
+  }
   if (o.act_plan) {
     const auto* pbvi = dynamic_cast<const PbviPlanner*>(planner.get());
     if (!pbvi) throw UsageError(fmt::format("--act plan carries out PBVI's plans; planner '{}' has none", o.planner));
@@ -91,62 +106,60 @@ void add_simulation_flags(CLI::App& app, int& episodes, int& steps) {
   app.add_option("--steps", steps, "Steps per simulated episode")->check(CLI::Range(1, 100000000))->capture_default_str();
 }
 
+/// One flag per parameter name of the built-in planners (`--beliefs`, `--iterations`, ...), its
+/// help and choices those of the entries that declare it; the value is checked against the chosen
+/// planner's parameter when the command runs.
+void add_planner_flags(CLI::App& app, const std::shared_ptr<SolveOptions>& o) {
+  const Registry& registry = default_registry();
+  std::map<std::string, std::vector<std::pair<std::string, const Param*>>> by_name;
+  std::vector<std::string> order;
+  for (std::string_view planner : registry.names(EntryKind::planner))
+    for (const Param& p : registry.require(EntryKind::planner, std::string(planner)).params) {
+      if (!by_name.count(p.name)) order.push_back(p.name);
+      by_name[p.name].emplace_back(std::string(planner), &p);
+    }
+  for (const std::string& name : order) {
+    std::string help;
+    std::vector<std::string> choices;
+    for (const auto& [planner, p] : by_name[name]) {
+      const std::string start = planner == "pbvi" ? " (also BPI's start)" : "";
+      help += fmt::format("{}{}{}: {}, {} (default {})", help.empty() ? "" : "; ", planner, start, p->doc, p->type_text(),
+                          p->default_value ? format_value(*p->default_value) : "none");
+      choices.insert(choices.end(), p->choices.begin(), p->choices.end());
+    }
+    CLI::Option* flag = app.add_option_function<std::string>(
+        "--" + name, [o, name](const std::string& v) { o->settings[name] = v; }, help);
+    flag->type_name(choices.empty() ? "VALUE" : "WORD");
+    if (!choices.empty()) flag->check(CLI::IsMember(choices));
+  }
+}
+
 Action add_solve_command(CLI::App& app, const GlobalOptions& g) {
   auto o = std::make_shared<SolveOptions>();
-  auto& pbvi = o->pbvi;
-  auto& bpi = o->bpi;
   app.add_option("problem", o->problem, "A .POMDP file or builtin:NAME (see 'ppi problems')")->required();
   app.add_option("--planner", o->planner,
-                 "Planner: pbvi (alpha vectors), bpi (finite-state controller), qmdp, or one a --plugin registers")
+                 "Planner: pbvi (alpha vectors), bpi (finite-state controller), qmdp, or one a --plugin registers; the flags "
+                 "below set the parameters of the planner chosen that it declares")
       ->capture_default_str();
   add_spec_flags(app, o->flags, false);
-  app.add_option("--beliefs", pbvi.beliefs, "PBVI (also BPI's start): number of sampled beliefs")
-      ->check(CLI::Range(1, 10000000))
-      ->capture_default_str();
-  app.add_option("--backups", pbvi.backups, "PBVI (also BPI's start): number of backups (the first is the one-step reward)")
-      ->check(CLI::Range(1, 1000000))
-      ->capture_default_str();
-  app.add_option("--tolerance", pbvi.tolerance,
-                 "PBVI: stop when no belief's value changes by more than this (0: run every backup)")
-      ->check(finite_non_negative())
-      ->capture_default_str();
-  app.add_option_function<std::string>(
-         "--expansion", [o](const std::string& name) { o->pbvi.expansion = parse_belief_expansion(name); },
-         "PBVI: how the belief set grows: farthest (successors >= 0.05 apart in L1, the farthest first) or ssea (Pineau et al. 2003)")
-      ->check(CLI::IsMember(belief_expansion_names()))
-      ->default_str(to_string(pbvi.expansion));
-  app.add_option_function<std::string>(
-         "--init", [o](const std::string& name) { o->pbvi.init = parse_pbvi_init(name); },
-         "PBVI: start from the one-step rewards (reward: the value is the n-step value) or the blind policies' values "
-         "(blind: the value is a lower bound on the optimal value)")
-      ->check(CLI::IsMember(pbvi_init_names()))
-      ->default_str(to_string(pbvi.init));
-  app.add_option("--prune", pbvi.prune,
-                 "PBVI: after each backup drop the vectors that cost at most this times max|alpha| at every belief (0: keep all)")
-      ->check(finite_non_negative())
-      ->capture_default_str();
+  add_planner_flags(app, o);
   app.add_option_function<std::string>(
          "--act", [o](const std::string& how) { o->act_plan = how == "plan"; },
          "PBVI: how the simulated policy acts: greedy (the action of the best vector at every step) or plan (carry out the "
          "best vector's plan, choosing again when it runs out; as an expert optimal(..., act = plan))")
       ->check(CLI::IsMember({"greedy", "plan"}))
       ->default_str("greedy");
-  app.add_option("--iterations", bpi.iterations, "BPI: improvement sweeps")->check(CLI::Range(0, 1000000))->capture_default_str();
-  app.add_option("--nodes", bpi.max_nodes,
-                 "BPI: node budget (of the policy graph it starts from, and for escaping local optima)")
-      ->check(CLI::Range(1, 100000))
-      ->capture_default_str();
   app.add_option_function<std::string>(
          "--start", [o](const std::string& s) { o->bpi_start = s == "blind" ? BpiStart::blind : BpiStart::pbvi; },
-         "BPI: start from PBVI's policy graph (pbvi) or from one node repeating the best blind action (blind)")
+         "BPI: start from PBVI's policy graph (pbvi, with the pbvi flags) or from one node repeating the best blind action (blind)")
       ->check(CLI::IsMember({"pbvi", "blind"}))
       ->default_str("pbvi");
   add_simulation_flags(app, o->episodes, o->steps);
 
-  return [o, &g, &app] {
+  return [o, &g] {
     const auto t0 = std::chrono::steady_clock::now();
     const std::unique_ptr<Registry> registry = load_registry(o->flags);
-    const std::shared_ptr<const Planner> planner = solve_planner(*o, app, *registry);
+    const std::shared_ptr<const Planner> planner = solve_planner(*o, *registry);
     const auto* pbvi_planner = dynamic_cast<const PbviPlanner*>(planner.get());
     const Pomdp pomdp = load_problem(o->problem);
     const PlannedPolicy policy = planner->plan(pomdp, derive_seed(g.seed, {0}));

@@ -105,7 +105,8 @@ Action add_sweep_command(CLI::App& app, const GlobalOptions& g) {
     const auto t0 = std::chrono::steady_clock::now();
     install_stop_signals();
     const auto registry = load_registry(o->spec);
-    lang::Compilation c = compile_spec(o->spec, *registry, g.quiet, /*sweep=*/true);
+    if (o->trials > 0) o->sets.insert(o->sets.begin(), fmt::format("experiment.trials={}", o->trials));
+    lang::Compilation c = compile_spec(o->spec, *registry, g.quiet, /*sweep=*/true, o->sets);
     const bool root = Ranks::rank() == 0;  // under mpirun: rank 0 decides and writes (engine/ranks.hpp)
     if (!c.is_sweep) {
       if (root) std::cerr << fmt::format("ppi sweep: '{}' has no sweep {{ ... }} statement; ppi infer runs it\n", o->spec.spec);
@@ -115,20 +116,12 @@ Action add_sweep_command(CLI::App& app, const GlobalOptions& g) {
       if (g.quiet && Ranks::rank() == 0) std::cerr << lang::render(c.sources, c.diagnostics) << std::flush;
       return kExitBadInput;
     }
-    if (o->trials > 0) o->sets.insert(o->sets.begin(), fmt::format("experiment.trials={}", o->trials));
     if (!o->resume.empty() && (!g.out_dir.empty() || o->force))
       throw UsageError("--resume DIR continues the sweep in DIR: it does not take --out or --force");
     const fs::path dir = !o->resume.empty() ? fs::path(o->resume) : g.out_dir.empty() ? default_run_directory(o->spec.spec) : fs::path(g.out_dir);
 
-    // Every cell's run, with --set applied (an error here names the cell before anything runs).
     std::vector<CompiledRun> runs;
-    for (lang::CompiledCell& cell : c.cells) {
-      try {
-        runs.push_back(with_overrides(cell.checked, cell.graph, cell.program, *registry, o->sets));
-      } catch (const UsageError& e) {
-        throw UsageError(fmt::format("in sweep cell {} ({}): {}", cell.cell.name, cell.cell.label(), e.what()));
-      }
-    }
+    for (lang::CompiledCell& cell : c.cells) runs.push_back({std::move(cell.checked), std::move(cell.graph), std::move(cell.program)});
     const std::string spec_text = lang::format_spec(*c.ast);
     bool any_selected = false;
     for (const lang::CompiledCell& cell : c.cells) any_selected = any_selected || selected(o->cells, cell.cell.name);

@@ -37,7 +37,6 @@
 #include "engine/executor.hpp"
 #include "engine/experiment.hpp"
 #include "engine/expert.hpp"
-#include "engine/overrides.hpp"
 #include "engine/registry.hpp"
 #include "lang/lower.hpp"
 #include "runtime/simulator.hpp"
@@ -150,26 +149,27 @@ int main(int argc, char** argv) {
   for (const std::string& problem : problems) {
     std::map<long long, double> baseline;
     for (const std::string& approach : approaches) {
-      const lang::Compilation c = lang::compile_text(fmt::format("bench_{}.ppl", problem), spec_for(problem, approach), registry);
+      lang::CompileOptions options;
+      if (quick)
+        for (const char* s : {"infer.burnin=50", "infer.samples=10", "infer.thin=5", "pbvi.beliefs=100", "pbvi.backups=10"})
+          if (approach != "em" || std::string(s).rfind("infer.", 0) != 0) options.overrides.emplace_back(s);
+      if (quick && approach == "joint") options.overrides.emplace_back("infer.pool=10");
+      const lang::Compilation c = lang::compile_text(fmt::format("bench_{}.ppl", problem), spec_for(problem, approach), registry, options);
       if (!c.ok()) {
         std::fprintf(stderr, "%s", lang::render(c.sources, c.diagnostics).c_str());
         return 1;
       }
-      FactorGraph graph = *c.graph;
-      if (quick)
-        for (const char* s : {"infer.burnin=50", "infer.samples=10", "infer.thin=5", "pbvi.beliefs=100", "pbvi.backups=10"})
-          if (approach != "em" || std::string(s).rfind("infer.", 0) != 0) apply_override(graph, registry, s);
-      if (quick && approach == "joint") apply_override(graph, registry, "infer.pool=10");
-      const InferenceProgram program = *build_inference_program(graph, registry).program;
-      const Protocol protocol = Protocol::from(graph.experiment, registry);
-      const World world = make_world(graph, registry, EpisodeEndRule::task);
+      const RunPlan bound = bind_run(*c.graph, *c.program, registry);
+      const FactorGraph& graph = bound.sized_graph;
+      const InferenceProgram& program = bound.program;
+      const Protocol& protocol = bound.protocol;
+      const World& world = bound.world;
       const Expert expert = make_expert(graph.expert.value, registry, world.pomdp, 7);
       for (const long long steps : sizes) {
         auto inputs = std::make_shared<InferenceInputs>();
         inputs->data = make_data(world, expert, steps, 11);
         inputs->problem = IpomdpProblem::from_domain(world.pomdp);
-        inputs->true_states = world.pomdp.num_states();
-        inputs->planners = plan_chain_of(graph, registry);
+        inputs->planners = bound.planners;
         ExecutorOptions eo;
         eo.seed = 3;
         eo.plan_samples = !acts_with_policies(program);

@@ -17,23 +17,30 @@
 #include "inference/planning/fsc_evaluation.hpp"
 
 namespace ppi {
-namespace {
-
 
 // ---- baum_welch -------------------------------------------------------------------------------
 
+const OptionSchema<EmOptions>& em_schema() {
+  static const OptionSchema<EmOptions> schema = [] {
+    OptionSchema<EmOptions> s{EmOptions{}};
+    s.integer("iterations", &EmOptions::max_iterations, "M-steps per restart").range(0, 1000000);
+    s.integer("restarts", &EmOptions::restarts, "random starts; the best final log-likelihood is kept").range(1, 10000);
+    s.real("tolerance", &EmOptions::tolerance, "stop when |Δ log-likelihood| ≤ tolerance·|log-likelihood|").at_least(0);
+    s.real("pseudo_count", &EmOptions::pseudo_count, "κ added to every expected count (MAP M-step)").above(0);
+    return s;
+  }();
+  return schema;
+}
+
+namespace {
+
 class BaumWelch : public Kernel {
  public:
-  explicit BaumWelch(const KernelContext& ctx) {
+  explicit BaumWelch(const KernelContext& ctx) : options_(em_schema().decode(ctx.program.settings)) {
     const ResolvedCall* world = ctx.factor(FactorRole::world_prior);
     if (!world || !world->find("states"))
       throw std::logic_error("baum_welch needs a finite world-model prior with a number of states");
-    const ResolvedCall& s = ctx.program.settings;
     options_.states = static_cast<int>(world->integer("states"));
-    options_.max_iterations = static_cast<int>(s.integer("iterations"));
-    options_.restarts = static_cast<int>(s.integer("restarts"));
-    options_.tolerance = s.number("tolerance");
-    options_.pseudo_count = s.number("pseudo_count");
   }
   void sweep(InferenceState& state, Rng& rng) override {
     EmOptions o = options_;

@@ -17,8 +17,14 @@
 #include <memory>
 
 #include "engine/kernel.hpp"
+#include "engine/option_schema.hpp"
+#include "inference/em.hpp"
 
 namespace ppi {
+
+/// The EM approach's settings (`infer em { iterations = ...; restarts = ...; }`), bound to EmOptions:
+/// the approach entry's signature and baum_welch's decoder (K comes from the finite prior).
+const OptionSchema<EmOptions>& em_schema();
 
 std::unique_ptr<Kernel> make_baum_welch(const KernelContext& context);
 std::unique_ptr<Kernel> make_importance_plan(const KernelContext& context);

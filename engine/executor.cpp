@@ -110,28 +110,26 @@ double InferenceResult::effective_sample_size() const {
   return s2 > 0 ? 1.0 / s2 : 0.0;
 }
 
-ResolvedCall size_to_environment(const ResolvedCall& call, const Registry& registry, int true_states) {
-  ResolvedCall out = call;
-  const Entry* e = registry.find(call.kind, call.entry);
-  if (!e) return out;
-  for (Argument& a : out.args) {
-    const Param* p = e->param(a.name);
-    if (p && p->environment_cap > 0 && a.value.type == Value::Type::integer && a.value.integer == 0) {
-      if (true_states <= 0)
-        throw std::invalid_argument(fmt::format("{}({} = 0) means min({}, |S|), but the environment's number of states is unknown",
-                                                call.entry, a.name, p->environment_cap));
-      a.value = Value::of_integer(std::min<long long>(p->environment_cap, true_states));
+FactorGraph size_to_environment(FactorGraph graph, const Registry& registry, int true_states) {
+  for (GraphFactor& f : graph.factors) {
+    if (!f.entry) continue;
+    const Entry* e = registry.find(f.entry->kind, f.entry->entry);
+    if (!e) continue;
+    for (Argument& a : f.entry->args) {
+      const Param* p = e->param(a.name);
+      if (p && p->environment_cap > 0 && a.value.type == Value::Type::integer && a.value.integer == 0) {
+        if (true_states <= 0)
+          throw std::invalid_argument(fmt::format("{}({} = 0) means min({}, |S|), but the environment's number of states is unknown",
+                                                  f.entry->entry, a.name, p->environment_cap));
+        a.value = Value::of_integer(std::min<long long>(p->environment_cap, true_states));
+      }
     }
   }
-  return out;
+  return graph;
 }
 
-InferenceResult run_inference(const InferenceProgram& program, const FactorGraph& given_graph, const Registry& registry,
+InferenceResult run_inference(const InferenceProgram& program, const FactorGraph& graph, const Registry& registry,
                               std::shared_ptr<const InferenceInputs> inputs, const ExecutorOptions& options) {
-  FactorGraph graph = given_graph;
-  for (GraphFactor& f : graph.factors)
-    if (f.entry) f.entry = size_to_environment(*f.entry, registry, inputs->true_states);
-
   const ResolvedCall& s = program.settings;
   const long long burnin = s.integer_or("burnin", 0), samples = s.integer_or("samples", 1), thin = std::max(1LL, s.integer_or("thin", 1));
   const long long pool = s.integer_or("pool", samples);

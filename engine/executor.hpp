@@ -95,13 +95,15 @@ inline constexpr std::uint64_t kPlanStream = 1u << 20;
 /// The stream index of the per-sample weights: sample i uses make_rng(seed, {kWeightStream, i}).
 inline constexpr std::uint64_t kWeightStream = (1u << 20) + 1;
 
-/// Runs `program` (built from `graph`) on `inputs`. Throws KernelFailure when a kernel throws.
+/// Runs `program` (built from `graph`, sized to its environment: size_to_environment) on `inputs`.
+/// Throws KernelFailure when a kernel throws.
 InferenceResult run_inference(const InferenceProgram& program, const FactorGraph& graph, const Registry& registry,
                               std::shared_ptr<const InferenceInputs> inputs, const ExecutorOptions& options);
 
-/// `call` with every integer parameter its entry marks as sized by the environment (Param::
-/// environment_sized) that is 0 replaced by min(cap, true_states): `finite(states = 0)` means
-/// min(25, |S|), the paper's EM baseline.
-ResolvedCall size_to_environment(const ResolvedCall& call, const Registry& registry, int true_states);
+/// `graph` with every integer parameter of its factors that the entry marks as sized by the
+/// environment (Param::environment_sized) and that is 0 replaced by min(cap, true_states):
+/// `finite(states = 0)` means min(25, |S|), the paper's EM baseline. std::invalid_argument when
+/// such a parameter is 0 and `true_states` is not positive.
+FactorGraph size_to_environment(FactorGraph graph, const Registry& registry, int true_states);
 
 }  // namespace ppi

@@ -210,6 +210,18 @@ PlanChain plan_chain_of(const FactorGraph& graph, const Registry& registry) {
   return planners;
 }
 
+RunPlan bind_run(FactorGraph graph, InferenceProgram program, const Registry& registry) {
+  RunPlan plan;
+  plan.protocol = Protocol::from(graph.experiment, registry);
+  plan.world = make_world(graph, registry, plan.protocol.episode_end);
+  plan.planners = plan_chain_of(graph, registry);
+  plan.sized_graph = size_to_environment(graph, registry, plan.world.pomdp.num_states());
+  plan.graph = std::move(graph);
+  plan.program = std::move(program);
+  plan.registry = &registry;
+  return plan;
+}
+
 // ---- the protocol -----------------------------------------------------------------------------
 
 namespace {
@@ -284,7 +296,6 @@ class Trial {
     auto inputs = std::make_shared<InferenceInputs>();
     inputs->data = data_;
     inputs->problem = s_.problem;
-    inputs->true_states = s_.world.pomdp.num_states();
     inputs->planners = s_.planners;
     ExecutorOptions eo;
     eo.threads = s_.inner_threads;
@@ -462,11 +473,18 @@ SampleAgent true_model_agent(const Pomdp& pomdp, const IpomdpProblem& problem, c
 
 ExperimentResult run_experiment(const FactorGraph& graph, const InferenceProgram& program, const Registry& registry,
                                 const ExperimentOptions& options, const ExperimentObserver& observer) {
+  return run_experiment(bind_run(graph, program, registry), options, observer);
+}
+
+ExperimentResult run_experiment(const RunPlan& plan, const ExperimentOptions& options, const ExperimentObserver& observer) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::uint64_t seed = options.seed;
-  const Protocol protocol = Protocol::from(graph.experiment, registry);
-  const World world = make_world(graph, registry, protocol.episode_end);
-  const PlanChain planners = plan_chain_of(graph, registry);
+  const FactorGraph& graph = plan.sized_graph;
+  const InferenceProgram& program = plan.program;
+  const Registry& registry = *plan.registry;
+  const Protocol& protocol = plan.protocol;
+  const World& world = plan.world;
+  const PlanChain& planners = plan.planners;
   const IpomdpProblem problem = IpomdpProblem::from_domain(world.pomdp);
   const Expert expert = graph.has_variable(kVarExpertObservations)
                             ? make_expert(graph.expert.value, registry, world.pomdp, derive_seed(seed, {kExpertStream}))

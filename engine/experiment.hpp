@@ -161,6 +161,21 @@ World make_world(const FactorGraph& graph, const Registry& registry, EpisodeEndR
 /// The planners of the graph's `plan` chain, through their registry entries.
 PlanChain plan_chain_of(const FactorGraph& graph, const Registry& registry);
 
+/// A compiled run bound to its registry entries, built once before any trial runs: the graph and
+/// program, and what they are made into (the protocol, the environment, the plan chain).
+struct RunPlan {
+  FactorGraph graph;        ///< as compiled (what run.json records)
+  FactorGraph sized_graph;  ///< `graph` sized to the environment (size_to_environment): what the kernels read
+  InferenceProgram program;
+  const Registry* registry = nullptr;
+  Protocol protocol;
+  World world;
+  PlanChain planners;
+};
+/// Builds the run's protocol, world and plan chain through the registry (ppi::UsageError when an
+/// entry cannot build them).
+RunPlan bind_run(FactorGraph graph, InferenceProgram program, const Registry& registry);
+
 /// What the test episodes of one update give: their returns, undiscounted and discounted, and each
 /// episode's undiscounted return divided by its length (its reward per step).
 struct TestReturns {
@@ -180,6 +195,8 @@ bool acts_with_policies(const InferenceProgram& program);
 SampleAgent agent_of(const InferenceResult& result, const InferenceProgram& program, const IpomdpProblem& problem);
 
 /// Runs the protocol. Throws KernelFailure / ExperimentFailure naming the trial and update.
+ExperimentResult run_experiment(const RunPlan& plan, const ExperimentOptions& options, const ExperimentObserver& observer = {});
+/// run_experiment on bind_run(graph, program, registry).
 ExperimentResult run_experiment(const FactorGraph& graph, const InferenceProgram& program, const Registry& registry,
                                 const ExperimentOptions& options, const ExperimentObserver& observer = {});
 

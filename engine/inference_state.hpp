@@ -28,7 +28,6 @@ namespace ppi {
 struct InferenceInputs {
   Dataset data;               ///< every history so far (agent and expert), in order
   IpomdpProblem problem;      ///< sizes, names, reward symbols, discount of the world
-  int true_states = 0;        ///< |S| of the environment (EM's default K = min(25, |S|)); 0: unknown
   PlanChain planners;  ///< plan(M): the spec's `plan` chain
 };
 

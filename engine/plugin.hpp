@@ -19,9 +19,12 @@
 
 #include "engine/registry.hpp"
 
-/// Bumped whenever Registry, Entry, Param, Value, PriorKernel, Planner or the approach templates
-/// change layout.
-#define PPI_PLUGIN_API_VERSION 3
+/// Bumped whenever a type a plugin sees changes layout, or a function it may call changes:
+/// Registry, Entry, Param, Value, ResolvedCall, Argument; PriorKernel, PriorChain, IohmmData,
+/// HdpParameters, IterationStats; Kernel, KernelContext, InferenceState, InferenceInputs; Planner,
+/// SolvedModel, PlannedPolicy; Expert; ActionRule, SampleAgent; the approach templates
+/// (ApproachRules); the helpers of engine/prior_params.hpp and engine/option_schema.hpp.
+#define PPI_PLUGIN_API_VERSION 4
 
 #define PPI_PLUGIN(registry)                                                           \
   extern "C" __attribute__((visibility("default"))) int ppi_plugin_api_version() {   \

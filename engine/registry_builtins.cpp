@@ -14,6 +14,9 @@
 #include "inference/ifsc_posterior.hpp"
 #include "inference/ipomdp_posterior.hpp"
 #include "engine/registry.hpp"
+#include "engine/ipomdp_settings.hpp"
+#include "engine/option_schema.hpp"
+#include "engine/prior_params.hpp"
 #include "stdlib/cassandra.hpp"
 #include "stdlib/domains/builtin.hpp"
 
@@ -39,46 +42,8 @@ ResolvedCall call_of(EntryKind kind, std::string name, std::vector<Argument> arg
   return c;
 }
 
-Value gamma_prior(double shape, double rate) {
-  return Value::of_call(call_of(EntryKind::hyperprior, "gamma",
-                                {{"shape", Value::of_real(shape), false}, {"rate", Value::of_real(rate), false}}),
-                        true);
-}
-
-Value dirichlet_prior(double h) {
-  return Value::of_call(call_of(EntryKind::hyperprior, "dirichlet", {{"concentration", Value::of_real(h), false}}), true);
-}
-
-Value concentration_default(const Concentration& c) {
-  if (c.sampled) return gamma_prior(c.shape, c.rate);
-  return Value::of_real(c.value);
-}
-
-/// `alpha`/`gamma` of an HDP prior: a number > 0, or ~ gamma(shape, rate), or ~ fixed(value).
-Param concentration_param(std::string name, std::string doc, const Concentration& dflt) {
-  return Param::real(std::move(name), std::move(doc)).above(0).or_prior({"gamma", "fixed"}).defaults_to(concentration_default(dflt));
-}
-
-/// A symmetric Dirichlet concentration H of emission or transition rows: a number > 0 or ~ dirichlet(H).
-Param dirichlet_param(std::string name, std::string doc, double dflt) {
-  return Param::real(std::move(name), std::move(doc)).above(0).or_prior({"dirichlet", "fixed"}).defaults_to(dirichlet_prior(dflt));
-}
-
 Param scale_param(std::string doc) {
   return Param::real("scale", std::move(doc)).at_least(0).or_schedule().defaults_to(1.0);
-}
-
-Concentration to_concentration(const Value& v) {
-  if (v.is_number()) return Concentration::fixed(v.number());
-  const ResolvedCall& c = *v.call;
-  if (c.entry == "gamma") return Concentration::gamma_prior(c.number("shape"), c.number("rate"));
-  return Concentration::fixed(c.number("value"));
-}
-
-double to_dirichlet(const Value& v) {
-  if (v.is_number()) return v.number();
-  const ResolvedCall& c = *v.call;
-  return c.entry == "dirichlet" ? c.number("concentration") : c.number("value");
 }
 
 // ---- the beam-sampler kernels (world model and iFSC) ------------------------------------------
@@ -87,25 +52,57 @@ double to_dirichlet(const Value& v) {
 /// per input; more is refused by the checker instead of by running out of memory.
 constexpr int kMaxDenseStates = 2000;
 
-/// The world-model posterior's settings from an `ipomdp(...)` call.
-IpomdpOptions ipomdp_options_of(const ResolvedCall& prior) {
-  BeamSamplerOptions o = ipomdp_default_options();
-  o.alpha0 = to_concentration(prior.at("alpha"));
-  o.gamma = to_concentration(prior.at("gamma"));
-  o.emission_prior.assign(2, 1.0);
-  o.emission_prior[kObservationChannel] = to_dirichlet(prior.at("observations"));
-  o.emission_prior[kRewardChannel] = to_dirichlet(prior.at("rewards"));
-  o.max_states = static_cast<int>(prior.integer("max_states"));
-  IpomdpOptions w;
-  w.sampler = o;
-  w.kernel = parse_world_kernel(prior.word("sampler"));
-  w.truncation = static_cast<int>(prior.integer("truncation"));
-  w.split_merge = static_cast<int>(prior.integer("split_merge"));
-  w.initial_states = static_cast<int>(prior.integer("initial_states"));  // 0: each kernel's own default
-  w.tempering.replicas = static_cast<int>(prior.integer("replicas"));
-  w.tempering.hottest = prior.number("hottest");
-  return w;
+}  // namespace
+
+const OptionSchema<IpomdpOptions>& ipomdp_schema() {
+  static const OptionSchema<IpomdpOptions> schema = [] {
+    OptionSchema<IpomdpOptions> s{IpomdpOptions{}};
+    const BeamSamplerOptions& w = s.defaults().sampler;
+    s.custom(concentration_param("alpha", "α0, concentration of every transition row around β (the paper gives no value: ppi samples it)", w.alpha0),
+             [](const ResolvedCall& c, IpomdpOptions& o) { o.sampler.alpha0 = to_concentration(c.at("alpha")); });
+    s.custom(concentration_param("gamma", "γ, concentration of the top-level state weights β (the paper gives no value: ppi samples it)", w.gamma),
+             [](const ResolvedCall& c, IpomdpOptions& o) { o.sampler.gamma = to_concentration(c.at("gamma")); });
+    s.custom(dirichlet_param("observations", "H_o, symmetric Dirichlet of the observation rows", w.channel_prior(kObservationChannel)),
+             [](const ResolvedCall& c, IpomdpOptions& o) {
+               o.sampler.emission_prior.resize(2, 1.0);
+               o.sampler.emission_prior[kObservationChannel] = to_dirichlet(c.at("observations"));
+             });
+    s.custom(dirichlet_param("rewards", "H_r, symmetric Dirichlet of the reward-symbol rows", w.channel_prior(kRewardChannel)),
+             [](const ResolvedCall& c, IpomdpOptions& o) {
+               o.sampler.emission_prior.resize(2, 1.0);
+               o.sampler.emission_prior[kRewardChannel] = to_dirichlet(c.at("rewards"));
+             });
+    s.integer("initial_states", &IpomdpOptions::initial_states,
+              "K0 of the random initialisation; 0: the sampler's default (the beam sampler " + std::to_string(w.initial_states) +
+                  ", the weak limit every state of its truncation)")
+        .range(0, kMaxDenseStates);
+    s.integer("max_states", [](IpomdpOptions& o) -> int& { return o.sampler.max_states; },
+              "K_max guard of the beam sampler's extension step")
+        .range(1, 1000000);
+    s.word("sampler", &IpomdpOptions::kernel, world_kernel_names(), [](WorldKernel k) { return to_string(k); }, parse_world_kernel,
+           "the posterior's MCMC kernel: the beam sampler, or blocked Gibbs on the weak-limit truncation of the same prior");
+    s.integer("truncation", &IpomdpOptions::truncation,
+              "sampler = weak_limit: the number of states of the truncation (≥ 2× the states expected; "
+              "memory grows as K²: 32 MB per action at the largest)")
+        .range(1, kMaxDenseStates);
+    s.integer("split_merge", &IpomdpOptions::split_merge,
+              "sampler = weak_limit: split–merge proposals per sweep (Jain & Neal's restricted Gibbs launch)")
+        .range(0, 100000);
+    s.integer("replicas", [](IpomdpOptions& o) -> int& { return o.tempering.replicas; },
+              "sampler = weak_limit: parallel-tempering replicas (1: none); each costs a chain's sweeps")
+        .range(1, 64);
+    s.real("hottest", [](IpomdpOptions& o) -> double& { return o.tempering.hottest; },
+           "sampler = weak_limit, replicas > 1: the hottest replica's likelihood power (the ladder is geometric from 1)")
+        .range(1e-6, 1.0);
+    return s;
+  }();
+  return schema;
 }
+
+namespace {
+
+/// The world-model posterior's settings from an `ipomdp(...)` call.
+IpomdpOptions ipomdp_options_of(const ResolvedCall& prior) { return ipomdp_schema().decode(prior); }
 
 std::unique_ptr<PriorKernel> make_sample_world(const ResolvedCall& prior) { return world_kernel(ipomdp_options_of(prior)); }
 
@@ -170,16 +167,7 @@ void register_environments(Registry& r) {
       if (std::string why = domains::builtin_constraint_error(name, canonical(c)); !why.empty()) out.push_back({"", why});
       return out;
     };
-    e.make_environment = [name = info.name, canonical](const ResolvedCall& c) {
-      std::string text = name;
-      if (!c.args.empty()) {
-        text += '(';
-        bool first = true;
-        for (const auto& [k, v] : canonical(c)) text += fmt::format("{}{}={}", first ? "" : ",", k, v), first = false;
-        text += ')';
-      }
-      return domains::make_builtin(text);
-    };
+    e.make_environment = [name = info.name, canonical](const ResolvedCall& c) { return domains::make_builtin(name, canonical(c)); };
     e.episode_end = [name = info.name](const ResolvedCall&, const Pomdp& pomdp, EpisodeEndRule rule) {
       return domains::builtin_episode_end(name, pomdp, rule);
     };
@@ -261,35 +249,9 @@ void register_priors(Registry& r) {
                               {Param::real("value", "the value; checked against the parameter's range").require()},
                               "policy pi ~ ifsc(alpha ~ fixed(1.5));"));
 
-  const BeamSamplerOptions w = ipomdp_default_options();
   Entry ipomdp = entry(
       "ipomdp", "the infinite POMDP: an HDP-IOHMM over world models with unboundedly many states (Doshi-Velez 2009)",
-      {concentration_param("alpha", "α0, concentration of every transition row around β (the paper gives no value: ppi samples it)", w.alpha0),
-       concentration_param("gamma", "γ, concentration of the top-level state weights β (the paper gives no value: ppi samples it)", w.gamma),
-       dirichlet_param("observations", "H_o, symmetric Dirichlet of the observation rows",
-                       w.channel_prior(kObservationChannel)),
-       dirichlet_param("rewards", "H_r, symmetric Dirichlet of the reward-symbol rows", w.channel_prior(kRewardChannel)),
-       Param::integer("initial_states", "K0 of the random initialisation; 0: the sampler's default (the beam sampler " +
-                                            std::to_string(w.initial_states) + ", the weak limit every state of its truncation)")
-           .range(0, kMaxDenseStates)
-           .defaults_to(0),
-       Param::integer("max_states", "K_max guard of the beam sampler's extension step").range(1, 1000000).defaults_to(w.max_states),
-       Param::word("sampler", world_kernel_names(),
-                   "the posterior's MCMC kernel: the beam sampler, or blocked Gibbs on the weak-limit truncation of the same prior")
-           .defaults_to(Value::of_word(to_string(IpomdpOptions{}.kernel))),
-       Param::integer("truncation", "sampler = weak_limit: the number of states of the truncation (≥ 2× the states expected; "
-                                    "memory grows as K²: 32 MB per action at the largest)")
-           .range(1, kMaxDenseStates)
-           .defaults_to(IpomdpOptions{}.truncation),
-       Param::integer("split_merge", "sampler = weak_limit: split–merge proposals per sweep (Jain & Neal's restricted Gibbs launch)")
-           .range(0, 100000)
-           .defaults_to(IpomdpOptions{}.split_merge),
-       Param::integer("replicas", "sampler = weak_limit: parallel-tempering replicas (1: none); each costs a chain's sweeps")
-           .range(1, 64)
-           .defaults_to(IpomdpOptions{}.tempering.replicas),
-       Param::real("hottest", "sampler = weak_limit, replicas > 1: the hottest replica's likelihood power (the ladder is geometric from 1)")
-           .range(1e-6, 1.0)
-           .defaults_to(IpomdpOptions{}.tempering.hottest)},
+      ipomdp_schema().params(),
       "world M ~ ipomdp(alpha ~ gamma(1, 1), gamma ~ gamma(1, 1), observations ~ dirichlet(0.1), rewards ~ dirichlet(0.1));");
   ipomdp.kernels = {{"posterior", "sample_world"}};
   ipomdp.validate = [](const ResolvedCall& c) {  // the sampler's moves must fit together (IpomdpOptions::validate)
@@ -439,57 +401,61 @@ void register_schedules(Registry& r) {
 
 // ---- planners ---------------------------------------------------------------------------------
 
+const OptionSchema<PbviOptions>& pbvi_schema() {
+  static const OptionSchema<PbviOptions> schema = [] {
+    OptionSchema<PbviOptions> s{PbviOptions{}};
+    s.integer("beliefs", &PbviOptions::beliefs, "size of the belief set expanded from b0 before the first backup").range(1, 10000000);
+    s.integer("backups", &PbviOptions::backups, "backups; Γ_0 = the one-step rewards counts as the first").range(1, 1000000);
+    s.real("tolerance", &PbviOptions::tolerance, "stop once no belief's value changes by more (0: run every backup)").at_least(0);
+    s.word("expansion", &PbviOptions::expansion, belief_expansion_names(), [](BeliefExpansion e) { return to_string(e); },
+           parse_belief_expansion, "belief set: farthest successor ≥ 0.05 away (L1) or Pineau et al.'s SSEA");
+    s.real("prune", &PbviOptions::prune, "after each backup drop vectors costing ≤ prune·max|Γ| at every belief (0: keep all)")
+        .at_least(0);
+    s.word("init", &PbviOptions::init, pbvi_init_names(), [](PbviInit i) { return to_string(i); }, parse_pbvi_init,
+           "Γ_0: the one-step rewards (V_Γ is the backups-step value) or the blind policies' values (V_Γ is a lower bound on V*)");
+    return s;
+  }();
+  return schema;
+}
+
+const OptionSchema<BpiOptions>& bpi_schema() {
+  static const OptionSchema<BpiOptions> schema = [] {
+    OptionSchema<BpiOptions> s{default_bpi_options()};
+    s.integer("iterations", &BpiOptions::iterations, "improvement sweeps (the paper: one per sampled model)").range(0, 1000000);
+    s.integer("nodes", &BpiOptions::max_nodes, "node cap: of the policy graph BPI starts from in a plan chain, and of its escape step")
+        .range(1, 100000);
+    return s;
+  }();
+  return schema;
+}
+
+const OptionSchema<QmdpOptions>& qmdp_schema() {
+  static const OptionSchema<QmdpOptions> schema = [] {
+    OptionSchema<QmdpOptions> s{QmdpOptions{}};
+    s.real("tolerance", &QmdpOptions::tolerance, "bound on the error of the MDP values").above(0);
+    s.integer("iterations", &QmdpOptions::max_iterations, "cap on value-iteration sweeps").range(1, 100000000);
+    return s;
+  }();
+  return schema;
+}
+
 void register_planners(Registry& r) {
-  const PbviOptions pbvi_defaults;
-  const BpiOptions bpi_defaults = default_bpi_options();
-  const QmdpOptions qmdp_defaults;
-  Entry pbvi = entry("pbvi", "point-based value iteration over a fixed belief set (Pineau, Gordon & Thrun 2003)",
-                     {Param::integer("beliefs", "size of the belief set expanded from b0 before the first backup").range(1, 10000000).defaults_to(pbvi_defaults.beliefs),
-                      Param::integer("backups", "backups; Γ_0 = the one-step rewards counts as the first").range(1, 1000000).defaults_to(pbvi_defaults.backups),
-                      Param::real("tolerance", "stop once no belief's value changes by more (0: run every backup)").at_least(0).defaults_to(pbvi_defaults.tolerance),
-                      Param::word("expansion", belief_expansion_names(), "belief set: farthest successor ≥ 0.05 away (L1) or Pineau et al.'s SSEA")
-                          .defaults_to(Value::of_word(to_string(pbvi_defaults.expansion))),
-                      Param::real("prune", "after each backup drop vectors costing ≤ prune·max|Γ| at every belief (0: keep all)").at_least(0).defaults_to(pbvi_defaults.prune),
-                      Param::word("init", pbvi_init_names(), "Γ_0: the one-step rewards (V_Γ is the backups-step value) or the blind policies' values (V_Γ is a lower bound on V*)")
-                          .defaults_to(Value::of_word(to_string(pbvi_defaults.init)))},
+  Entry pbvi = entry("pbvi", "point-based value iteration over a fixed belief set (Pineau, Gordon & Thrun 2003)", pbvi_schema().params(),
                      "plan pbvi(beliefs = 500, backups = 25);");
-  pbvi.make_planner = [](const ResolvedCall& c) {
-    PbviOptions o;
-    o.beliefs = static_cast<int>(c.integer("beliefs"));
-    o.backups = static_cast<int>(c.integer("backups"));
-    o.tolerance = c.number("tolerance");
-    o.expansion = parse_belief_expansion(c.word("expansion"));
-    o.init = parse_pbvi_init(c.word("init"));
-    o.prune = c.number("prune");
-    return std::make_shared<const PbviPlanner>(std::move(o));
-  };
+  pbvi.make_planner = [](const ResolvedCall& c) { return std::make_shared<const PbviPlanner>(pbvi_schema().decode(c)); };
   r.register_planner(std::move(pbvi));
 
   Entry bpi = entry("bpi",
                     "bounded policy iteration of a finite-state controller (Poupart & Boutilier 2003); in a plan chain it "
                     "starts from the policy graph of the vectors before it (else one blind node), as an expert's planner "
                     "from the policy graph of pbvi() with its defaults",
-                    {Param::integer("iterations", "improvement sweeps (the paper: one per sampled model)").range(0, 1000000).defaults_to(bpi_defaults.iterations),
-                     Param::integer("nodes", "node cap: of the policy graph BPI starts from in a plan chain, and of its escape step").range(1, 100000).defaults_to(bpi_defaults.max_nodes)},
-                    "plan bpi(iterations = 1);");
-  bpi.make_planner = [](const ResolvedCall& c) {
-    BpiOptions o = default_bpi_options();
-    o.iterations = static_cast<int>(c.integer("iterations"));
-    o.max_nodes = static_cast<int>(c.integer("nodes"));
-    return std::make_shared<const BpiPlanner>(o);
-  };
+                    bpi_schema().params(), "plan bpi(iterations = 1);");
+  bpi.make_planner = [](const ResolvedCall& c) { return std::make_shared<const BpiPlanner>(bpi_schema().decode(c)); };
   r.register_planner(std::move(bpi));
 
-  Entry qmdp = entry("qmdp", "the QMDP approximation: Q of the underlying MDP, maximised under the belief",
-                     {Param::real("tolerance", "bound on the error of the MDP values").above(0).defaults_to(qmdp_defaults.tolerance),
-                      Param::integer("iterations", "cap on value-iteration sweeps").range(1, 100000000).defaults_to(qmdp_defaults.max_iterations)},
+  Entry qmdp = entry("qmdp", "the QMDP approximation: Q of the underlying MDP, maximised under the belief", qmdp_schema().params(),
                      "plan qmdp();");
-  qmdp.make_planner = [](const ResolvedCall& c) {
-    QmdpOptions o;
-    o.tolerance = c.number("tolerance");
-    o.max_iterations = static_cast<int>(c.integer("iterations"));
-    return std::make_shared<const QmdpPlanner>(o);
-  };
+  qmdp.make_planner = [](const ResolvedCall& c) { return std::make_shared<const QmdpPlanner>(qmdp_schema().decode(c)); };
   r.register_planner(std::move(qmdp));
 }
 
@@ -512,17 +478,16 @@ void register_action_rules(Registry& r) {
                         "experiment { act = epsilon_greedy(epsilon = 0.1); }");
   epsilon.make_action_rule = [](const ResolvedCall& c) { return std::make_shared<const EpsilonGreedy>(c.number("epsilon")); };
   r.register_action_rule(std::move(epsilon));
-  Entry search = entry("forward_search", "stochastic forward search over the weighted models (Doshi-Velez 2009)",
-                       {Param::integer("depth", "D, the search depth (0: greedy on the weighted Q)").range(0, 20).defaults_to(4),
-                        Param::integer("branching", "K, observations drawn per node (and root repetitions)").range(1, 1000).defaults_to(3)},
+  static const OptionSchema<ForwardSearchOptions> search_schema = [] {
+    OptionSchema<ForwardSearchOptions> s{ForwardSearchOptions{}};
+    s.integer("depth", &ForwardSearchOptions::depth, "D, the search depth (0: greedy on the weighted Q)").range(0, 20);
+    s.integer("branching", &ForwardSearchOptions::branching, "K, observations drawn per node (and root repetitions)").range(1, 1000);
+    return s;
+  }();
+  Entry search = entry("forward_search", "stochastic forward search over the weighted models (Doshi-Velez 2009)", search_schema.params(),
                        "experiment { act = forward_search(depth = 2, branching = 3); }");
   search.details = "Costs about (|A|·K)^D belief updates per model and step: use it on small problems.";
-  search.make_action_rule = [](const ResolvedCall& c) {
-    ForwardSearchOptions o;
-    o.depth = static_cast<int>(c.integer("depth"));
-    o.branching = static_cast<int>(c.integer("branching"));
-    return std::make_shared<const ForwardSearch>(o);
-  };
+  search.make_action_rule = [](const ResolvedCall& c) { return std::make_shared<const ForwardSearch>(search_schema.decode(c)); };
   r.register_action_rule(std::move(search));
 }
 
@@ -680,12 +645,8 @@ void register_approaches(Registry& r) {
   joint.approach.records = "(M, π_e) every `thin` sweeps after the burn-in";
   r.register_approach(std::move(joint));
 
-  const EmOptions em_defaults;
   Entry em = entry("em", "the EM baseline: a finite world model fit by Baum–Welch, retrained from random starts at every update",
-                   {Param::integer("iterations", "M-steps per restart").range(0, 1000000).defaults_to(em_defaults.max_iterations),
-                    Param::integer("restarts", "random starts; the best final log-likelihood is kept").range(1, 10000).defaults_to(em_defaults.restarts),
-                    Param::real("tolerance", "stop when |Δ log-likelihood| ≤ tolerance·|log-likelihood|").at_least(0).defaults_to(em_defaults.tolerance),
-                    Param::real("pseudo_count", "κ added to every expected count (MAP M-step)").above(0).defaults_to(em_defaults.pseudo_count)},
+                   em_schema().params(),
                    "world F ~ finite(states = 2);\ninfer em { iterations = 100; restarts = 5; }");
   em.approach.paper = "the EM baseline (Baum–Welch, paper §4)";
   em.approach.default_world = "finite";  // `infer em;` alone fits the paper's EM baseline

@@ -87,12 +87,21 @@ void append(const fs::path& path, const std::string& header, const std::string& 
 
 }  // namespace
 
-void set_protocol(RunInfo& info, const Protocol& protocol, bool has_expert) {
-  info.trials = protocol.trials;
-  info.iterations = protocol.iterations;
-  info.update_every = protocol.update_every;
-  info.expert_until = protocol.expert_until;
-  info.has_expert = has_expert;
+RunInfo describe_run(const RunPlan& plan) {
+  RunInfo info;
+  info.approach = plan.program.approach;
+  info.paper = plan.program.paper;
+  info.environment = format_call(plan.graph.environment.value);
+  info.problem = problem_name(plan.graph.environment);
+  info.episode_end = plan.world.episode_end.describe(plan.world.pomdp);
+  info.trials = plan.protocol.trials;
+  info.iterations = plan.protocol.iterations;
+  info.update_every = plan.protocol.update_every;
+  info.expert_until = plan.protocol.expert_until;
+  info.has_expert = plan.graph.has_variable(kVarExpertObservations);
+  info.program = plan.program.to_json();
+  info.graph = plan.graph.to_json();
+  return info;
 }
 
 fs::path default_run_directory(const std::string& spec_path) {

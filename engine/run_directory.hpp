@@ -60,8 +60,10 @@ struct RunInfo {
 /// (`environment cheese = pomdp("cheese.95.POMDP");` is "cheese").
 std::string problem_name(const DataSource& environment);
 
-/// Fills the protocol's size into `info` (has_expert: the graph has expert data).
-void set_protocol(RunInfo& info, const Protocol& protocol, bool has_expert);
+/// What run.json says of a bound run: its approach, environment, problem, episode-end rule,
+/// protocol size, program and graph. The caller adds where it came from (spec, seed, threads,
+/// command line, overrides, time limit).
+RunInfo describe_run(const RunPlan& plan);
 
 /// Writes a run directory as the run goes. Thread-safe.
 class RunDirectory {

@@ -40,7 +40,9 @@ std::string render_one(const SourceManager& sources, const Span& span, Severity 
 }  // namespace
 
 std::string render(const SourceManager& sources, const Diagnostic& d) {
-  std::string out = render_one(sources, d.span, d.severity, d.message);
+  // Without a place in a spec (a command-line setting, say) it reads like the CLI's other errors.
+  const bool placed = d.span.valid() && d.span.file < sources.size();
+  std::string out = (placed ? "" : "ppi: ") + render_one(sources, d.span, d.severity, d.message);
   for (const Note& n : d.notes) {
     out += '\n';
     out += render_one(sources, n.span, Severity::note, n.message);

@@ -39,8 +39,8 @@ std::string_view to_string(Severity s);
 /// each include site). Empty for a file nobody included.
 std::vector<Note> include_notes(const SourceManager& sources, FileId file);
 
-/// Renders one diagnostic: its header, source line and caret, then each note the same way.
-/// No trailing newline.
+/// Renders one diagnostic: its header, source line and caret, then each note the same way; one
+/// with no place in a source (a command-line setting) as "ppi: error: message". No trailing newline.
 std::string render(const SourceManager& sources, const Diagnostic& d);
 /// Renders every diagnostic, each followed by a newline.
 std::string render(const SourceManager& sources, std::span<const Diagnostic> ds);

@@ -122,6 +122,12 @@ bool compile_checked(const ast::Spec& spec, Compilation& c, const Registry& regi
       return false;
     }
   }
+  if (!options.overrides.empty()) try {
+    apply_overrides(*checked.spec, registry, options.overrides);
+  } catch (const std::exception& e) {  // a command-line flag: no place in the spec to point at
+    diagnostics.push_back(errors::setting_problem(Span{}, e.what()));
+    return false;
+  }
   checked_out = std::move(checked.spec);
   graph_out = lower(*checked_out, registry);
 

@@ -31,6 +31,10 @@ struct CompileOptions {
   /// Compile a spec with a `sweep` statement into its cells (ppi sweep, ppi check); otherwise the
   /// sweep statement is an error saying to run it with `ppi sweep`.
   bool sweep = false;
+  /// Command-line settings (`--set BLOCK.NAME=VALUE`, lang/overrides.hpp), applied to the checked
+  /// spec (to every cell of a sweep, after its setting axes) before it is lowered; a bad one is an
+  /// error diagnostic that names it.
+  std::vector<std::string> overrides;
 };
 
 /// One cell of a sweep, compiled (the setting axes applied).

@@ -32,20 +32,15 @@ int main(int argc, char** argv) {
     if (!c.ok()) return 2;
     std::cout << c.program->to_text();
 
-    ppi::RunInfo info;
+    const ppi::RunPlan plan = ppi::bind_run(*c.graph, *c.program, registry);  // the world, protocol and planners, once
+    ppi::RunInfo info = ppi::describe_run(plan);
     info.spec_path = argv[1];
-    info.approach = c.program->approach;
-    info.paper = c.program->paper;
-    info.environment = ppi::format_call(c.graph->environment.value);
-    info.program = c.program->to_json();
-    info.graph = c.graph->to_json();
-    ppi::set_protocol(info, ppi::Protocol::from(c.graph->experiment, registry), c.graph->has_variable(ppi::kVarExpertObservations));
     const std::string dir = argc > 2 ? argv[2] : "sticky-run";
     ppi::RunDirectory run(dir, info, /*force=*/true);
     ppi::ExperimentObserver observer;
     observer.on_update = [&](const ppi::UpdateRecord& row, const ppi::UpdateTrace& trace) { run.update(row, trace); };
     observer.on_trial = [&](const ppi::TrialRecord& t) { run.trial(t); };
-    const ppi::ExperimentResult result = ppi::run_experiment(*c.graph, *c.program, registry, {}, observer);
+    const ppi::ExperimentResult result = ppi::run_experiment(plan, {}, observer);
     run.finish("complete", result.seconds);
     std::cout << ppi::report::write_report({dir}, dir, {.latex = false, .plots = false}).table.markdown();
     std::size_t updates = 0;

@@ -5,7 +5,9 @@
 #include <span>
 #include <stdexcept>
 
+#include "engine/prior_params.hpp"
 #include "inference/distributions.hpp"
+#include "inference/iohmm_data.hpp"
 
 namespace sticky {
 namespace {
@@ -168,16 +170,6 @@ std::unique_ptr<ppi::PriorChain> StickyGibbs::start(const ppi::IohmmData& data, 
   return std::make_unique<StickyChain>(data, options_, rng);
 }
 
-namespace {
-
-double concentration(const ppi::Value& v) {
-  if (v.is_number()) return v.number();
-  const ppi::ResolvedCall& c = *v.call;  // ~ dirichlet(H) or ~ fixed(H)
-  return c.entry == "dirichlet" ? c.number("concentration") : c.number("value");
-}
-
-}  // namespace
-
 void register_sticky_dirichlet(ppi::Registry& registry) {
   using ppi::Param;
   ppi::Entry prior;
@@ -197,26 +189,25 @@ void register_sticky_dirichlet(ppi::Registry& registry) {
     if (c.number("stickiness") > 1e6) out.push_back({"stickiness", "sticky_dirichlet: stickiness above 10^6 freezes the chain"});
     return out;
   };
-  // The role `posterior` is what infer ipomdp, weighted_plan, weighted_policy and joint ask of a
-  // world-model prior; the kernel is looked up by this name.
-  prior.kernels = {{"posterior", "sticky_gibbs"}};
-  registry.register_world_prior(std::move(prior));
 
   ppi::Entry kernel;
   kernel.name = "sticky_gibbs";
   kernel.doc = "blocked Gibbs for sticky_dirichlet: conjugate rows given the states, then FFBS of the states";
   kernel.example = "world M ~ sticky_dirichlet(states = 3);\ninfer ipomdp;";
-  kernel.updates = "M";
   kernel.given = "D_a, D_e^{o,r} (expert actions as inputs)";
   kernel.make_prior_kernel = [](const ppi::ResolvedCall& prior) -> std::unique_ptr<ppi::PriorKernel> {
     StickyOptions o;
     o.states = static_cast<int>(prior.integer("states"));
     o.stickiness = prior.number("stickiness");
     o.transitions = prior.number("transitions");
-    o.emissions = {concentration(prior.at("observations")), concentration(prior.at("rewards"))};  // world_model_data's channels
+    o.emissions.resize(2);  // the world model's data channels
+    o.emissions[ppi::kObservationChannel] = ppi::to_dirichlet(prior.at("observations"));
+    o.emissions[ppi::kRewardChannel] = ppi::to_dirichlet(prior.at("rewards"));
     return std::make_unique<StickyGibbs>(o);
   };
-  registry.register_kernel(std::move(kernel));
+  // The prior and its posterior kernel in one call: infer ipomdp, weighted_plan, weighted_policy
+  // and joint ask a world-model prior for its `posterior` kernel, which is this one.
+  ppi::register_prior_with_kernel(registry, ppi::EntryKind::world_prior, std::move(prior), std::move(kernel));
 }
 
 }  // namespace sticky

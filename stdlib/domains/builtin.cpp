@@ -154,8 +154,17 @@ std::string check_value(const BuiltinInfo& info, const BuiltinParam& p, const st
   return std::to_string(v);
 }
 
-/// Splits `NAME(a, b=c)` into the name and its argument list; checks them against the entry.
-Args parse_args(const BuiltinInfo& info, const std::string& arg_text) {
+/// The built-in called `name`; ppi::UsageError (with a "did you mean" hint) when there is none.
+const Entry& entry_of(const std::string& name) {
+  for (const auto& e : entries())
+    if (e.info.name == name) return e;
+  throw UsageError(fmt::format("unknown built-in problem '{}'{}", name,
+                               hint(name, entries(), [](const Entry& e) { return e.info.name; })));
+}
+
+/// Checks the argument list `a, b=c` of a `NAME(...)` against the entry: every value, in
+/// canonical form (defaults are filled in by make_builtin).
+std::map<std::string, std::string> parse_args(const BuiltinInfo& info, const std::string& arg_text) {
   std::map<std::string, std::string> values;
   std::vector<std::string> items;
   if (!trim(arg_text).empty()) {
@@ -197,8 +206,7 @@ Args parse_args(const BuiltinInfo& info, const std::string& arg_text) {
     if (value.empty()) throw UsageError(fmt::format("{}: {} has no value", info.name, name));
     values[name] = check_value(info, *p, value);
   }
-  for (const auto& p : info.params) values.emplace(p.name, p.default_value);
-  return Args(std::move(values));
+  return values;
 }
 
 }  // namespace
@@ -229,10 +237,13 @@ Pomdp make_builtin(const std::string& text) {
       throw UsageError(fmt::format("malformed built-in '{}': expected NAME or NAME(PARAM=VALUE, ...)", spec));
     arg_text = spec.substr(open + 1, spec.size() - open - 2);
   }
-  for (const auto& e : entries())
-    if (e.info.name == name) return e.make(parse_args(e.info, arg_text));
-  throw UsageError(fmt::format("unknown built-in problem '{}'{}", name,
-                               hint(name, entries(), [](const Entry& e) { return e.info.name; })));
+  return make_builtin(name, parse_args(entry_of(name).info, arg_text));
+}
+
+Pomdp make_builtin(const std::string& name, std::map<std::string, std::string> values) {
+  const Entry& e = entry_of(name);
+  for (const auto& p : e.info.params) values.emplace(p.name, p.default_value);
+  return e.make(Args(std::move(values)));
 }
 
 }  // namespace ppi::domains

@@ -42,6 +42,10 @@ std::string builtin_constraint_error(const std::string& name, const std::map<std
 /// Builds `NAME` or `NAME(args)`; throws ppi::UsageError for an unknown name (with a
 /// "did you mean" hint), an unknown or repeated parameter, or a value of the wrong kind or range.
 Pomdp make_builtin(const std::string& spec);
+/// Builds built-in `name` from values already checked one by one (the spec checker's, in canonical
+/// form: words as written, integers in decimal); a parameter left out takes its default. Throws
+/// ppi::UsageError for an unknown name or a broken constraint between the values.
+Pomdp make_builtin(const std::string& name, std::map<std::string, std::string> values);
 
 /// When an episode of built-in `name` (the bare name, e.g. "rocksample") ends before the step cap
 /// under `rule`, for the model `pomdp` built from it (docs/choices.md, "When an episode ends"; shared/problems/domains.md

@@ -199,4 +199,30 @@ TEST_CASE("impossible solver parameters exit 2", "[cli]") {
   CHECK(run_ppi("solve builtin:tiger --tolerance nan").status == 2);
   CHECK(run_ppi("solve builtin:tiger --planner sarsop").status == 2);
   CHECK(run_ppi("solve builtin:tiger --episodes 0").status == 2);
+  // The planner flags are the entries' parameters, checked against the chosen planner's own.
+  const auto range = run_ppi("solve builtin:tiger --beliefs 0");
+  CHECK_THAT(range.err, Catch::Contains("--beliefs=0: out of range (expected whole number in [1, 10000000])"));
+  const auto other = run_ppi("solve builtin:tiger --planner qmdp --beliefs 10");
+  CHECK(other.status == 2);
+  CHECK_THAT(other.err, Catch::Contains("planner 'qmdp' has no parameter 'beliefs'"));
+  CHECK(run_ppi("solve builtin:tiger --planner qmdp --tolerance 0").status == 2);  // qmdp's tolerance is > 0
+}
+
+TEST_CASE("ppi solve: a planner flag sets the chosen planner's parameter of that name", "[cli]") {
+  // --iterations is BPI's sweeps and QMDP's cap on value iteration: one sweep of QMDP's value
+  // iteration stops it long before convergence, so its value differs from the converged one.
+  const auto converged = run_ppi("solve builtin:tiger --planner qmdp --episodes 10 --json");
+  const auto capped = run_ppi("solve builtin:tiger --planner qmdp --iterations 1 --episodes 10 --json");
+  REQUIRE(converged.status == 0);
+  REQUIRE(capped.status == 0);
+  const auto a = nlohmann::json::parse(converged.out), b = nlohmann::json::parse(capped.out);
+  CHECK(b["iterations"].get<int>() == 1);
+  CHECK(a["iterations"].get<int>() > 1);
+  CHECK(a["value"].get<double>() != b["value"].get<double>());
+  // pbvi's flags shape BPI's start: PBVI with one backup gives the one-step rewards' vectors.
+  const auto bpi = run_ppi("solve builtin:tiger --planner bpi --iterations 0 --beliefs 1 --backups 1 --episodes 10 --json");
+  REQUIRE(bpi.status == 0);
+  const auto start = nlohmann::json::parse(bpi.out)["start"];
+  CHECK(start["pbvi_value_kind"].get<std::string>() == "1-step value");
+  CHECK(start["alpha_vectors"].get<int>() == 3);
 }

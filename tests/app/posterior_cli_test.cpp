@@ -169,4 +169,18 @@ TEST_CASE("ppi posterior rejects bad input with exit 2", "[cli]") {
   CHECK(r3.status == 2);
   CHECK_THAT(r3.err, Catch::Contains("the policy posterior uses the beam sampler"));
   CHECK(run_ppi("posterior model " + bad_json.string() + " --problem builtin:tiger --sampler gibbs").status != 0);
+  // The world model's flags are the ipomdp prior's parameters, checked as a spec's values: its
+  // ranges, and its cross-parameter checks (split-merge is a move of the weak limit).
+  const std::string good = (d / "good.jsonl").string();
+  std::ofstream(good) << "{\"source\":\"agent\",\"actions\":[0,0],\"observations\":[0,1],\"rewards\":[-1,-1]}\n";
+  const RunResult range = run_ppi("posterior model " + good + " --problem builtin:tiger --truncation 2001");
+  CHECK(range.status == 2);
+  CHECK_THAT(range.err, Catch::Contains("--truncation=2001: out of range (expected whole number in [1, 2000])"));
+  const RunResult moves = run_ppi("posterior model " + good + " --problem builtin:tiger --sampler beam --split-merge 2");
+  CHECK(moves.status == 2);
+  CHECK_THAT(moves.err, Catch::Contains("weak-limit sampler"));
+  CHECK(run_ppi("posterior model " + good + " --problem builtin:tiger --sampler beam --max-states 0").status == 2);
+  CHECK(run_ppi("posterior model " + good + " --problem builtin:tiger --sampler beam --max-states 50 --burnin 2 --samples 1 --thin 1 "
+                "--chains 1 -q")
+            .status == 0);
 }

@@ -10,10 +10,10 @@
 #include <stdexcept>
 
 #include "engine/experiment.hpp"
-#include "engine/overrides.hpp"
 #include "engine/registry.hpp"
 #include "inference/prior_chain.hpp"
 #include "lang/lower.hpp"
+#include "lang/overrides.hpp"
 
 namespace fs = std::filesystem;
 using namespace ppi;
@@ -41,19 +41,25 @@ struct Compiled {
 
 Compiled compile(const std::string& path_or_name, const Registry& registry, const std::vector<std::string>& extra = {},
                  const std::string& text = {}) {
-  Compiled out{text.empty() ? lang::compile_file(path_or_name, registry) : lang::compile_text(path_or_name, text, registry), {}, {}};
-  INFO(lang::render(out.c.sources, out.c.diagnostics));
-  REQUIRE(out.c.ok());
-  out.graph = *out.c.graph;
-  std::vector<std::string> sets = tiny(*out.c.program);
-  for (const ResolvedCall& p : out.graph.planners) {
+  const auto compile_with = [&](const std::vector<std::string>& sets) {
+    lang::CompileOptions options;
+    options.overrides = sets;
+    lang::Compilation c = text.empty() ? lang::compile_file(path_or_name, registry, options)
+                                       : lang::compile_text(path_or_name, text, registry, options);
+    INFO(lang::render(c.sources, c.diagnostics));
+    REQUIRE(c.ok());
+    return c;
+  };
+  // The spec as written says which approach and planners the tiny protocol has to shrink.
+  const lang::Compilation as_written = compile_with({});
+  std::vector<std::string> sets = tiny(*as_written.program);
+  for (const ResolvedCall& p : as_written.graph->planners) {
     if (p.entry == "pbvi") sets.insert(sets.end(), {"pbvi.beliefs=20", "pbvi.backups=4"});
   }
   sets.insert(sets.end(), extra.begin(), extra.end());  // last: a test's own settings win
-  for (const std::string& s : sets) apply_override(out.graph, registry, s);
-  ProgramBuild b = build_inference_program(out.graph, registry);
-  REQUIRE(b.ok());
-  out.program = *b.program;
+  Compiled out{compile_with(sets), {}, {}};
+  out.graph = *out.c.graph;
+  out.program = *out.c.program;
   return out;
 }
 
@@ -65,7 +71,7 @@ Value with_tiny_planners(const Value& v, const Registry& registry) {
   ResolvedCall c = *v.call;
   for (Argument& a : c.args) a.value = with_tiny_planners(a.value, registry);
   if (c.entry == "pbvi")
-    for (const char* s : {"pbvi.beliefs=20", "pbvi.backups=4"}) set_setting(c, registry, Override::parse(s));
+    for (const char* s : {"pbvi.beliefs=20", "pbvi.backups=4"}) lang::set_setting(c, registry, lang::Override::parse(s));
   return Value::of_call(std::move(c), v.prior);
 }
 

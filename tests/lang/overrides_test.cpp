@@ -1,9 +1,12 @@
-// Command-line overrides of a checked spec (engine/overrides.hpp, `ppi infer --set KEY=VALUE`):
-// each block (experiment, infer, a planner of the chain) takes its parameters with the spec's own
-// type and range checks and the block's cross-checks, and every error is a UsageError naming the key.
-#include "engine/overrides.hpp"
+// Overrides of a checked spec's settings (lang/overrides.hpp; `ppi infer --set KEY=VALUE` and a
+// sweep's setting axes): each block (experiment, infer, world, a planner of the chain) takes its
+// parameters with the spec's own type and range checks and the block's cross-checks; the
+// compiler applies them before lowering, so the graph and the program both carry them, and a bad
+// one is an error naming the key.
+#include "lang/overrides.hpp"
 
 #include <catch2/catch.hpp>
+#include <set>
 #include <string>
 
 #include "engine/registry.hpp"
@@ -21,26 +24,45 @@ plan pbvi(beliefs = 20, backups = 5), bpi(iterations = 1);
 experiment { trials = 1; iterations = 200; update_every = 100; }
 )";
 
-FactorGraph compile(const std::string& text = kSpec) {
-  const lang::Compilation c = lang::compile_text("overrides.ppl", text, default_registry());
+lang::Compilation compile_with(const std::vector<std::string>& sets, const std::string& text = kSpec, bool sweep = false) {
+  lang::CompileOptions options;
+  options.overrides = sets;
+  options.sweep = sweep;
+  return lang::compile_text("overrides.ppl", text, default_registry(), options);
+}
+
+/// The graph of `text` compiled with the overrides `sets`.
+FactorGraph compile(const std::vector<std::string>& sets = {}, const std::string& text = kSpec) {
+  const lang::Compilation c = compile_with(sets, text);
   INFO(lang::render(c.sources, c.diagnostics));
   REQUIRE(c.ok());
   return *c.graph;
 }
 
-/// apply_override throws a UsageError whose message contains every fragment.
+/// Compiling with the one assignment fails with an error whose message contains every fragment.
 void check_rejected(const std::string& assignment, const std::vector<std::string>& fragments) {
-  FactorGraph g = compile();
   INFO("--set " << assignment);
-  try {
-    apply_override(g, default_registry(), assignment);
-    FAIL("no error");
-  } catch (const UsageError& e) {
-    const std::string what = e.what();
-    INFO("message: " << what);
-    for (const std::string& f : fragments) CHECK(what.find(f) != std::string::npos);
-  }
+  const lang::Compilation c = compile_with({assignment});
+  REQUIRE_FALSE(c.ok());
+  REQUIRE(c.diagnostics.size() == 1);
+  const lang::Diagnostic& d = c.diagnostics.front();
+  CHECK(d.severity == lang::Severity::error);
+  CHECK_FALSE(d.span.valid());  // a command-line flag: nowhere in the spec to point at
+  INFO("message: " << d.message);
+  for (const std::string& f : fragments) CHECK(d.message.find(f) != std::string::npos);
 }
+
+/// A command line growing one --set at a time: the spec compiled again with all of them.
+struct CommandLine {
+  explicit CommandLine(std::string spec = kSpec) : text(std::move(spec)), g(compile({}, text)) {}
+  std::string text;
+  std::vector<std::string> sets;
+  FactorGraph g;
+  void set(const std::string& assignment) {
+    sets.push_back(assignment);
+    g = compile(sets, text);
+  }
+};
 
 const ResolvedCall& planner(const FactorGraph& g, const std::string& name) {
   for (const ResolvedCall& p : g.planners)
@@ -52,10 +74,11 @@ const ResolvedCall& planner(const FactorGraph& g, const std::string& name) {
 }  // namespace
 
 TEST_CASE("overrides: experiment.trials changes the graph's experiment call", "[overrides]") {
-  FactorGraph g = compile();
+  CommandLine cl;
+  FactorGraph& g = cl.g;
   REQUIRE(g.experiment.integer("trials") == 1);
   const FactorGraph before = g;
-  apply_override(g, default_registry(), "experiment.trials=2");
+  cl.set("experiment.trials=2");
   CHECK(g.experiment.integer("trials") == 2);
   CHECK_FALSE(g.experiment.find("trials")->defaulted);
   // Nothing else moved.
@@ -63,35 +86,37 @@ TEST_CASE("overrides: experiment.trials changes the graph's experiment call", "[
   CHECK(g.planners == before.planners);
   CHECK(g.experiment.integer("iterations") == 200);
   // Spaces around the key and the value are allowed; the last assignment wins.
-  apply_override(g, default_registry(), "  experiment.trials = 7 ");
+  cl.set("  experiment.trials = 7 ");
   CHECK(g.experiment.integer("trials") == 7);
 }
 
 TEST_CASE("overrides: infer.burnin changes the inference settings", "[overrides]") {
-  FactorGraph g = compile();
+  CommandLine cl;
+  FactorGraph& g = cl.g;
   REQUIRE(g.inference.entry == "weighted_plan");
   REQUIRE(g.inference.integer("burnin") == 10);
   const ResolvedCall experiment = g.experiment;
-  apply_override(g, default_registry(), "infer.burnin=5");
+  cl.set("infer.burnin=5");
   CHECK(g.inference.integer("burnin") == 5);
   CHECK(g.inference.integer("samples") == 2);
   CHECK(g.experiment == experiment);
   // A real-valued setting of the approach.
-  apply_override(g, default_registry(), "infer.epsilon=0.2");
+  cl.set("infer.epsilon=0.2");
   CHECK(g.inference.number("epsilon") == 0.2);
   // The graph still builds an inference program.
   CHECK(build_inference_program(g, default_registry()).ok());
 }
 
 TEST_CASE("overrides: a planner's block changes only that planner of the chain", "[overrides]") {
-  FactorGraph g = compile();
+  CommandLine cl;
+  FactorGraph& g = cl.g;
   REQUIRE(g.planners.size() == 2);
   REQUIRE(planner(g, "pbvi").integer("beliefs") == 20);
-  apply_override(g, default_registry(), "pbvi.beliefs=100");
+  cl.set("pbvi.beliefs=100");
   CHECK(planner(g, "pbvi").integer("beliefs") == 100);
   CHECK(planner(g, "pbvi").integer("backups") == 5);
   CHECK(planner(g, "bpi").integer("iterations") == 1);
-  apply_override(g, default_registry(), "bpi.iterations=3");
+  cl.set("bpi.iterations=3");
   CHECK(planner(g, "bpi").integer("iterations") == 3);
   CHECK(planner(g, "pbvi").integer("beliefs") == 100);
   // Order in the chain is kept.
@@ -100,7 +125,8 @@ TEST_CASE("overrides: a planner's block changes only that planner of the chain",
 }
 
 TEST_CASE("overrides: the world block sets the world-model prior's parameters", "[overrides]") {
-  FactorGraph g = compile();
+  CommandLine cl;
+  FactorGraph& g = cl.g;
   const auto world = [&]() -> const ResolvedCall& {
     for (const GraphFactor& f : g.factors)
       if (f.role == FactorRole::world_prior && f.entry) return *f.entry;
@@ -109,25 +135,26 @@ TEST_CASE("overrides: the world block sets the world-model prior's parameters", 
   };
   REQUIRE(world().entry == "ipomdp");
   CHECK(world().word("sampler") == "weak_limit");
-  apply_override(g, default_registry(), "world.sampler=beam");
+  cl.set("world.sampler=beam");
   CHECK(world().word("sampler") == "beam");
-  apply_override(g, default_registry(), "world.truncation=12");
+  cl.set("world.truncation=12");
   CHECK(world().integer("truncation") == 12);
   check_rejected("world.sampler=gibbs", {"world.sampler", "gibbs"});
   check_rejected("world.nonesuch=1", {"world.nonesuch", "'nonesuch'"});
 }
 
 TEST_CASE("overrides: words, formulas and action rules are set like the spec sets them", "[overrides]") {
-  FactorGraph g = compile();
-  apply_override(g, default_registry(), "experiment.episode_end=cap");
+  CommandLine cl;
+  FactorGraph& g = cl.g;
+  cl.set("experiment.episode_end=cap");
   CHECK(g.experiment.word("episode_end") == "cap");
-  apply_override(g, default_registry(), "experiment.expert_probability=0.25");
+  cl.set("experiment.expert_probability=0.25");
   const Value& p = g.experiment.at("expert_probability");
   REQUIRE(p.type == Value::Type::formula);
   CHECK(p.formula->evaluate({{"n", 3.0}, {"N", 200.0}}) == 0.25);
-  apply_override(g, default_registry(), "experiment.act=greedy_mean");
+  cl.set("experiment.act=greedy_mean");
   CHECK(g.experiment.call("act").entry == "greedy_mean");
-  apply_override(g, default_registry(), "experiment.act=epsilon_greedy");
+  cl.set("experiment.act=epsilon_greedy");
   CHECK(g.experiment.call("act").entry == "epsilon_greedy");
   CHECK(g.experiment.call("act").number("epsilon") == 0.1);  // its own defaults filled in
 }
@@ -164,44 +191,46 @@ TEST_CASE("overrides: a value that breaks the block's cross-check is a usage err
   check_rejected("experiment.iterations=50", {"experiment.iterations=50", "update_every"});
   check_rejected("experiment.expert_until=1000", {"experiment.expert_until", "expert_until"});
   // Within the bounds it is accepted.
-  FactorGraph g = compile();
-  apply_override(g, default_registry(), "experiment.update_every=200");
+  CommandLine cl;
+  FactorGraph& g = cl.g;
+  cl.set("experiment.update_every=200");
   CHECK(g.experiment.integer("update_every") == 200);
 }
 
-TEST_CASE("overrides: a rejected override leaves the graph as it was", "[overrides]") {
-  FactorGraph g = compile();
-  const ResolvedCall before = g.experiment;
-  CHECK_THROWS_AS(apply_override(g, default_registry(), "experiment.update_every=500"), UsageError);
-  CHECK(g.experiment == before);
+TEST_CASE("overrides: a rejected override leaves the checked spec as it was", "[overrides]") {
+  lang::Compilation c = compile_with({});
+  REQUIRE(c.checked);
+  lang::CheckedSpec spec = *c.checked;
+  const ResolvedCall before = spec.experiment.value;
+  CHECK_THROWS_AS(lang::apply_overrides(spec, default_registry(), {"experiment.trials=3", "experiment.update_every=500"}), UsageError);
+  CHECK(spec.experiment.value == before);
 }
 
 TEST_CASE("overrides: two settings that fit together are accepted in either order", "[overrides]") {
   // `--set experiment.iterations=50 --set experiment.update_every=10`: the first alone breaks the
   // cross-check against the spec's update_every = 100; the block is checked once, after both.
   for (const bool reversed : {false, true}) {
-    FactorGraph g = compile();
     std::vector<std::string> sets = {"experiment.iterations=50", "experiment.update_every=10"};
     if (reversed) std::swap(sets[0], sets[1]);
-    CHECK_NOTHROW(apply_overrides(g, default_registry(), sets));
+    const FactorGraph g = compile(sets);
     CHECK(g.experiment.integer("iterations") == 50);
     CHECK(g.experiment.integer("update_every") == 10);
   }
-  // One at a time, the first is checked on its own and rejected.
-  FactorGraph g = compile();
-  CHECK_THROWS_AS(apply_override(g, default_registry(), "experiment.iterations=50"), UsageError);
+  // Alone, the first is checked on its own and rejected.
+  check_rejected("experiment.iterations=50", {"experiment.iterations=50", "update_every"});
 }
 
 TEST_CASE("overrides: the joint approach's default schedule follows an overridden burn-in", "[overrides]") {
   // With no `couple` statement the joint approach's coupling is counts with
   // a = geometric(0.1 → 10) over the burn-in (sweeps = burnin). Overriding infer.burnin keeps the
   // schedule in step with it, so a reaches 10 at the end of a shortened burn-in too.
-  FactorGraph g = compile(R"(
+  CommandLine cl(R"(
 environment tiger = tiger;
 infer joint { burnin = 500; samples = 2; thin = 1; pool = 2; }
 plan pbvi(beliefs = 20, backups = 5), bpi(iterations = 1);
 experiment { trials = 1; iterations = 200; update_every = 100; }
 )");
+  const FactorGraph& g = cl.g;
   const auto sweeps_of_schedule = [](const FactorGraph& graph) {
     const GraphFactor* f = graph.factor(FactorRole::coupling);
     REQUIRE(f);
@@ -210,7 +239,40 @@ experiment { trials = 1; iterations = 200; update_every = 100; }
     return f->scale->call->integer("sweeps");
   };
   REQUIRE(sweeps_of_schedule(g) == 500);
-  apply_override(g, default_registry(), "infer.burnin=50");
+  cl.set("infer.burnin=50");
   CHECK(g.inference.integer("burnin") == 50);
   CHECK(sweeps_of_schedule(g) == 50);
+}
+
+TEST_CASE("overrides: the program is built from the overridden settings", "[overrides]") {
+  const lang::Compilation c = compile_with({"infer.burnin=7", "infer.samples=3"});
+  REQUIRE(c.ok());
+  CHECK(c.program->settings.integer("burnin") == 7);
+  CHECK(c.program->settings.integer("samples") == 3);
+  CHECK(c.checked->infer.value.integer("burnin") == 7);
+}
+
+TEST_CASE("overrides: every cell of a sweep takes them after its own axes, and a bad one is reported once", "[overrides][sweep]") {
+  const std::string sweep = std::string(kSpec) + "sweep {\n  infer = weighted_plan, ipomdp;\n  pbvi.beliefs = 30, 40;\n}\n";
+  const lang::Compilation c = compile_with({"experiment.trials=3", "pbvi.backups=2"}, sweep, /*sweep=*/true);
+  INFO(lang::render(c.sources, c.diagnostics));
+  REQUIRE(c.sweep_ok());
+  REQUIRE(c.cells.size() == 4);
+  for (const lang::CompiledCell& cell : c.cells) {
+    CHECK(cell.graph.experiment.integer("trials") == 3);
+    CHECK(planner(cell.graph, "pbvi").integer("backups") == 2);
+  }
+  std::multiset<long long> beliefs;  // the axis still gives each cell its own value
+  for (const lang::CompiledCell& cell : c.cells) beliefs.insert(planner(cell.graph, "pbvi").integer("beliefs"));
+  CHECK(beliefs == std::multiset<long long>{30, 30, 40, 40});
+  // The command line wins over an axis it sets too.
+  const lang::Compilation wins = compile_with({"pbvi.beliefs=55"}, sweep, /*sweep=*/true);
+  REQUIRE(wins.sweep_ok());
+  for (const lang::CompiledCell& cell : wins.cells) CHECK(planner(cell.graph, "pbvi").integer("beliefs") == 55);
+  const lang::Compilation bad = compile_with({"experiment.trails=3"}, sweep, /*sweep=*/true);
+  CHECK_FALSE(bad.sweep_ok());
+  REQUIRE(bad.diagnostics.size() == 1);
+  CHECK_THAT(bad.diagnostics.front().message, Catch::Contains("has no setting 'trails'"));
+  REQUIRE_FALSE(bad.diagnostics.front().notes.empty());
+  CHECK_THAT(bad.diagnostics.front().notes.back().message, Catch::Contains("in sweep cell 1 of 4"));
 }
