@@ -103,27 +103,24 @@ ProgramBuild build_inference_program(const FactorGraph& graph, const Registry& r
         const FactorRole role = st.source == KernelSource::world_prior    ? FactorRole::world_prior
                                 : st.source == KernelSource::policy_prior ? FactorRole::policy_prior
                                                                           : FactorRole::coupling;
-        const EntryKind kind = st.source == KernelSource::world_prior    ? EntryKind::world_prior
-                               : st.source == KernelSource::policy_prior ? EntryKind::policy_prior
-                                                                         : EntryKind::coupling;
+        const EntryKind kind = owner_kind(st.source);
         const GraphFactor* f = graph.factor(role);
-        const Entry* e = f && f->entry ? registry.find(kind, f->entry->entry) : nullptr;
-        if (!e) {
+        const RoleKernel rk = f && f->entry ? resolve_role(registry, *f->entry, st.role) : RoleKernel{};
+        if (!rk.owner) {
           out.errors.push_back({"", st.role, kind, "",
                                 fmt::format("infer {} needs {} on the graph", approach->name, kind_name(kind))});
           continue;
         }
-        const auto it = e->kernels.find(st.role);
-        if (it == e->kernels.end()) {
-          out.errors.push_back({"", st.role, kind, e->name,
-                                fmt::format("{} '{}' has no '{}' kernel", kind_name(kind), e->name, st.role)});
+        if (rk.name.empty()) {
+          out.errors.push_back({"", st.role, kind, rk.owner->name,
+                                fmt::format("{} '{}' has no '{}' kernel", kind_name(kind), rk.owner->name, st.role)});
           continue;
         }
-        kernel = it->second;
-        k.via = fmt::format("{} {}", kind_name(kind), e->name);
+        kernel = rk.name;
+        k.via = fmt::format("{} {}", kind_name(kind), rk.owner->name);
         k.role = st.role;
-        if (!registry.find(EntryKind::kernel, kernel)) {
-          out.errors.push_back({kernel, st.role, kind, e->name, ""});
+        if (!rk.kernel) {
+          out.errors.push_back({kernel, st.role, kind, rk.owner->name, ""});
           continue;
         }
       } else if (!registry.find(EntryKind::kernel, kernel)) {

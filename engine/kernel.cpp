@@ -14,15 +14,11 @@ const ResolvedCall* KernelContext::factor(FactorRole role) const {
 std::unique_ptr<PriorKernel> KernelContext::posterior_kernel(FactorRole prior) const {
   const ResolvedCall* call = factor(prior);
   if (!call) return nullptr;
-  const Entry* e = registry.find(call->kind, call->entry);
-  const auto role = e ? e->kernels.find("posterior") : std::map<std::string, std::string>::const_iterator{};
-  if (!e || role == e->kernels.end())
-    throw std::logic_error(fmt::format("{} '{}' has no posterior kernel", kind_name(call->kind), call->entry));
-  const Entry* k = registry.find(EntryKind::kernel, role->second);
-  if (!k || !k->make_prior_kernel)
-    throw std::logic_error(fmt::format("kernel '{}' of {} '{}' cannot sample a posterior", role->second,
-                                       kind_name(call->kind), call->entry));
-  return k->make_prior_kernel(*call);
+  const RoleKernel k = resolve_role(registry, *call, "posterior");
+  if (k.name.empty()) throw std::logic_error(fmt::format("{} '{}' has no posterior kernel", kind_name(call->kind), call->entry));
+  if (!k.kernel || !k.kernel->make_prior_kernel)
+    throw std::logic_error(fmt::format("kernel '{}' of {} '{}' cannot sample a posterior", k.name, kind_name(call->kind), call->entry));
+  return k.kernel->make_prior_kernel(*call);
 }
 
 BpiOptions KernelContext::bpi() const {

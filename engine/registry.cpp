@@ -482,6 +482,34 @@ const Param* Entry::param(std::string_view n) const {
   return nullptr;
 }
 
+std::string Entry::kernel_for(std::string_view role, const ResolvedCall& call) const {
+  const auto it = kernels.find(std::string(role));
+  if (it == kernels.end()) return "";
+  const auto pick = kernel_picks.find(it->first);
+  if (pick == kernel_picks.end()) return it->second;
+  const auto chosen = pick->second.by_word.find(call.word(pick->second.param));
+  return chosen == pick->second.by_word.end() ? it->second : chosen->second;
+}
+
+EntryKind owner_kind(KernelSource source) {
+  switch (source) {
+    case KernelSource::world_prior: return EntryKind::world_prior;
+    case KernelSource::policy_prior: return EntryKind::policy_prior;
+    case KernelSource::coupling: return EntryKind::coupling;
+    case KernelSource::named: break;
+  }
+  throw std::logic_error("a named program step has no owner entry");
+}
+
+RoleKernel resolve_role(const Registry& registry, const ResolvedCall& owner_call, std::string_view role) {
+  RoleKernel out;
+  out.owner = registry.find(owner_call.kind, owner_call.entry);
+  if (!out.owner) return out;
+  out.name = out.owner->kernel_for(role, owner_call);
+  if (!out.name.empty()) out.kernel = registry.find(EntryKind::kernel, out.name);
+  return out;
+}
+
 std::string Entry::signature() const {
   if (params.empty()) return name + "()";
   std::string out = name + "(";
@@ -587,6 +615,17 @@ const Entry& Registry::add(Entry entry) {
       throw std::invalid_argument(fmt::format("{} '{}': parameter '{}' is neither required nor defaulted",
                                               kind_name(entry.kind), entry.name, p.name));
     check_default(entry, p);
+  }
+  for (const auto& [role, pick] : entry.kernel_picks) {
+    const Param* p = entry.param(pick.param);
+    const auto bad = [&](const std::string& why) {
+      return std::invalid_argument(fmt::format("cannot register {} '{}': the kernel of role '{}' {}", kind_name(entry.kind),
+                                               entry.name, role, why));
+    };
+    if (!entry.provides(role)) throw bad("is picked but the role is not in kernels");
+    if (!p || p->type != ParamType::word) throw bad(fmt::format("is picked by '{}', which is not a word parameter", pick.param));
+    for (const std::string& w : p->choices)
+      if (!pick.by_word.count(w)) throw bad(fmt::format("has no kernel for {} = {}", pick.param, w));
   }
   const auto lacks = [&](const char* what) {
     return std::invalid_argument(fmt::format("cannot register {} '{}': it has no {}", kind_name(entry.kind), entry.name, what));

@@ -329,8 +329,16 @@ struct Entry {
   /// signature before this runs).
   std::function<std::vector<Problem>(const ResolvedCall&)> validate;
 
-  /// Priors and couplings: role → kernel entry name ("posterior" → "sample_world").
+  /// Priors and couplings: the roles the entry provides, role → kernel entry name ("posterior" →
+  /// "sample_world"); where a parameter picks the role's kernel, the kernel of its default.
   std::map<std::string, std::string> kernels;
+  /// A role whose kernel a word parameter of the call picks: ipomdp's `sampler` picks the
+  /// `posterior` kernel (weak_limit → sample_world, beam → beam_world).
+  struct KernelPick {
+    std::string param;                          ///< a word parameter of the entry
+    std::map<std::string, std::string> by_word;  ///< each of its choices → kernel entry name
+  };
+  std::map<std::string, KernelPick> kernel_picks;  ///< role → the pick (every role in `kernels`)
   /// Policy priors: every policy equally likely (approach #1's assumption).
   bool uniform = false;
   /// Experts: gives no demonstrations (D_e is empty: `none`).
@@ -364,6 +372,11 @@ struct Entry {
   std::function<double(const ResolvedCall&, long long sweep)> schedule_value;
 
   const Param* param(std::string_view name) const;
+  /// Whether the entry provides a kernel for `role`.
+  bool provides(std::string_view role) const { return kernels.find(std::string(role)) != kernels.end(); }
+  /// The kernel entry name `call` (a call of this entry) runs for `role`: the parameter's pick or
+  /// `kernels[role]`; "" when the entry provides no such role.
+  std::string kernel_for(std::string_view role, const ResolvedCall& call) const;
   /// `pbvi(beliefs = 500, backups = 25, tolerance = 0)`: the call with every default.
   std::string signature() const;
 };
@@ -431,6 +444,20 @@ Registry make_registry();
 /// entry or argument, or a required argument that is missing.
 ResolvedCall complete_call(const Registry& registry, EntryKind kind, std::string entry,
                            std::vector<std::pair<std::string, Value>> args = {});
+
+/// The registry kind of the entry a program step's kernel comes from (world_prior, policy_prior
+/// or coupling; `named` steps have none: std::logic_error).
+EntryKind owner_kind(KernelSource source);
+
+/// A program step's kernel resolved through the factor that provides it.
+struct RoleKernel {
+  const Entry* owner = nullptr;   ///< the prior's or coupling's entry (nullptr: not registered)
+  std::string name;               ///< the kernel entry it names for the role ("" when it lacks the role)
+  const Entry* kernel = nullptr;  ///< that kernel entry (nullptr when not registered)
+};
+/// The kernel `owner_call` (a prior or coupling call) provides for `role`: what the checker, the
+/// program builder and the kernels' context all resolve through.
+RoleKernel resolve_role(const Registry& registry, const ResolvedCall& owner_call, std::string_view role);
 
 /// a_k of a scale value at sweep k: a number, a schedule call, or a reference resolved by `lookup`.
 double scale_at(const Registry& registry, const Value& scale, long long sweep,

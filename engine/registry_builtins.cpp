@@ -104,7 +104,8 @@ namespace {
 /// The world-model posterior's settings from an `ipomdp(...)` call.
 IpomdpOptions ipomdp_options_of(const ResolvedCall& prior) { return ipomdp_schema().decode(prior); }
 
-std::unique_ptr<PriorKernel> make_sample_world(const ResolvedCall& prior) { return world_kernel(ipomdp_options_of(prior)); }
+std::unique_ptr<PriorKernel> make_sample_world(const ResolvedCall& prior) { return weak_limit_world_kernel(ipomdp_options_of(prior)); }
+std::unique_ptr<PriorKernel> make_beam_world(const ResolvedCall& prior) { return beam_world_kernel(ipomdp_options_of(prior)); }
 
 std::unique_ptr<PriorKernel> make_beam_policy(const ResolvedCall& prior) {
   BeamSamplerOptions o = ifsc_default_options();
@@ -254,6 +255,7 @@ void register_priors(Registry& r) {
       ipomdp_schema().params(),
       "world M ~ ipomdp(alpha ~ gamma(1, 1), gamma ~ gamma(1, 1), observations ~ dirichlet(0.1), rewards ~ dirichlet(0.1));");
   ipomdp.kernels = {{"posterior", "sample_world"}};
+  ipomdp.kernel_picks = {{"posterior", {"sampler", {{"weak_limit", "sample_world"}, {"beam", "beam_world"}}}}};
   ipomdp.validate = [](const ResolvedCall& c) {  // the sampler's moves must fit together (IpomdpOptions::validate)
     std::vector<Problem> out;
     const IpomdpOptions o = ipomdp_options_of(c);
@@ -496,12 +498,21 @@ void register_action_rules(Registry& r) {
 void register_kernels(Registry& r) {
   Entry sample_world = entry("sample_world",
                            "sample the world model from its posterior p(M | D): blocked Gibbs on the weak-limit truncation "
-                           "of the HDP (the default), or the iPOMDP beam sampler (Doshi-Velez 2009) with ipomdp(sampler = beam)");
+                           "of the HDP (ipomdp(sampler = weak_limit), the default; parallel tempering with replicas > 1)");
   sample_world.example = "infer ipomdp;";
   sample_world.updates = "M";
   sample_world.given = "D_a, D_e^{o,r} (expert actions as inputs)";
   sample_world.make_prior_kernel = make_sample_world;
   r.register_kernel(std::move(sample_world));
+
+  Entry beam_world = entry("beam_world",
+                           "sample the world model from its posterior p(M | D) with the iPOMDP beam sampler "
+                           "(Doshi-Velez 2009; ipomdp(sampler = beam))");
+  beam_world.example = "world M ~ ipomdp(sampler = beam);\ninfer ipomdp;";
+  beam_world.updates = "M";
+  beam_world.given = "D_a, D_e^{o,r} (expert actions as inputs)";
+  beam_world.make_prior_kernel = make_beam_world;
+  r.register_kernel(std::move(beam_world));
 
   Entry beam_policy = entry("beam_policy", "beam-sample the expert's controller from p(π | D_e^a) (the iFSC beam sampler, paper §3.1)");
   beam_policy.example = "infer weighted_policy;";

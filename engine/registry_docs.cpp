@@ -89,6 +89,17 @@ std::string phase_name(const PhaseTemplate& p) {
   return p.name;
 }
 
+/// A role's kernel as the reference prints it: `kernel`, or, where a parameter picks it, each
+/// kernel with the word that picks it ("beam_world (sampler = beam), sample_world (sampler = weak_limit)").
+std::string role_kernel_text(const Entry& e, const std::string& role, const std::string& kernel, std::string_view quote) {
+  const auto pick = e.kernel_picks.find(role);
+  if (pick == e.kernel_picks.end()) return fmt::format("{0}{1}{0}", quote, kernel);
+  std::string out;
+  for (const auto& [word, k] : pick->second.by_word)
+    out += fmt::format("{0}{1}{2}{1} ({3} = {4})", out.empty() ? "" : ", ", quote, k, pick->second.param, word);
+  return out;
+}
+
 std::string md_escape(std::string_view s) {
   std::string out;
   for (char c : s) {
@@ -116,7 +127,7 @@ std::string registry_text(const Registry& registry, const std::vector<std::strin
         const std::string d = default_text(p);
         out += fmt::format("      {}: {}{}: {}\n", p.name, p.type_text(), p.required ? std::string(", required") : fmt::format(", default {}", d), p.doc);
       }
-      for (const auto& [role, kernel] : e->kernels) out += fmt::format("      kernel for {}: {}\n", role, kernel);
+      for (const auto& [role, kernel] : e->kernels) out += fmt::format("      kernel for {}: {}\n", role, role_kernel_text(*e, role, kernel, ""));
       if (!e->updates.empty()) out += fmt::format("      updates {} given {}\n", e->updates, e->given);
       if (kind == EntryKind::approach)
         for (const PhaseTemplate& ph : e->approach.phases)
@@ -155,7 +166,7 @@ std::string registry_markdown(const Registry& registry) {
         out += "\nKernels:";
         bool first = true;
         for (const auto& [role, kernel] : e->kernels) {
-          out += fmt::format("{} {} → `{}`", first ? "" : ",", role, kernel);
+          out += fmt::format("{} {} → {}", first ? "" : ",", role, role_kernel_text(*e, role, kernel, "`"));
           first = false;
         }
         out += ".\n";
@@ -200,6 +211,7 @@ nlohmann::json registry_json(const Registry& registry, const std::vector<std::st
       if (!e->details.empty()) j["details"] = e->details;
       if (!e->example.empty()) j["example"] = e->example;
       if (!e->kernels.empty()) j["kernels"] = e->kernels;
+      for (const auto& [role, pick] : e->kernel_picks) j["kernel_picks"][role] = {{"param", pick.param}, {"by_word", pick.by_word}};
       if (e->uniform) j["uniform"] = true;
       if (!e->updates.empty()) j["updates"] = e->updates, j["given"] = e->given;
       if (kind == EntryKind::approach) {

@@ -133,12 +133,24 @@ void IpomdpOptions::validate() const {
                                 "posterior)");
 }
 
-std::unique_ptr<PriorKernel> world_kernel(const IpomdpOptions& options) {
-  options.validate();
-  if (options.kernel == WorldKernel::beam) return std::make_unique<BeamKernel>(options.beam_options());
+std::unique_ptr<PriorKernel> beam_world_kernel(const IpomdpOptions& options) {
+  IpomdpOptions o = options;
+  o.kernel = WorldKernel::beam;
+  o.validate();
+  return std::make_unique<BeamKernel>(o.beam_options());
+}
+
+std::unique_ptr<PriorKernel> weak_limit_world_kernel(const IpomdpOptions& options) {
+  IpomdpOptions checked = options;
+  checked.kernel = WorldKernel::weak_limit;
+  checked.validate();
   FiniteGibbsOptions o = weak_limit_options(options.sampler, options.truncation, options.split_merge, options.initial_states);
   if (options.tempering.replicas > 1) return std::make_unique<TemperedGibbsKernel>(std::move(o), options.tempering);
   return std::make_unique<FiniteGibbsKernel>(std::move(o));
+}
+
+std::unique_ptr<PriorKernel> world_kernel(const IpomdpOptions& options) {
+  return options.kernel == WorldKernel::beam ? beam_world_kernel(options) : weak_limit_world_kernel(options);
 }
 
 IpomdpPosterior sample_ipomdp_posterior(const Dataset& data, const IpomdpProblem& problem, const IpomdpOptions& options,

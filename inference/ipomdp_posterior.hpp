@@ -75,8 +75,12 @@ struct IpomdpOptions {
   void validate() const;
 };
 
-/// The world model's posterior kernel for `options` (the beam sampler, the weak limit, or the
-/// weak limit with parallel tempering).
+/// The beam sampler of the world model's posterior (options.kernel is not read).
+std::unique_ptr<PriorKernel> beam_world_kernel(const IpomdpOptions& options);
+/// Blocked Gibbs on the weak-limit truncation, with parallel tempering when options.tempering has
+/// replicas > 1 (options.kernel is not read).
+std::unique_ptr<PriorKernel> weak_limit_world_kernel(const IpomdpOptions& options);
+/// The one of the two options.kernel names.
 std::unique_ptr<PriorKernel> world_kernel(const IpomdpOptions& options);
 
 /// One posterior sample as a finite model.

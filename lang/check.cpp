@@ -860,27 +860,30 @@ void Checker::finish() {
   const auto with_role = [&](EntryKind kind, const std::string& role) {
     std::vector<std::string> out;
     for (const Entry* e : registry_.entries(kind))
-      if (e->kernels.count(role)) out.push_back(e->name);
+      if (e->provides(role)) out.push_back(e->name);
     return out;
   };
   std::set<std::pair<int, std::string>> reported;
   for (const auto& [src, role] : needs) {
     if (src == KernelSource::world_prior) {
-      const Entry* w = registry_.find(EntryKind::world_prior, out_.world.value.entry);
-      if (w && !w->kernels.count(role) && reported.insert({0, role}).second)
+      const RoleKernel k = resolve_role(registry_, out_.world.value, role);
+      const Entry* w = k.owner;
+      if (w && k.name.empty() && reported.insert({0, role}).second)
         report(err::approach_needs_kernel(world_declared_ ? world_at_ : infer_at_, an, EntryKind::world_prior, w->name, role,
                                           with_role(EntryKind::world_prior, role), world_declared_ ? infer_at_ : Span{}));
     } else if (src == KernelSource::policy_prior && out_.policy && rules.policy == PolicyUse::sampled) {
-      const Entry* p = registry_.find(EntryKind::policy_prior, out_.policy->value.entry);
-      if (p && !p->kernels.count(role) && reported.insert({1, role}).second)
+      const RoleKernel k = resolve_role(registry_, out_.policy->value, role);
+      const Entry* p = k.owner;
+      if (p && k.name.empty() && reported.insert({1, role}).second)
         report(err::approach_needs_kernel(policy_declared_ ? policy_at_ : infer_at_, an, EntryKind::policy_prior, p->name, role,
                                           with_role(EntryKind::policy_prior, role), policy_declared_ ? infer_at_ : Span{}));
     } else if (src == KernelSource::coupling && out_.coupling) {
-      const Entry* c = registry_.find(EntryKind::coupling, out_.coupling->value.entry);
-      if (c && !c->kernels.count(role) && reported.insert({2, ""}).second) {
+      const RoleKernel k = resolve_role(registry_, out_.coupling->value, role);
+      const Entry* c = k.owner;
+      if (c && k.name.empty() && reported.insert({2, ""}).second) {
         std::vector<std::string> accepted;
         for (const Entry* e : registry_.entries(EntryKind::coupling))
-          if (std::all_of(coupling_roles.begin(), coupling_roles.end(), [&](const std::string& r) { return e->kernels.count(r) > 0; }))
+          if (std::all_of(coupling_roles.begin(), coupling_roles.end(), [&](const std::string& r) { return e->provides(r); }))
             accepted.push_back(e->name);
         report(err::approach_rejects_coupling(coupling_declared_ ? coupling_at_ : infer_at_, an, c->name, accepted,
                                               coupling_declared_ ? infer_at_ : Span{}));

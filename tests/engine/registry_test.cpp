@@ -14,6 +14,7 @@
 #include "inference/planning/planner.hpp"
 #include "lang/lang_helpers.hpp"
 #include "lang/lower.hpp"
+#include "engine/ipomdp_settings.hpp"
 #include "engine/kernel.hpp"
 #include "engine/registry.hpp"
 #include "stdlib/domains/builtin.hpp"
@@ -223,6 +224,62 @@ TEST_CASE("registry: the beam-sampler kernels of ipomdp and ifsc draw posterior 
     CHECK(s.params.alpha0 == 1.0);  // fixed by the spec
     CHECK_NOTHROW(s.params.check(data.spec));
   }
+}
+
+TEST_CASE("registry: ipomdp's sampler picks its posterior kernel, and the pick draws what the sampler it names draws", "[registry]") {
+  const Registry& r = default_registry();
+  const Entry& ipomdp = *r.find(EntryKind::world_prior, "ipomdp");
+  const auto beam = complete_call(r, EntryKind::world_prior, "ipomdp", {{"sampler", Value::of_word("beam")}});
+  const auto weak = complete_call(r, EntryKind::world_prior, "ipomdp");
+  CHECK(ipomdp.kernel_for("posterior", beam) == "beam_world");
+  CHECK(ipomdp.kernel_for("posterior", weak) == "sample_world");
+  CHECK(ipomdp.kernel_for("em", weak).empty());
+  const RoleKernel rk = resolve_role(r, beam, "posterior");
+  REQUIRE(rk.kernel);
+  CHECK(rk.owner == &ipomdp);
+  CHECK(rk.kernel->name == "beam_world");
+
+  IohmmData data;
+  data.spec.num_inputs = 2;
+  data.spec.channels = {{"observation", 2, Attach::next, true}, {"reward", 2, Attach::current, true}};
+  for (int e = 0; e < 3; ++e) data.episodes.push_back({{0, 1, 0, 1}, {{0, 1, 1, 0}, {1, 0, 0, 1}}});
+  RunSchedule schedule;
+  schedule.burn_in = 4;
+  schedule.samples = 2;
+  schedule.thin = 1;
+  const auto call = complete_call(r, EntryKind::world_prior, "ipomdp",
+                                  {{"sampler", Value::of_word("beam")}, {"alpha", Value::of_real(1.0)}, {"gamma", Value::of_real(2.0)}});
+  Rng a = make_rng(11), b = make_rng(11);
+  const RunResult picked = rk.kernel->make_prior_kernel(call)->sample_posterior(data, schedule, a, {});
+  const RunResult direct = world_kernel(ipomdp_schema().decode(call))->sample_posterior(data, schedule, b, {});
+  REQUIRE(picked.samples.size() == direct.samples.size());
+  for (std::size_t i = 0; i < picked.samples.size(); ++i) {
+    CHECK(picked.samples[i].params.K == direct.samples[i].params.K);
+    CHECK(picked.samples[i].params.beta == direct.samples[i].params.beta);
+  }
+}
+
+TEST_CASE("registry: a kernel pick must name a word parameter and cover its choices", "[registry]") {
+  Registry r;
+  Entry e;
+  e.name = "prior";
+  e.doc = "a test prior";
+  e.params = {Param::word("how", {"a", "b"}, "which kernel").defaults_to(Value::of_word("a")),
+              Param::integer("n", "a count").range(1, 10).defaults_to(3)};
+  e.kernels = {{"posterior", "ka"}};
+  Entry no_role = e;
+  no_role.kernel_picks = {{"em", {"how", {{"a", "ka"}, {"b", "kb"}}}}};
+  CHECK_THROWS_WITH(r.register_world_prior(no_role), Catch::Contains("the role is not in kernels"));
+  Entry not_word = e;
+  not_word.kernel_picks = {{"posterior", {"n", {{"a", "ka"}}}}};
+  CHECK_THROWS_WITH(r.register_world_prior(not_word), Catch::Contains("not a word parameter"));
+  Entry uncovered = e;
+  uncovered.kernel_picks = {{"posterior", {"how", {{"a", "ka"}}}}};
+  CHECK_THROWS_WITH(r.register_world_prior(uncovered), Catch::Contains("has no kernel for how = b"));
+  e.kernel_picks = {{"posterior", {"how", {{"a", "ka"}, {"b", "kb"}}}}};
+  const Entry& ok = r.register_world_prior(e);
+  CHECK(ok.kernel_for("posterior", complete_call(r, EntryKind::world_prior, "prior", {{"how", Value::of_word("b")}})) == "kb");
+  CHECK(ok.kernel_for("posterior", complete_call(r, EntryKind::world_prior, "prior")) == "ka");
 }
 
 TEST_CASE("registry: the reference in text, JSON and markdown lists every entry", "[registry]") {
