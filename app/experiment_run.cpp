@@ -128,7 +128,7 @@ class OpenRun {
   }
 
   ExperimentObserver observer() {
-    ExperimentObserver o;
+    ExperimentObserver o = recorder(*run_);
     o.interrupted = [this] {
       if (stop_signal() == 0) return false;
       announce(fmt::format("{}: stopping: the update in flight is abandoned, every finished one is kept (again: end at once)", who_));
@@ -140,16 +140,14 @@ class OpenRun {
       announce(fmt::format("{}: the time limit ({} s) has passed: stopping at this update", who_, rq_.time_limit));
       return true;
     };
-    o.on_update = [this](const UpdateRecord& row, const UpdateTrace& trace) {
-      run_->update(row, trace);
+    o.on_update = [this, record = o.on_update](const UpdateRecord& row, const UpdateTrace& trace) {
+      record(row, trace);
       on_row(row);
     };
-    o.on_trial = [this](const TrialRecord& t) {
-      run_->trial(t);
+    o.on_trial = [this, record = o.on_trial](const TrialRecord& t) {
+      record(t);
       on_trial(t.trial);
     };
-    o.on_samples = [this](int trial, int update, const InferenceResult& res) { run_->samples(trial, update, res); };
-    o.on_checkpoint = [this](const TrialCheckpoint& cp) { run_->checkpoint(cp); };
     return o;
   }
 

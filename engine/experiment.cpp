@@ -147,18 +147,47 @@ double mean_or(const std::vector<double>& v, double fallback) {
 
 // ---- settings and statistics ------------------------------------------------------------------
 
+const OptionSchema<Protocol>& protocol_schema() {
+  static const OptionSchema<Protocol> schema = [] {
+    OptionSchema<Protocol> s{Protocol{}};
+    s.integer("trials", &Protocol::trials, "independent trials, each from its own seed stream").range(1, 100000);
+    s.integer("iterations", &Protocol::iterations, "N, the agent's interactions per trial").range(1, 1e9);
+    s.integer("update_every", &Protocol::update_every, "interactions between posterior updates").range(1, 1e9);
+    s.integer("episode_cap", &Protocol::episode_cap, "steps after which an episode is cut").range(1, 1e7);
+    s.integer("test_episodes", &Protocol::test_episodes, "test episodes after every update").range(0, 1e7);
+    s.custom(Param::formula("expert_probability", {"n", "N"},
+                            "probability of asking for an expert trajectory at an episode start (n: experience so far; the "
+                            "paper's 0.5·n/N as written)")
+                 .range(0, 1)
+                 .defaults_to(Value::of_formula(Formula::apply(
+                     Formula::Op::div, {Formula::apply(Formula::Op::mul, {Formula::constant(0.5), Formula::var("n")}), Formula::var("N")}))),
+             [](const ResolvedCall& c, Protocol& p) { p.expert_probability = formula_of(c.at("expert_probability")); });
+    s.custom(Param::formula("expert_until", {"N"}, "no expert trajectory once n reaches this")
+                 .at_least(0)
+                 .defaults_to(Value::of_formula(Formula::apply(Formula::Op::mul, {Formula::constant(0.75), Formula::var("N")}))),
+             [](const ResolvedCall& c, Protocol& p) {  // after `iterations`, declared (and decoded) before it
+               p.expert_until = formula_of(c.at("expert_until")).evaluate({{"N", static_cast<double>(p.iterations)}});
+             });
+    // The action rules are objects their entries build: Protocol::from makes them through the registry.
+    s.custom(Param::entry("act", {EntryKind::action_rule}, "how the agent acts in its training episodes (paper §3.3)")
+                 .defaults_to(Value::of_call(call_of(EntryKind::action_rule, "weighted_sample", {{"per", Value::of_word("step"), false}}))),
+             [](const ResolvedCall&, Protocol&) {});
+    s.custom(Param::entry("test_act", {EntryKind::action_rule}, "how it acts in the test episodes (greedy on the weighted mean, no exploration)")
+                 .defaults_to(Value::of_call(call_of(EntryKind::action_rule, "greedy_mean"))),
+             [](const ResolvedCall&, Protocol&) {});
+    s.word("episode_end", &Protocol::episode_end, episode_end_rule_words(),
+           [](EpisodeEndRule r) { return episode_end_rule_words().at(static_cast<std::size_t>(r)); }, episode_end_rule_of,
+           "task: an episode also ends when the task is achieved (tiger: the +10 open; a .POMDP file: a step paying its "
+           "largest reward); reset: also when the problem resets without it (tiger: either open); cap: only at episode_cap");
+    return s;
+  }();
+  return schema;
+}
+
 Protocol Protocol::from(const ResolvedCall& c, const Registry& registry) {
-  Protocol p;
-  p.trials = static_cast<int>(c.integer("trials"));
-  p.iterations = c.integer("iterations");
-  p.update_every = c.integer("update_every");
-  p.episode_cap = static_cast<int>(c.integer("episode_cap"));
-  p.test_episodes = static_cast<int>(c.integer("test_episodes"));
-  p.expert_probability = formula_of(c.at("expert_probability"));
-  p.expert_until = formula_of(c.at("expert_until")).evaluate({{"N", static_cast<double>(p.iterations)}});
+  Protocol p = protocol_schema().decode(c);
   p.act = action_rule_of(c.call("act"), registry);
   p.test_act = action_rule_of(c.call("test_act"), registry);
-  p.episode_end = episode_end_rule_of(c.word("episode_end"));
   return p;
 }
 

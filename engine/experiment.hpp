@@ -27,6 +27,7 @@
 #include "engine/executor.hpp"
 #include "engine/factor_graph.hpp"
 #include "engine/inference_program.hpp"
+#include "engine/option_schema.hpp"
 #include "engine/registry.hpp"
 #include "runtime/episode_end.hpp"
 #include "runtime/pomdp.hpp"
@@ -48,10 +49,15 @@ struct Protocol {
   std::shared_ptr<const ActionRule> test_act;  ///< test episodes
   EpisodeEndRule episode_end = EpisodeEndRule::task;
 
-  /// From the checked `experiment` call; its action rules through their entries in `registry`.
+  /// From the checked `experiment` call: protocol_schema()'s decoder, then the action rules
+  /// through their entries in `registry`.
   static Protocol from(const ResolvedCall& experiment, const Registry& registry);
   double expert_probability_at(long long n) const;
 };
+
+/// The `experiment` settings, each bound to its member of Protocol: the entry's signature, its
+/// defaults (Protocol{}'s, the formulas' and action rules' declared with them) and the decoder.
+const OptionSchema<Protocol>& protocol_schema();
 
 /// A mean with its 95% confidence half-width (Student's t on n − 1 degrees of freedom).
 struct MeanCi {

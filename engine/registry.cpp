@@ -491,6 +491,14 @@ std::string Entry::kernel_for(std::string_view role, const ResolvedCall& call) c
   return chosen == pick->second.by_word.end() ? it->second : chosen->second;
 }
 
+ResolvedCall call_of(EntryKind kind, std::string name, std::vector<Argument> args) {
+  ResolvedCall c;
+  c.kind = kind;
+  c.entry = std::move(name);
+  c.args = std::move(args);
+  return c;
+}
+
 EntryKind owner_kind(KernelSource source) {
   switch (source) {
     case KernelSource::world_prior: return EntryKind::world_prior;

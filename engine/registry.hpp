@@ -445,6 +445,10 @@ Registry make_registry();
 ResolvedCall complete_call(const Registry& registry, EntryKind kind, std::string entry,
                            std::vector<std::pair<std::string, Value>> args = {});
 
+/// The call `name(args...)` of an entry of `kind`, as written (a default value of a parameter that
+/// names an entry; complete_call fills in the rest).
+ResolvedCall call_of(EntryKind kind, std::string name, std::vector<Argument> args = {});
+
 /// The registry kind of the entry a program step's kernel comes from (world_prior, policy_prior
 /// or coupling; `named` steps have none: std::logic_error).
 EntryKind owner_kind(KernelSource source);

@@ -8,6 +8,7 @@
 
 #include "engine/action_rule.hpp"
 #include "engine/builtin_kernels.hpp"
+#include "engine/experiment.hpp"
 #include "engine/expert.hpp"
 #include "inference/em.hpp"
 #include "inference/finite_gibbs.hpp"
@@ -32,14 +33,6 @@ Entry entry(std::string name, std::string doc, std::vector<Param> params = {}, s
   e.params = std::move(params);
   e.example = std::move(example);
   return e;
-}
-
-ResolvedCall call_of(EntryKind kind, std::string name, std::vector<Argument> args) {
-  ResolvedCall c;
-  c.kind = kind;
-  c.entry = std::move(name);
-  c.args = std::move(args);
-  return c;
 }
 
 Param scale_param(std::string doc) {
@@ -696,31 +689,8 @@ std::vector<Problem> check_experiment(const ResolvedCall& c) {
 }
 
 void register_experiment(Registry& r) {
-  Entry e = entry(
-      "experiment", "the protocol of the paper's §4: trials, interactions, updates, episodes, when the expert is asked",
-      {Param::integer("trials", "independent trials, each from its own seed stream").range(1, 100000).defaults_to(10),
-       Param::integer("iterations", "N, the agent's interactions per trial").range(1, 1e9).defaults_to(2500),
-       Param::integer("update_every", "interactions between posterior updates").range(1, 1e9).defaults_to(100),
-       Param::integer("episode_cap", "steps after which an episode is cut").range(1, 1e7).defaults_to(50),
-       Param::integer("test_episodes", "test episodes after every update").range(0, 1e7).defaults_to(50),
-       Param::formula("expert_probability", {"n", "N"},
-                      "probability of asking for an expert trajectory at an episode start (n: experience so far; the paper's 0.5·n/N as written)")
-           .range(0, 1)
-           .defaults_to(Value::of_formula(Formula::apply(
-               Formula::Op::div, {Formula::apply(Formula::Op::mul, {Formula::constant(0.5), Formula::var("n")}), Formula::var("N")}))),
-       Param::formula("expert_until", {"N"}, "no expert trajectory once n reaches this")
-           .at_least(0)
-           .defaults_to(Value::of_formula(Formula::apply(Formula::Op::mul, {Formula::constant(0.75), Formula::var("N")}))),
-       Param::entry("act", {EntryKind::action_rule}, "how the agent acts in its training episodes (paper §3.3)")
-           .defaults_to(Value::of_call(call_of(EntryKind::action_rule, "weighted_sample", {{"per", Value::of_word("step"), false}}))),
-       Param::entry("test_act", {EntryKind::action_rule}, "how it acts in the test episodes (greedy on the weighted mean, no exploration)")
-           .defaults_to(Value::of_call(call_of(EntryKind::action_rule, "greedy_mean", {}))),
-       Param::word("episode_end", episode_end_rule_words(),
-                   "task: an episode also ends when the task is achieved (tiger: the +10 open; a .POMDP file: a step "
-                   "paying its largest reward); reset: also when the problem resets without it (tiger: either open); "
-                   "cap: only at episode_cap")
-           .defaults_to(Value::of_word("task"))},
-      "experiment { trials = 10; iterations = 2500; expert_probability = 0.5 * n / N; }");
+  Entry e = entry("experiment", "the protocol of the paper's §4: trials, interactions, updates, episodes, when the expert is asked",
+                  protocol_schema().params(), "experiment { trials = 10; iterations = 2500; expert_probability = 0.5 * n / N; }");
   e.validate = check_experiment;
   r.register_settings(std::move(e));
 }

@@ -87,6 +87,28 @@ void append(const fs::path& path, const std::string& header, const std::string& 
 
 }  // namespace
 
+ExperimentObserver recorder(RunDirectory& run) {
+  ExperimentObserver o;
+  o.on_update = [&run](const UpdateRecord& row, const UpdateTrace& trace) { run.update(row, trace); };
+  o.on_trial = [&run](const TrialRecord& t) { run.trial(t); };
+  o.on_samples = [&run](int trial, int update, const InferenceResult& res) { run.samples(trial, update, res); };
+  o.on_checkpoint = [&run](const TrialCheckpoint& cp) { run.checkpoint(cp); };
+  return o;
+}
+
+ExperimentResult run_to_directory(const RunPlan& plan, const std::filesystem::path& dir, RunInfo info,
+                                  const ExperimentOptions& options, bool force) {
+  RunDirectory run(dir, std::move(info), force);
+  try {
+    ExperimentResult result = run_experiment(plan, options, recorder(run));
+    run.finish(result.interrupted ? "interrupted" : "complete", result.seconds);
+    return result;
+  } catch (const std::exception& e) {
+    run.finish("failed", 0, e.what());
+    throw;
+  }
+}
+
 RunInfo describe_run(const RunPlan& plan) {
   RunInfo info;
   info.approach = plan.program.approach;

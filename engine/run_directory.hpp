@@ -124,6 +124,17 @@ class RunDirectory {
   double seconds_total_ = 0;
 };
 
+/// The observer that writes every update, trial, sample set and checkpoint of a run into `run`
+/// (what `ppi infer` records; it adds its progress display and stop requests on top).
+ExperimentObserver recorder(RunDirectory& run);
+
+/// One run of `plan` into a new directory: run.json from `info` (describe_run(plan) and what the
+/// caller adds), every update and trial as it finishes, then the status ("complete", or
+/// "interrupted" when options stopped it). What `ppi infer` does without its display, resume and
+/// ranks, for programs that link ppi. `force`: replace a run already in `dir`.
+ExperimentResult run_to_directory(const RunPlan& plan, const std::filesystem::path& dir, RunInfo info,
+                                  const ExperimentOptions& options = {}, bool force = false);
+
 /// Table 1's cumulative reward of a trial: the area under its test curve, the sum over the trial's
 /// updates of the mean undiscounted test return (0 for a trial without updates).
 double test_curve_area(const TrialRecord& trial);

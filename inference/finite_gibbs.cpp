@@ -8,6 +8,7 @@
 #include <string>
 
 #include "inference/distributions.hpp"
+#include "inference/finite_draw.hpp"
 
 namespace ppi {
 namespace {
@@ -679,23 +680,8 @@ std::vector<char> FiniteGibbsChain::visited() const {
 }
 
 HdpParameters FiniteGibbsChain::full_parameters() const {
-  const int K = K_;
-  HdpParameters p;
-  p.K = K;
-  p.alpha0 = options_.weak_limit ? alpha0_ : options_.transitions * K;
-  p.gamma = options_.weak_limit ? gamma_ : 1.0;
-  p.beta = Eigen::VectorXd::Constant(K + 1, 1.0 / K);
-  if (options_.weak_limit) p.beta.head(K) = beta_;
-  p.beta[K] = 0;
-  p.start = Eigen::VectorXd::Zero(K + 1);
-  p.start.head(K) = start_;
-  p.transitions.resize(trans_.size());
-  for (size_t x = 0; x < trans_.size(); ++x) {
-    p.transitions[x] = RowMatrix::Zero(K, K + 1);
-    p.transitions[x].leftCols(K) = trans_[x];
-  }
-  p.emissions = emis_;
-  return p;
+  if (options_.weak_limit) return finite_parameters(start_, trans_, emis_, alpha0_, gamma_, beta_);
+  return finite_parameters(start_, trans_, emis_, options_.transitions * K_, 1.0, std::nullopt);
 }
 
 void FiniteGibbsChain::set_pseudo_counts(PseudoCounts counts) {

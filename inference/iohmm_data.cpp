@@ -7,6 +7,16 @@
 
 namespace ppi {
 
+int IohmmSpec::channel(std::string_view name) const {
+  std::string names;
+  for (std::size_t c = 0; c < channels.size(); ++c) {
+    if (channels[c].name == name) return static_cast<int>(c);
+    names += (names.empty() ? "" : ", ") + channels[c].name;
+  }
+  throw std::invalid_argument("the data have no channel '" + std::string(name) + "' (" +
+                              (names.empty() ? std::string("no channels") : "channels: " + names) + ")");
+}
+
 void IohmmSpec::validate() const {
   if (num_inputs < 1) throw std::invalid_argument("IohmmSpec: num_inputs must be >= 1");
   for (std::size_t c = 0; c < channels.size(); ++c) {
@@ -102,8 +112,8 @@ IohmmData world_model_data(const Dataset& data, int num_actions, int num_observa
   IohmmData d;
   d.spec.num_inputs = num_actions;
   d.spec.final_state = true;
-  d.spec.channels = {{"observation", num_observations, Attach::next, true},
-                     {"reward", rewards.size(), Attach::current, true}};
+  d.spec.channels = {{kObservationChannelName, num_observations, Attach::next, true},
+                     {kRewardChannelName, rewards.size(), Attach::current, true}};
   for (const auto& h : data.histories) {
     if (h.steps.empty()) continue;
     IohmmEpisode ep;
@@ -123,7 +133,7 @@ IohmmData policy_data(const Dataset& data, int num_actions, int num_observations
   IohmmData d;
   d.spec.num_inputs = num_observations;
   d.spec.final_state = false;
-  d.spec.channels = {{"action", num_actions, Attach::current, false}};
+  d.spec.channels = {{kActionChannelName, num_actions, Attach::current, false}};
   for (const auto& h : data.histories) {
     if (h.source != Source::expert || h.steps.empty()) continue;
     IohmmEpisode ep;

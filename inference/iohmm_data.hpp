@@ -12,6 +12,7 @@
 //                          channel "reward" r_t (a symbol) from s_t, row a_t;  s_{L+1} kept.
 //   policy (iFSC):         x_t = o_t;  channel "action" a_t from n_t, one row;  n_{L+1} dropped.
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "runtime/history.hpp"
@@ -42,6 +43,9 @@ struct IohmmSpec {
 
   /// Throws std::invalid_argument on a non-positive count or an impossible attachment.
   void validate() const;
+  /// The index of the channel named `name` ("observation", "reward", "action"): what a kernel
+  /// reads instead of positions. std::invalid_argument naming the channels there are otherwise.
+  int channel(std::string_view name) const;
 };
 
 /// One episode: inputs[t] and outputs[c][t] for t = 0..L-1 (0-based here).
@@ -88,6 +92,10 @@ class RewardSymbolTable {
   double tolerance_ = 1e-9;
 };
 
+/// The channel names of world_model_data and policy_data.
+inline constexpr const char* kObservationChannelName = "observation";
+inline constexpr const char* kRewardChannelName = "reward";
+inline constexpr const char* kActionChannelName = "action";
 /// Channel indices of world_model_data.
 inline constexpr int kObservationChannel = 0;
 inline constexpr int kRewardChannel = 1;

@@ -36,12 +36,7 @@ int main(int argc, char** argv) {
     ppi::RunInfo info = ppi::describe_run(plan);
     info.spec_path = argv[1];
     const std::string dir = argc > 2 ? argv[2] : "sticky-run";
-    ppi::RunDirectory run(dir, info, /*force=*/true);
-    ppi::ExperimentObserver observer;
-    observer.on_update = [&](const ppi::UpdateRecord& row, const ppi::UpdateTrace& trace) { run.update(row, trace); };
-    observer.on_trial = [&](const ppi::TrialRecord& t) { run.trial(t); };
-    const ppi::ExperimentResult result = ppi::run_experiment(plan, {}, observer);
-    run.finish("complete", result.seconds);
+    const ppi::ExperimentResult result = ppi::run_to_directory(plan, dir, info, {}, /*force=*/true);
     std::cout << ppi::report::write_report({dir}, dir, {.latex = false, .plots = false}).table.markdown();
     std::size_t updates = 0;
     for (const auto& t : result.trials) updates += t.updates.size();

@@ -7,6 +7,7 @@
 
 #include "engine/prior_params.hpp"
 #include "inference/distributions.hpp"
+#include "inference/finite_draw.hpp"
 #include "inference/iohmm_data.hpp"
 
 namespace sticky {
@@ -28,14 +29,15 @@ class StickyChain : public ppi::PriorChain {
  public:
   StickyChain(ppi::IohmmData data, StickyOptions options, ppi::Rng& rng);
   void sweep(ppi::Rng& rng) override;
-  ppi::HdpParameters parameters() const override { return p_; }
+  ppi::HdpParameters parameters() const override { return rows_.parameters(options_.transitions * options_.states); }
   ppi::IterationStats stats() const override { return stats_; }
 
  private:
   ppi::IohmmData data_;
   StickyOptions options_;
   std::vector<std::vector<int>> s_;  ///< [episode][position]
-  ppi::HdpParameters p_;
+  ppi::FiniteDraw rows_;             ///< the current draw's rows
+  std::vector<double> emission_h_;   ///< [channel] H of the channel, found by its name
   ppi::IterationStats stats_;
 };
 
@@ -43,27 +45,19 @@ StickyChain::StickyChain(ppi::IohmmData data, StickyOptions options, ppi::Rng& r
     : data_(std::move(data)), options_(std::move(options)) {
   data_.validate();
   const ppi::IohmmSpec& spec = data_.spec;
-  const int K = options_.states, X = spec.num_inputs, C = static_cast<int>(spec.channels.size());
-  if (K < 1) throw std::invalid_argument("sticky_gibbs: states must be >= 1");
-  if (static_cast<int>(options_.emissions.size()) != C)
-    throw std::invalid_argument("sticky_gibbs: one emission concentration per channel expected");
+  const int K = options_.states;
+  rows_ = ppi::FiniteDraw::zeros(spec, K);  // std::invalid_argument for K < 1
+  for (const ppi::OutputChannel& ch : spec.channels) {
+    const auto h = options_.emissions.find(ch.name);
+    if (h == options_.emissions.end()) throw std::invalid_argument("sticky_gibbs: no emission concentration for channel '" + ch.name + "'");
+    emission_h_.push_back(h->second);
+  }
   // Random initial states.
   s_.resize(data_.episodes.size());
   for (std::size_t e = 0; e < data_.episodes.size(); ++e) {
     s_[e].resize(static_cast<std::size_t>(positions(spec, data_.episodes[e])));
     for (int& v : s_[e]) v = static_cast<int>(ppi::uniform01(rng) * K) % K;
   }
-  p_.K = K;
-  p_.alpha0 = options_.transitions * K;
-  p_.gamma = 1.0;  // unused by a finite prior; HdpParameters wants a positive value
-  p_.beta = Eigen::VectorXd::Constant(K + 1, 1.0 / K);
-  p_.beta[K] = 0;
-  p_.start = Eigen::VectorXd::Zero(K + 1);
-  p_.transitions.assign(static_cast<std::size_t>(X), RowMatrix::Zero(K, K + 1));
-  p_.emissions.resize(static_cast<std::size_t>(C));
-  for (int c = 0; c < C; ++c)
-    p_.emissions[static_cast<std::size_t>(c)].assign(static_cast<std::size_t>(spec.channels[static_cast<std::size_t>(c)].num_rows(X)),
-                                                     RowMatrix::Zero(K, spec.channels[static_cast<std::size_t>(c)].num_symbols));
 }
 
 void StickyChain::sweep(ppi::Rng& rng) {
@@ -71,7 +65,7 @@ void StickyChain::sweep(ppi::Rng& rng) {
   const ppi::IohmmData& data = data_;
   const int K = options_.states, X = spec.num_inputs, C = static_cast<int>(spec.channels.size());
   std::vector<std::vector<int>>& s = s_;
-  ppi::HdpParameters& p = p_;
+  ppi::FiniteDraw& p = rows_;
   // 1. Rows given the states: counts plus the prior, conjugate Dirichlet draws.
   std::vector<double> start_shape(static_cast<std::size_t>(K), 1.0);
   std::vector<std::vector<std::vector<double>>> trans(
@@ -81,7 +75,7 @@ void StickyChain::sweep(ppi::Rng& rng) {
   std::vector<std::vector<RowMatrix>> emit_counts(static_cast<std::size_t>(C));
   for (int c = 0; c < C; ++c)
     for (const RowMatrix& E : p.emissions[static_cast<std::size_t>(c)])
-      emit_counts[static_cast<std::size_t>(c)].push_back(RowMatrix::Constant(K, E.cols(), options_.emissions[static_cast<std::size_t>(c)]));
+      emit_counts[static_cast<std::size_t>(c)].push_back(RowMatrix::Constant(K, E.cols(), emission_h_[static_cast<std::size_t>(c)]));
   for (std::size_t e = 0; e < data.episodes.size(); ++e) {
     const ppi::IohmmEpisode& ep = data.episodes[e];
     if (s[e].empty()) continue;
@@ -100,13 +94,11 @@ void StickyChain::sweep(ppi::Rng& rng) {
     }
   }
   draw_dirichlet(start_shape, rng, p.start.data(), K);
-  p.start[K] = 0;
   for (int x = 0; x < X; ++x)
     for (int j = 0; j < K; ++j) {
       Eigen::VectorXd row(K);
       draw_dirichlet(trans[static_cast<std::size_t>(x)][static_cast<std::size_t>(j)], rng, row.data(), K);
-      p.transitions[static_cast<std::size_t>(x)].row(j).head(K) = row.transpose();
-      p.transitions[static_cast<std::size_t>(x)](j, K) = 0;
+      p.transitions[static_cast<std::size_t>(x)].row(j) = row.transpose();
     }
   for (int c = 0; c < C; ++c)
     for (std::size_t r = 0; r < p.emissions[static_cast<std::size_t>(c)].size(); ++r) {
@@ -137,8 +129,8 @@ void StickyChain::sweep(ppi::Rng& rng) {
         const RowMatrix& E = p.emissions[static_cast<std::size_t>(c)][static_cast<std::size_t>(ch.depends_on_input ? x : 0)];
         like = like.cwiseProduct(E.col(ep.outputs[static_cast<std::size_t>(c)][static_cast<std::size_t>(t)]));
       }
-      Eigen::VectorXd prior = q == 0 ? Eigen::VectorXd(p.start.head(K))
-                                     : Eigen::VectorXd((f.row(q - 1) * p.transitions[static_cast<std::size_t>(ep.inputs[static_cast<std::size_t>(q - 1)])].leftCols(K)).transpose());
+      Eigen::VectorXd prior = q == 0 ? Eigen::VectorXd(p.start)
+                                     : Eigen::VectorXd((f.row(q - 1) * p.transitions[static_cast<std::size_t>(ep.inputs[static_cast<std::size_t>(q - 1)])]).transpose());
       f.row(q) = prior.cwiseProduct(like).transpose();
       const double z = f.row(q).sum();
       if (!(z > 0)) throw std::runtime_error("sticky_gibbs: an episode has probability zero under the sampled rows");
@@ -160,8 +152,8 @@ void StickyChain::sweep(ppi::Rng& rng) {
   stats_.iteration += 1;
   stats_.num_states = K;
   stats_.log_likelihood = log_likelihood;
-  stats_.alpha0 = p.alpha0;
-  stats_.gamma = p.gamma;
+  stats_.alpha0 = options_.transitions * K;
+  stats_.gamma = 1.0;
 }
 
 }  // namespace
@@ -200,9 +192,8 @@ void register_sticky_dirichlet(ppi::Registry& registry) {
     o.states = static_cast<int>(prior.integer("states"));
     o.stickiness = prior.number("stickiness");
     o.transitions = prior.number("transitions");
-    o.emissions.resize(2);  // the world model's data channels
-    o.emissions[ppi::kObservationChannel] = ppi::to_dirichlet(prior.at("observations"));
-    o.emissions[ppi::kRewardChannel] = ppi::to_dirichlet(prior.at("rewards"));
+    o.emissions = {{ppi::kObservationChannelName, ppi::to_dirichlet(prior.at("observations"))},
+                   {ppi::kRewardChannelName, ppi::to_dirichlet(prior.at("rewards"))}};
     return std::make_unique<StickyGibbs>(o);
   };
   // The prior and its posterior kernel in one call: infer ipomdp, weighted_plan, weighted_policy

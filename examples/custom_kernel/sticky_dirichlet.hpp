@@ -10,7 +10,11 @@
 //   s_1 ~ Dir(1, ..., 1).
 // Its posterior kernel `sticky_gibbs` is a blocked Gibbs sampler: rows given the state sequences
 // (conjugate Dirichlet draws), then every episode's states given the rows by forward filtering,
-// backward sampling. Draws come in the HdpParameters layout with an empty remainder (β_K = 0).
+// backward sampling. It holds its rows as a ppi::FiniteDraw, which gives the layout every chain
+// reports.
+#include <map>
+#include <string>
+
 #include "engine/registry.hpp"
 #include "inference/prior_chain.hpp"
 
@@ -20,7 +24,7 @@ struct StickyOptions {
   int states = 4;
   double stickiness = 10;
   double transitions = 1;
-  std::vector<double> emissions;  ///< H per output channel (the data's channels)
+  std::map<std::string, double> emissions;  ///< H of each output channel, by the channel's name
 };
 
 /// The kernel: a ppi::PriorKernel, the interface every prior's posterior sampler implements. It

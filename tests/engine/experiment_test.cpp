@@ -3,13 +3,17 @@
 // where they happened, and a zero-probability observation under every sampled model is survived.
 #include <catch2/catch.hpp>
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <stdexcept>
 
 #include "engine/experiment.hpp"
+#include "engine/run_directory.hpp"
 #include "engine/registry.hpp"
 #include "inference/prior_chain.hpp"
 #include "lang/lower.hpp"
@@ -191,6 +195,26 @@ TEST_CASE("experiment: image-search runs end to end under a tiny protocol", "[ex
   REQUIRE(r.trials.size() == 1);
   CHECK(r.trials[0].updates.size() >= 1);
   for (const UpdateRecord& u : r.trials[0].updates) CHECK(finite_row(u));
+}
+
+TEST_CASE("experiment: run_to_directory writes the run a program linking ppi asks for", "[experiment]") {
+  const Registry& registry = default_registry();
+  Compiled c = compile("lib.ppl", registry, {"experiment.trials=2"}, "environment t = tiger;\ninfer ipomdp;\n");
+  const RunPlan plan = bind_run(c.graph, c.program, registry);
+  const fs::path dir = fs::temp_directory_path() / fmt::format("ppi-run-to-directory-{}", ::getpid());
+  fs::remove_all(dir);
+  const ExperimentResult r = run_to_directory(plan, dir, describe_run(plan));
+  REQUIRE(r.trials.size() == 2);
+  const auto json_of = [&](const char* f) { std::ifstream in(dir / f); return nlohmann::json::parse(in); };
+  CHECK(json_of("run.json")["status"] == "complete");
+  CHECK(json_of("summary.json")["trials"] == 2);
+  std::ifstream curves(dir / "curves.csv");
+  std::size_t lines = 0;
+  for (std::string line; std::getline(curves, line);) ++lines;
+  CHECK(lines == 1 + r.trials[0].updates.size() + r.trials[1].updates.size());  // a header, a row an update
+  CHECK_THROWS(run_to_directory(plan, dir, describe_run(plan)));                 // a run is there: not replaced
+  CHECK(json_of("run.json")["status"] == "complete");
+  fs::remove_all(dir);
 }
 
 TEST_CASE("experiment: the protocol counts interactions, updates and expert steps as specified", "[experiment]") {

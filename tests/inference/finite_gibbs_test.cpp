@@ -22,6 +22,7 @@
 
 #include "beam_test_support.hpp"
 #include "inference/distributions.hpp"
+#include "inference/finite_draw.hpp"
 #include "inference/finite_gibbs.hpp"
 #include "inference/tempering.hpp"
 
@@ -1041,4 +1042,36 @@ TEST_CASE("tempering settings are validated", "[finite_gibbs]") {
   sm.weak_limit->split_merge = 2;
   CHECK_THROWS_AS(TemperedGibbsChain(cfg.data, sm, {2, 0.5}, rng), std::invalid_argument);
   CHECK_THROWS_AS(TemperedGibbsChain(cfg.data, world_config().options, {2, 0.5}, rng), std::invalid_argument);
+}
+
+TEST_CASE("finite draw: zero rows shaped for the data, and the HDP layout with an empty remainder", "[finite_gibbs]") {
+  IohmmSpec spec;
+  spec.num_inputs = 2;
+  spec.channels = {{"observation", 3, Attach::next, true}, {"action", 2, Attach::current, false}};
+  CHECK(spec.channel("action") == 1);
+  CHECK(spec.channel("observation") == 0);
+  CHECK_THROWS_WITH(spec.channel("reward"), Catch::Contains("no channel 'reward'") && Catch::Contains("observation, action"));
+  CHECK_THROWS_AS(FiniteDraw::zeros(spec, 0), std::invalid_argument);
+  FiniteDraw d = FiniteDraw::zeros(spec, 2);
+  REQUIRE(d.states() == 2);
+  REQUIRE(d.transitions.size() == 2);
+  REQUIRE(d.emissions.size() == 2);
+  CHECK(d.emissions[0].size() == 2);  // one row block per input
+  CHECK(d.emissions[1].size() == 1);  // no input dependence
+  d.start << 0.25, 0.75;
+  for (RowMatrix& T : d.transitions) T << 0.5, 0.5, 0.1, 0.9;
+  for (RowMatrix& E : d.emissions[0]) E << 0.2, 0.3, 0.5, 1, 0, 0;
+  d.emissions[1][0] << 0.5, 0.5, 0.9, 0.1;
+  const HdpParameters p = d.parameters(3.0);
+  CHECK_NOTHROW(p.check(spec));
+  CHECK(p.K == 2);
+  CHECK(p.alpha0 == 3.0);
+  CHECK(p.beta[2] == 0.0);
+  CHECK(p.beta[0] == 0.5);
+  CHECK(p.start[2] == 0.0);
+  CHECK(p.transitions[1](1, 1) == 0.9);
+  CHECK(p.transitions[1](1, 2) == 0.0);
+  Eigen::VectorXd beta(2);
+  beta << 0.3, 0.7;
+  CHECK(d.parameters(1.0, 2.0, beta).beta.head(2) == beta);
 }
