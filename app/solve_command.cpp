@@ -56,7 +56,7 @@ std::shared_ptr<const Planner> solve_planner(const SolveOptions& o, const Regist
     throw UsageError(fmt::format("--planner: no planner '{}' (registered: {})", o.planner, names));
   }
   const auto make = [&](const std::string& name) {
-    return registry.require(EntryKind::planner, name).make_planner(planner_call(o, name, registry));
+    return registry.require(EntryKind::planner, name).planner().make(planner_call(o, name, registry));
   };
   std::shared_ptr<const Planner> planner = make(o.planner);
   const auto* bpi = dynamic_cast<const BpiPlanner*>(planner.get());

@@ -1,7 +1,7 @@
 #pragma once
 // The built-in program steps other than the prior samplers (those are PriorKernels: sample_world,
 // beam_policy, gibbs_finite), each a ppi::Kernel built from its KernelContext. The registry's
-// kernel entries (engine/registry_builtins.cpp) point their make_kernel at these factories.
+// kernel entries (engine/registry_builtins.cpp) point their kernel().make at these factories.
 //
 //   baum_welch       fit      M ← EM (Baum–Welch) with K = the finite prior's states (the paper's
 //                             EM baseline)

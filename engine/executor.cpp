@@ -23,17 +23,17 @@ using timing::seconds_since;
 std::unique_ptr<Kernel> build_kernel(const KernelContext& ctx) {
   const Entry* e = ctx.registry.find(EntryKind::kernel, ctx.step.kernel);
   if (!e) throw std::logic_error(fmt::format("kernel '{}' is not registered", ctx.step.kernel));
-  if (e->make_kernel) {
-    std::unique_ptr<Kernel> k = e->make_kernel(ctx);
+  if (e->kernel().make) {
+    std::unique_ptr<Kernel> k = e->kernel().make(ctx);
     if (!k) throw std::logic_error(fmt::format("kernel '{}': its factory returned nothing", e->name));
     return k;
   }
-  if (e->make_prior_kernel) {
+  if (e->kernel().make_prior) {
     const FactorRole target = ctx.step.updates == StepTarget::policy ? FactorRole::policy_prior : FactorRole::world_prior;
     const ResolvedCall* prior = ctx.factor(target);
     if (!prior)
       throw std::logic_error(fmt::format("kernel '{}' updates {} but the graph has no prior for it", e->name, notation(ctx.step.updates)));
-    return make_prior_step(e->make_prior_kernel(*prior), target);
+    return make_prior_step(e->kernel().make_prior(*prior), target);
   }
   throw std::logic_error(fmt::format("kernel '{}' is registered without an implementation (no factory)", e->name));
 }

@@ -25,7 +25,7 @@ using timing::seconds_since;
 Formula formula_of(const Value& v) { return v.type == Value::Type::formula ? *v.formula : Formula::constant(v.number()); }
 
 std::shared_ptr<const ActionRule> action_rule_of(const ResolvedCall& c, const Registry& registry) {
-  return registry.require(EntryKind::action_rule, c.entry).make_action_rule(c);
+  return registry.require(EntryKind::action_rule, c.entry).action_rule().make(c);
 }
 
 /// The outcome of one episode.
@@ -223,11 +223,11 @@ ExperimentFailure::ExperimentFailure(int trial, int update, std::uint64_t seed, 
 World make_world(const FactorGraph& graph, const Registry& registry, EpisodeEndRule episode_end) {
   const ResolvedCall& env = graph.environment.value;
   const Entry* e = registry.find(EntryKind::environment, env.entry);
-  if (!e || !e->make_environment) throw UsageError(fmt::format("environment '{}' cannot be built", env.entry));
+  if (!e || !e->environment().make) throw UsageError(fmt::format("environment '{}' cannot be built", env.entry));
   World w;
-  w.pomdp = e->make_environment(env);
+  w.pomdp = e->environment().make(env);
   w.pomdp.validate();
-  if (e->episode_end) w.episode_end = e->episode_end(env, w.pomdp, episode_end);
+  if (e->environment().episode_end) w.episode_end = e->environment().episode_end(env, w.pomdp, episode_end);
   else if (episode_end != EpisodeEndRule::cap) w.episode_end = EpisodeEnd::on_largest_reward(w.pomdp);
   w.description = format_call(env);
   return w;
@@ -235,7 +235,7 @@ World make_world(const FactorGraph& graph, const Registry& registry, EpisodeEndR
 
 PlanChain plan_chain_of(const FactorGraph& graph, const Registry& registry) {
   PlanChain planners;
-  for (const ResolvedCall& c : graph.planners) planners.push_back(registry.require(EntryKind::planner, c.entry).make_planner(c));
+  for (const ResolvedCall& c : graph.planners) planners.push_back(registry.require(EntryKind::planner, c.entry).planner().make(c));
   return planners;
 }
 

@@ -39,15 +39,15 @@ class PerturbedController : public Controller {
 
 Expert make_expert(const ResolvedCall& call, const Registry& registry, const Pomdp& world, std::uint64_t seed) {
   const Entry& entry = registry.require(EntryKind::expert, call.entry);
-  if (entry.no_demonstrations) return {format_call(call), {}};
-  Expert out = entry.make_expert(call, registry, world, seed);
+  if (entry.expert().no_demonstrations) return {format_call(call), {}};
+  Expert out = entry.expert().make(call, registry, world, seed);
   out.description = format_call(call);
   return out;
 }
 
 Expert optimal_expert(const ResolvedCall& call, const Registry& registry, const Pomdp& world, std::uint64_t seed) {
   const ResolvedCall& planner_call = call.call("planner");
-  std::shared_ptr<const Planner> planner = registry.require(EntryKind::planner, planner_call.entry).make_planner(planner_call);
+  std::shared_ptr<const Planner> planner = registry.require(EntryKind::planner, planner_call.entry).planner().make(planner_call);
   if (call.word("act") == "plan") {
     const auto* pbvi = dynamic_cast<const PbviPlanner*>(planner.get());
     if (!pbvi) throw std::logic_error("optimal(act = plan) reached a planner other than PBVI, which the checker refuses");

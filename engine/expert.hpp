@@ -24,11 +24,11 @@ struct Expert {
 };
 
 /// Builds the expert of a checked `expert` call for the world `world` (which must outlive the
-/// expert) through its entry's make_expert. `seed` seeds the expert's planner. Throws
+/// expert) through its entry's expert().make. `seed` seeds the expert's planner. Throws
 /// ppi::UsageError for an unreadable or unfitting policy file.
 Expert make_expert(const ResolvedCall& call, const Registry& registry, const Pomdp& world, std::uint64_t seed);
 
-// The built-in experts' factories (Entry::make_expert), registered by engine/registry_builtins.cpp.
+// The built-in experts' factories (an expert entry's expert().make), registered by engine/registry_builtins.cpp.
 
 /// `optimal`: the plan of the call's planner in the true problem, acted greedily or carried out.
 Expert optimal_expert(const ResolvedCall& call, const Registry& registry, const Pomdp& world, std::uint64_t seed);

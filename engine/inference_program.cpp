@@ -41,7 +41,7 @@ ProgramBuild build_inference_program(const FactorGraph& graph, const Registry& r
                           fmt::format("unknown inference approach '{}'", graph.inference.entry)});
     return out;
   }
-  const ApproachRules& rules = approach->approach;
+  const ApproachRules& rules = approach->approach();
   const ResolvedCall& s = graph.inference;
   const long long burnin = s.integer_or("burnin", 0), samples = s.integer_or("samples", 1), thin = s.integer_or("thin", 1);
   const long long total = burnin + samples * thin;

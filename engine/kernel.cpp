@@ -16,9 +16,9 @@ std::unique_ptr<PriorKernel> KernelContext::posterior_kernel(FactorRole prior) c
   if (!call) return nullptr;
   const RoleKernel k = resolve_role(registry, *call, "posterior");
   if (k.name.empty()) throw std::logic_error(fmt::format("{} '{}' has no posterior kernel", kind_name(call->kind), call->entry));
-  if (!k.kernel || !k.kernel->make_prior_kernel)
+  if (!k.kernel || !k.kernel->kernel().make_prior)
     throw std::logic_error(fmt::format("kernel '{}' of {} '{}' cannot sample a posterior", k.name, kind_name(call->kind), call->entry));
-  return k.kernel->make_prior_kernel(*call);
+  return k.kernel->kernel().make_prior(*call);
 }
 
 BpiOptions KernelContext::bpi() const {

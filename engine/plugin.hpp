@@ -20,12 +20,14 @@
 #include "engine/registry.hpp"
 
 /// Bumped whenever a type a plugin sees changes layout, or a function it may call changes:
-/// Registry, Entry (with its KernelPick), Param, Value, ResolvedCall, Argument; PriorKernel,
-/// PriorChain, IohmmData (IohmmSpec, OutputChannel, IohmmEpisode), HdpParameters, FiniteDraw,
-/// IterationStats, PseudoCounts, BeamState; Kernel, KernelContext, InferenceState, InferenceInputs; Planner,
-/// SolvedModel, PlannedPolicy; Expert; ActionRule, SampleAgent; the approach templates
-/// (ApproachRules); the helpers of engine/prior_params.hpp and engine/option_schema.hpp.
-#define PPI_PLUGIN_API_VERSION 5
+/// Registry, Entry and its parts (EnvironmentPart, ExpertPart, FactorPart with KernelPick,
+/// SchedulePart, PlannerPart, ActionRulePart, ApproachPart, KernelPart), Param, Value,
+/// ResolvedCall, Argument; PriorKernel, PriorChain, IohmmData (IohmmSpec, OutputChannel,
+/// IohmmEpisode), HdpParameters, FiniteDraw, IterationStats, PseudoCounts, BeamState; Kernel,
+/// KernelContext, InferenceState, InferenceInputs; Planner, SolvedModel, PlannedPolicy; Expert;
+/// ActionRule, SampleAgent; the approach templates (ApproachRules); the helpers of
+/// engine/prior_params.hpp and engine/option_schema.hpp.
+#define PPI_PLUGIN_API_VERSION 6
 
 #define PPI_PLUGIN(registry)                                                           \
   extern "C" __attribute__((visibility("default"))) int ppi_plugin_api_version() {   \

@@ -47,8 +47,8 @@ double to_dirichlet(const Value& v) {
 void register_prior_with_kernel(Registry& registry, EntryKind kind, Entry prior, Entry kernel, const std::string& role) {
   if (kind != EntryKind::world_prior && kind != EntryKind::policy_prior)
     throw std::invalid_argument("register_prior_with_kernel: a world-model or a policy prior");
-  prior.kernels[role] = kernel.name;
-  if (kernel.updates.empty()) kernel.updates = kind == EntryKind::world_prior ? "M" : "π_e";
+  prior.factor().kernels[role] = kernel.name;
+  if (kernel.kernel().updates.empty()) kernel.kernel().updates = kind == EntryKind::world_prior ? "M" : "π_e";
   if (kind == EntryKind::world_prior) registry.register_world_prior(std::move(prior));
   else registry.register_policy_prior(std::move(prior));
   registry.register_kernel(std::move(kernel));

@@ -482,11 +482,18 @@ const Param* Entry::param(std::string_view n) const {
   return nullptr;
 }
 
+bool Entry::provides(std::string_view role) const {
+  const FactorPart* f = std::get_if<FactorPart>(&part);
+  return f && f->kernels.find(std::string(role)) != f->kernels.end();
+}
+
 std::string Entry::kernel_for(std::string_view role, const ResolvedCall& call) const {
-  const auto it = kernels.find(std::string(role));
-  if (it == kernels.end()) return "";
-  const auto pick = kernel_picks.find(it->first);
-  if (pick == kernel_picks.end()) return it->second;
+  const FactorPart* f = std::get_if<FactorPart>(&part);
+  if (!f) return "";
+  const auto it = f->kernels.find(std::string(role));
+  if (it == f->kernels.end()) return "";
+  const auto pick = f->kernel_picks.find(it->first);
+  if (pick == f->kernel_picks.end()) return it->second;
   const auto chosen = pick->second.by_word.find(call.word(pick->second.param));
   return chosen == pick->second.by_word.end() ? it->second : chosen->second;
 }
@@ -624,7 +631,46 @@ const Entry& Registry::add(Entry entry) {
                                               kind_name(entry.kind), entry.name, p.name));
     check_default(entry, p);
   }
-  for (const auto& [role, pick] : entry.kernel_picks) {
+  // The part an entry of each kind carries; hyperpriors and settings carry none.
+  const auto part_fits = [&]() -> bool {
+    switch (entry.kind) {
+      case EntryKind::environment: return std::holds_alternative<EnvironmentPart>(entry.part);
+      case EntryKind::expert: return std::holds_alternative<ExpertPart>(entry.part);
+      case EntryKind::world_prior:
+      case EntryKind::policy_prior:
+      case EntryKind::coupling: return std::holds_alternative<FactorPart>(entry.part);
+      case EntryKind::schedule: return std::holds_alternative<SchedulePart>(entry.part);
+      case EntryKind::planner: return std::holds_alternative<PlannerPart>(entry.part);
+      case EntryKind::action_rule: return std::holds_alternative<ActionRulePart>(entry.part);
+      case EntryKind::approach: return std::holds_alternative<ApproachPart>(entry.part);
+      case EntryKind::kernel: return std::holds_alternative<KernelPart>(entry.part);
+      case EntryKind::hyperprior:
+      case EntryKind::settings: return std::holds_alternative<std::monostate>(entry.part);
+    }
+    return false;
+  };
+  // Kinds whose members may all keep their defaults get their part when it is missing.
+  if (std::holds_alternative<std::monostate>(entry.part)) {
+    if (entry.kind == EntryKind::world_prior || entry.kind == EntryKind::policy_prior || entry.kind == EntryKind::coupling)
+      entry.part = FactorPart{};
+    else if (entry.kind == EntryKind::approach)
+      entry.part = ApproachPart{};
+    else if (entry.kind == EntryKind::expert)
+      entry.part = ExpertPart{};
+  }
+  if (!std::holds_alternative<std::monostate>(entry.part) && !part_fits())
+    throw std::invalid_argument(fmt::format("cannot register {} '{}': it carries the members of another kind", kind_name(entry.kind), entry.name));
+  const Entry& ce = entry;  // reads: a missing part reads as empty
+  const auto lacks = [&](const char* what) {
+    return std::invalid_argument(fmt::format("cannot register {} '{}': it has no {}", kind_name(entry.kind), entry.name, what));
+  };
+  if (entry.kind == EntryKind::environment && !ce.environment().make) throw lacks("environment().make");
+  if (entry.kind == EntryKind::expert && !ce.expert().make && !ce.expert().no_demonstrations) throw lacks("expert().make");
+  if (entry.kind == EntryKind::planner && !ce.planner().make) throw lacks("planner().make");
+  if (entry.kind == EntryKind::action_rule && !ce.action_rule().make) throw lacks("action_rule().make");
+  if (entry.kind == EntryKind::schedule && !ce.schedule().value) throw lacks("schedule().value");
+  if (entry.kind == EntryKind::kernel && !ce.kernel().make && !ce.kernel().make_prior) throw lacks("kernel().make or kernel().make_prior");
+  for (const auto& [role, pick] : ce.factor().kernel_picks) {
     const Param* p = entry.param(pick.param);
     const auto bad = [&](const std::string& why) {
       return std::invalid_argument(fmt::format("cannot register {} '{}': the kernel of role '{}' {}", kind_name(entry.kind),
@@ -635,15 +681,6 @@ const Entry& Registry::add(Entry entry) {
     for (const std::string& w : p->choices)
       if (!pick.by_word.count(w)) throw bad(fmt::format("has no kernel for {} = {}", pick.param, w));
   }
-  const auto lacks = [&](const char* what) {
-    return std::invalid_argument(fmt::format("cannot register {} '{}': it has no {}", kind_name(entry.kind), entry.name, what));
-  };
-  if (entry.kind == EntryKind::environment && !entry.make_environment) throw lacks("make_environment");
-  if (entry.kind == EntryKind::expert && !entry.make_expert && !entry.no_demonstrations) throw lacks("make_expert");
-  if (entry.kind == EntryKind::planner && !entry.make_planner) throw lacks("make_planner");
-  if (entry.kind == EntryKind::action_rule && !entry.make_action_rule) throw lacks("make_action_rule");
-  if (entry.kind == EntryKind::schedule && !entry.schedule_value) throw lacks("schedule_value");
-  if (entry.kind == EntryKind::kernel && !entry.make_kernel && !entry.make_prior_kernel) throw lacks("make_kernel or make_prior_kernel");
   entry.origin = origin_;
   entries_.push_back(std::make_unique<Entry>(std::move(entry)));
   const Entry* e = entries_.back().get();
@@ -767,8 +804,8 @@ double scale_at(const Registry& registry, const Value& scale, long long sweep,
   if (v->is_number()) return v->number();
   if (v->type != Value::Type::call || !v->call) throw std::invalid_argument("scale_at: not a scale");
   const Entry* e = registry.find(EntryKind::schedule, v->call->entry);
-  if (!e || !e->schedule_value) throw std::invalid_argument(fmt::format("scale_at: '{}' is not a schedule", v->call->entry));
-  return e->schedule_value(*v->call, std::max<long long>(sweep, 1));
+  if (!e || !e->schedule().value) throw std::invalid_argument(fmt::format("scale_at: '{}' is not a schedule", v->call->entry));
+  return e->schedule().value(*v->call, std::max<long long>(sweep, 1));
 }
 
 }  // namespace ppi

@@ -22,7 +22,9 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <stdexcept>
 #include <string_view>
+#include <variant>
 #include <vector>
 
 #include "runtime/episode_end.hpp"
@@ -314,8 +316,78 @@ struct ApproachRules {
 };
 
 // ---- entries ----------------------------------------------------------------------------------
+// An entry is what every kind shares (name, doc, signature, cross-parameter checks) and the part
+// of its kind: the behaviour its factory returns and the facts the checker reads. Registry::add
+// refuses an entry whose part is of another kind or lacks what its kind runs.
 
-/// One registry entry. Only the members of its kind are used.
+/// Environments: the problem, and when its episodes end.
+struct EnvironmentPart {
+  /// Builds the problem (`path` values hold the resolved file).
+  std::function<Pomdp(const ResolvedCall&)> make;
+  /// When an episode ends before the step cap under a rule, for the problem `make` built (empty:
+  /// the problem's largest reward, unless the rule is cap).
+  std::function<EpisodeEnd(const ResolvedCall&, const Pomdp&, EpisodeEndRule)> episode_end;
+};
+
+/// Experts: the demonstrator.
+struct ExpertPart {
+  /// Gives no demonstrations (D_e is empty: `none`); such an expert needs no `make`.
+  bool no_demonstrations = false;
+  /// The demonstrator of a checked call in the true problem `world` (which outlives it), its
+  /// planner seeded with `seed`; `registry` builds the entries the call names (an inner expert, a
+  /// planner).
+  std::function<Expert(const ResolvedCall&, const Registry& registry, const Pomdp& world, std::uint64_t seed)> make;
+};
+
+/// World-model priors, policy priors and couplings (the factors of the graph): the kernels they
+/// provide for the roles the approaches' programs name.
+struct FactorPart {
+  /// role → kernel entry name ("posterior" → "sample_world"): the roles provided, each with its
+  /// kernel (the default one where a parameter picks it).
+  std::map<std::string, std::string> kernels;
+  /// A role whose kernel a word parameter of the call picks: ipomdp's `sampler` picks the
+  /// `posterior` kernel (weak_limit → sample_world, beam → beam_world).
+  struct KernelPick {
+    std::string param;                          ///< a word parameter of the entry
+    std::map<std::string, std::string> by_word;  ///< each of its choices → kernel entry name
+  };
+  std::map<std::string, KernelPick> kernel_picks;  ///< role → the pick (every role in `kernels`)
+  /// Policy priors: every policy equally likely (approach #1's assumption).
+  bool uniform = false;
+};
+
+/// Schedules: a_k at sweep k = 1, 2, ...
+struct SchedulePart {
+  std::function<double(const ResolvedCall&, long long sweep)> value;
+};
+
+/// Planners: the planner of a checked call, its options bound.
+struct PlannerPart {
+  std::function<std::shared_ptr<const Planner>(const ResolvedCall&)> make;
+};
+
+/// Action rules: the rule of a checked call.
+struct ActionRulePart {
+  std::function<std::shared_ptr<const ActionRule>(const ResolvedCall&)> make;
+};
+
+/// Approaches: what they need from the spec and the program they run.
+struct ApproachPart {
+  ApproachRules rules;
+};
+
+/// Kernels: what the step draws and from what (for the reference), and one of the two factories.
+struct KernelPart {
+  std::string updates;
+  std::string given;
+  /// Posterior kernels of priors: the sampler from the prior's checked call.
+  std::function<std::unique_ptr<PriorKernel>(const ResolvedCall& prior)> make_prior;
+  /// Every other step (weights, Gibbs and MH steps, fits): built for one program step.
+  std::function<std::unique_ptr<Kernel>(const KernelContext& context)> make;
+};
+
+/// One registry entry: the members every kind has, and the part of its kind (none for
+/// hyperpriors and the experiment's settings).
 struct Entry {
   EntryKind kind = EntryKind::environment;
   std::string name;
@@ -329,56 +401,51 @@ struct Entry {
   /// signature before this runs).
   std::function<std::vector<Problem>(const ResolvedCall&)> validate;
 
-  /// Priors and couplings: the roles the entry provides, role → kernel entry name ("posterior" →
-  /// "sample_world"); where a parameter picks the role's kernel, the kernel of its default.
-  std::map<std::string, std::string> kernels;
-  /// A role whose kernel a word parameter of the call picks: ipomdp's `sampler` picks the
-  /// `posterior` kernel (weak_limit → sample_world, beam → beam_world).
-  struct KernelPick {
-    std::string param;                          ///< a word parameter of the entry
-    std::map<std::string, std::string> by_word;  ///< each of its choices → kernel entry name
-  };
-  std::map<std::string, KernelPick> kernel_picks;  ///< role → the pick (every role in `kernels`)
-  /// Policy priors: every policy equally likely (approach #1's assumption).
-  bool uniform = false;
-  /// Experts: gives no demonstrations (D_e is empty: `none`).
-  bool no_demonstrations = false;
-  /// Experts (all but `no_demonstrations` ones): the demonstrator of a checked call in the true
-  /// problem `world` (which outlives it), its planner seeded with `seed`; `registry` builds the
-  /// entries the call names (an inner expert, a planner).
-  std::function<Expert(const ResolvedCall&, const Registry& registry, const Pomdp& world, std::uint64_t seed)> make_expert;
+  using Part = std::variant<std::monostate, EnvironmentPart, ExpertPart, FactorPart, SchedulePart, PlannerPart,
+                            ActionRulePart, ApproachPart, KernelPart>;
+  Part part;
 
-  /// Approaches.
-  ApproachRules approach;
-
-  /// Kernels: what the step draws and from what (for the reference), and, for posterior kernels
-  /// of priors, the factory of the sampler from the prior's checked call.
-  std::string updates;
-  std::string given;
-  std::function<std::unique_ptr<PriorKernel>(const ResolvedCall& prior)> make_prior_kernel;
-  /// Kernels of every other step (weights, Gibbs and MH steps, fits): built for one program step.
-  std::function<std::unique_ptr<Kernel>(const KernelContext& context)> make_kernel;
-
-  /// Environments: builds the problem (`path` values hold the resolved file).
-  std::function<Pomdp(const ResolvedCall&)> make_environment;
-  /// Environments: when an episode ends before the step cap under a rule, for the problem
-  /// make_environment built (empty: never; no function: the problem's largest reward, unless cap).
-  std::function<EpisodeEnd(const ResolvedCall&, const Pomdp&, EpisodeEndRule)> episode_end;
-  /// Planners: the planner of a checked call, its options bound.
-  std::function<std::shared_ptr<const Planner>(const ResolvedCall&)> make_planner;
-  /// Action rules: the rule of a checked call.
-  std::function<std::shared_ptr<const ActionRule>(const ResolvedCall&)> make_action_rule;
-  /// Schedules: a_k at sweep k = 1, 2, ...
-  std::function<double(const ResolvedCall&, long long sweep)> schedule_value;
+  /// The part of a kind, to fill in (made when the entry has none yet; std::logic_error when it
+  /// holds another kind's) or to read (an entry of another kind reads as an empty part).
+  EnvironmentPart& environment() { return fill<EnvironmentPart>(); }
+  const EnvironmentPart& environment() const { return read<EnvironmentPart>(); }
+  ExpertPart& expert() { return fill<ExpertPart>(); }
+  const ExpertPart& expert() const { return read<ExpertPart>(); }
+  FactorPart& factor() { return fill<FactorPart>(); }
+  const FactorPart& factor() const { return read<FactorPart>(); }
+  SchedulePart& schedule() { return fill<SchedulePart>(); }
+  const SchedulePart& schedule() const { return read<SchedulePart>(); }
+  PlannerPart& planner() { return fill<PlannerPart>(); }
+  const PlannerPart& planner() const { return read<PlannerPart>(); }
+  ActionRulePart& action_rule() { return fill<ActionRulePart>(); }
+  const ActionRulePart& action_rule() const { return read<ActionRulePart>(); }
+  ApproachRules& approach() { return fill<ApproachPart>().rules; }
+  const ApproachRules& approach() const { return read<ApproachPart>().rules; }
+  KernelPart& kernel() { return fill<KernelPart>(); }
+  const KernelPart& kernel() const { return read<KernelPart>(); }
 
   const Param* param(std::string_view name) const;
-  /// Whether the entry provides a kernel for `role`.
-  bool provides(std::string_view role) const { return kernels.find(std::string(role)) != kernels.end(); }
+  /// Whether the entry is a factor (prior, coupling) that provides a kernel for `role`.
+  bool provides(std::string_view role) const;
   /// The kernel entry name `call` (a call of this entry) runs for `role`: the parameter's pick or
-  /// `kernels[role]`; "" when the entry provides no such role.
+  /// `factor().kernels[role]`; "" when the entry provides no such role.
   std::string kernel_for(std::string_view role, const ResolvedCall& call) const;
   /// `pbvi(beliefs = 500, backups = 25, tolerance = 0)`: the call with every default.
   std::string signature() const;
+
+ private:
+  template <class P>
+  P& fill() {
+    if (std::holds_alternative<std::monostate>(part)) part = P{};
+    if (P* p = std::get_if<P>(&part)) return *p;
+    throw std::logic_error("registry entry '" + name + "' already holds the part of another kind");
+  }
+  template <class P>
+  const P& read() const {
+    if (const P* p = std::get_if<P>(&part)) return *p;
+    static const P none{};  // an entry of another kind reads as having nothing of this one
+    return none;
+  }
 };
 
 class Registry {

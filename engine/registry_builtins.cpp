@@ -161,8 +161,8 @@ void register_environments(Registry& r) {
       if (std::string why = domains::builtin_constraint_error(name, canonical(c)); !why.empty()) out.push_back({"", why});
       return out;
     };
-    e.make_environment = [name = info.name, canonical](const ResolvedCall& c) { return domains::make_builtin(name, canonical(c)); };
-    e.episode_end = [name = info.name](const ResolvedCall&, const Pomdp& pomdp, EpisodeEndRule rule) {
+    e.environment().make = [name = info.name, canonical](const ResolvedCall& c) { return domains::make_builtin(name, canonical(c)); };
+    e.environment().episode_end = [name = info.name](const ResolvedCall&, const Pomdp& pomdp, EpisodeEndRule rule) {
       return domains::builtin_episode_end(name, pomdp, rule);
     };
     e.example = info.params.empty() ? fmt::format("environment t = {};", e.name)
@@ -176,7 +176,7 @@ void register_environments(Registry& r) {
                           .require()},
                      "environment tiger = pomdp(\"tiger.95.POMDP\");");
   file.details = "The whole Cassandra format is read (docs/formats.md); errors carry file:line:col.";
-  file.make_environment = [](const ResolvedCall& c) {
+  file.environment().make = [](const ResolvedCall& c) {
     const Value& f = c.at("file");
     return read_cassandra_file(f.path.empty() ? f.text : f.path);
   };
@@ -202,18 +202,18 @@ void register_experts(Registry& r) {
       out.push_back({"act", fmt::format("act = plan carries out PBVI's plans; the planner here is {}", c.call("planner").entry)});
     return out;
   };
-  optimal.make_expert = optimal_expert;
+  optimal.expert().make = optimal_expert;
   r.register_expert(std::move(optimal));
   Entry policy_file = entry("policy_file", "a saved policy (alpha vectors, a controller or QMDP), as `ppi solve --out` writes it",
                             {Param::path("file", "the policy document (JSON), relative to the spec").require()},
                             "expert given = policy_file(\"expert_policy.json\");");
-  policy_file.make_expert = policy_file_expert;
+  policy_file.expert().make = policy_file_expert;
   r.register_expert(std::move(policy_file));
   Entry epsilon_greedy = entry("epsilon_greedy", "another expert that takes a uniformly random action with probability epsilon",
                                {Param::entry("expert", {EntryKind::expert}, "the expert whose actions are perturbed").require(),
                                 Param::real("epsilon", "probability of a uniformly random action (any action)").range(0, 1).defaults_to(0.1)},
                                "expert noisy = epsilon_greedy(optimal(tiger), epsilon = 0.1);");
-  epsilon_greedy.make_expert = perturbed_expert;
+  epsilon_greedy.expert().make = perturbed_expert;
   r.register_expert(std::move(epsilon_greedy));
   Entry noisy = entry("noisy", "another expert whose action is replaced by a different, random one with a probability",
                       {Param::entry("expert", {EntryKind::expert}, "the expert whose actions are perturbed").require(),
@@ -221,11 +221,11 @@ void register_experts(Registry& r) {
                            .range(0, 1)
                            .defaults_to(0.1)},
                       "expert shaky = noisy(optimal(tiger), probability = 0.2);");
-  noisy.make_expert = perturbed_expert;
+  noisy.expert().make = perturbed_expert;
   r.register_expert(std::move(noisy));
   Entry none = entry("none", "no demonstrations: the agent learns from its own histories only (D_e is empty)", {},
                      "expert nobody = none;\ninfer ipomdp;");
-  none.no_demonstrations = true;
+  none.expert().no_demonstrations = true;
   r.register_expert(std::move(none));
 }
 
@@ -247,8 +247,8 @@ void register_priors(Registry& r) {
       "ipomdp", "the infinite POMDP: an HDP-IOHMM over world models with unboundedly many states (Doshi-Velez 2009)",
       ipomdp_schema().params(),
       "world M ~ ipomdp(alpha ~ gamma(1, 1), gamma ~ gamma(1, 1), observations ~ dirichlet(0.1), rewards ~ dirichlet(0.1));");
-  ipomdp.kernels = {{"posterior", "sample_world"}};
-  ipomdp.kernel_picks = {{"posterior", {"sampler", {{"weak_limit", "sample_world"}, {"beam", "beam_world"}}}}};
+  ipomdp.factor().kernels = {{"posterior", "sample_world"}};
+  ipomdp.factor().kernel_picks = {{"posterior", {"sampler", {{"weak_limit", "sample_world"}, {"beam", "beam_world"}}}}};
   ipomdp.validate = [](const ResolvedCall& c) {  // the sampler's moves must fit together (IpomdpOptions::validate)
     std::vector<Problem> out;
     const IpomdpOptions o = ipomdp_options_of(c);
@@ -273,7 +273,7 @@ void register_priors(Registry& r) {
                         dirichlet_param("observations", "symmetric Dirichlet of the observation rows", 1.0),
                         dirichlet_param("rewards", "symmetric Dirichlet of the reward-symbol rows", 0.1)},
                        "world F ~ finite(states = 2);\ninfer em;");
-  finite.kernels = {{"posterior", "gibbs_finite"}, {"em", "baum_welch"}};
+  finite.factor().kernels = {{"posterior", "gibbs_finite"}, {"em", "baum_welch"}};
   r.register_world_prior(std::move(finite));
 
   const BeamSamplerOptions p = ifsc_default_options();
@@ -299,7 +299,7 @@ void register_priors(Registry& r) {
            .range(0, kMaxDenseStates)
            .defaults_to(t.max_added)},
       "policy pi ~ ifsc(alpha ~ gamma(1, 1), gamma ~ gamma(1, 1), actions ~ dirichlet(0.1));");
-  ifsc.kernels = {{"posterior", "beam_policy"}};
+  ifsc.factor().kernels = {{"posterior", "beam_policy"}};
   r.register_policy_prior(std::move(ifsc));
 
   Entry finite_fsc = entry("finite_fsc", "a controller with a fixed number of nodes and Dirichlet rows",
@@ -307,12 +307,12 @@ void register_priors(Registry& r) {
                             dirichlet_param("transitions", "symmetric Dirichlet of the node-transition rows", 1.0),
                             dirichlet_param("actions", "symmetric Dirichlet of each node's action distribution", p.channel_prior(0))},
                            "policy pi ~ finite_fsc(nodes = 10);");
-  finite_fsc.kernels = {{"posterior", "gibbs_finite"}};
+  finite_fsc.factor().kernels = {{"posterior", "gibbs_finite"}};
   r.register_policy_prior(std::move(finite_fsc));
 
   Entry uniform = entry("uniform", "every policy equally likely: the graphical model of Fig. 1(a), approach #1", {},
                         "policy pi ~ uniform;\ninfer weighted_plan;");
-  uniform.uniform = true;
+  uniform.factor().uniform = true;
   r.register_policy_prior(std::move(uniform));
 }
 
@@ -321,25 +321,25 @@ void register_priors(Registry& r) {
 void register_couplings(Registry& r) {
   Entry delta = entry("delta_plan", "f_M(π) = δ(π = plan(M)): the expert plays the plan of the true model (Eqs. 3, 6)", {},
                       "policy pi ~ uniform;\ncouple f(pi | M) = delta_plan();\ninfer weighted_plan;");
-  delta.kernels = {{"weight_plan", "importance_plan"}};
+  delta.factor().kernels = {{"weight_plan", "importance_plan"}};
   r.register_coupling(std::move(delta));
 
   Entry exp_value = entry("exp_value", "f_M(π) ∝ exp{a·V(π | M)}: experts prefer policies of high value (Eq. 8; a = 1/τ, 1 as in the paper)",
                           {scale_param("a: 1 reproduces the paper's exp{V}; larger values sharpen the preference")},
                           "policy pi ~ ifsc();\ncouple f(pi | M) = exp_value(scale = 1);\ninfer weighted_policy;");
-  exp_value.kernels = {{"weight_policy", "weight_value"}, {"policy_step", "gibbs_policy"}, {"world_step", "mh_world"}};
+  exp_value.factor().kernels = {{"weight_policy", "weight_value"}, {"policy_step", "gibbs_policy"}, {"world_step", "mh_world"}};
   r.register_coupling(std::move(exp_value));
 
   Entry smoothed = entry("smoothed", "f_M(π) ∝ exp{−a·(V(π | M) − V(plan(M) | M))²}: a smoothed δ(plan(M)) (paper §3, approach #3, with the sign that makes it a smoothed delta)",
                          {scale_param("a: the temperature; as a grows f_M approaches δ(plan(M))")},
                          "schedule a = linear(from = 0.1, to = 10, sweeps = 500);\npolicy pi ~ ifsc();\ncouple f(pi | M) = smoothed(scale = a);");
-  smoothed.kernels = {{"policy_step", "gibbs_policy"}, {"world_step", "mh_world"}};
+  smoothed.factor().kernels = {{"policy_step", "gibbs_policy"}, {"world_step", "mh_world"}};
   r.register_coupling(std::move(smoothed));
 
   Entry counts = entry("counts", "f_M(π) as Dirichlet counts of plan(M) scaled by a, conjugate to the policy prior (Eq. 9; the counts are one BPI iteration from π in M)",
                        {scale_param("a: the weight of the counts of plan(M); as a grows f_M approaches δ(plan(M))")},
                        "schedule a = geometric(from = 0.1, to = 10, sweeps = 500);\npolicy pi ~ ifsc();\ncouple f(pi | M) = counts(scale = a);");
-  counts.kernels = {{"policy_step", "gibbs_policy"}, {"world_step", "mh_world"}};
+  counts.factor().kernels = {{"policy_step", "gibbs_policy"}, {"world_step", "mh_world"}};
   r.register_coupling(std::move(counts));
 }
 
@@ -350,14 +350,14 @@ Param sweeps_param() {
 void register_schedules(Registry& r) {
   Entry constant = entry("constant", "a_k = value at every sweep",
                          {Param::real("value", "the scale").at_least(0).defaults_to(1.0)}, "schedule a = constant(value = 1);");
-  constant.schedule_value = [](const ResolvedCall& c, long long) { return c.number("value"); };
+  constant.schedule().value = [](const ResolvedCall& c, long long) { return c.number("value"); };
   r.register_schedule(std::move(constant));
 
   Entry linear = entry("linear", "a_k from `from` to `to` in equal steps over `sweeps` sweeps, then held",
                        {Param::real("from", "a_1").at_least(0).defaults_to(0.1), Param::real("to", "a_k for k ≥ sweeps").at_least(0).defaults_to(10.0),
                         sweeps_param()},
                        "schedule a = linear(from = 0.1, to = 10, sweeps = 500);");
-  linear.schedule_value = [](const ResolvedCall& c, long long k) {
+  linear.schedule().value = [](const ResolvedCall& c, long long k) {
     const double from = c.number("from"), to = c.number("to");
     const long long n = c.integer("sweeps");
     if (k >= n) return to;
@@ -369,7 +369,7 @@ void register_schedules(Registry& r) {
                           {Param::real("from", "a_1").above(0).defaults_to(0.1), Param::real("to", "a_k for k ≥ sweeps").above(0).defaults_to(10.0),
                            sweeps_param()},
                           "schedule a = geometric(from = 0.1, to = 10, sweeps = 500);");
-  geometric.schedule_value = [](const ResolvedCall& c, long long k) {
+  geometric.schedule().value = [](const ResolvedCall& c, long long k) {
     const double from = c.number("from"), to = c.number("to");
     const long long n = c.integer("sweeps");
     if (k >= n) return to;
@@ -381,7 +381,7 @@ void register_schedules(Registry& r) {
                             {Param::real("from", "a_1").above(0).defaults_to(0.1),
                              Param::real("rate", "growth per sweep (negative: decay)").range(-100, 100).defaults_to(0.01), sweeps_param()},
                             "schedule a = exponential(from = 0.1, rate = 0.01, sweeps = 500);");
-  exponential.schedule_value = [](const ResolvedCall& c, long long k) {
+  exponential.schedule().value = [](const ResolvedCall& c, long long k) {
     return c.number("from") * std::exp(c.number("rate") * static_cast<double>(std::min(k, c.integer("sweeps")) - 1));
   };
   exponential.validate = [](const ResolvedCall& c) {
@@ -437,7 +437,7 @@ const OptionSchema<QmdpOptions>& qmdp_schema() {
 void register_planners(Registry& r) {
   Entry pbvi = entry("pbvi", "point-based value iteration over a fixed belief set (Pineau, Gordon & Thrun 2003)", pbvi_schema().params(),
                      "plan pbvi(beliefs = 500, backups = 25);");
-  pbvi.make_planner = [](const ResolvedCall& c) { return std::make_shared<const PbviPlanner>(pbvi_schema().decode(c)); };
+  pbvi.planner().make = [](const ResolvedCall& c) { return std::make_shared<const PbviPlanner>(pbvi_schema().decode(c)); };
   r.register_planner(std::move(pbvi));
 
   Entry bpi = entry("bpi",
@@ -445,12 +445,12 @@ void register_planners(Registry& r) {
                     "starts from the policy graph of the vectors before it (else one blind node), as an expert's planner "
                     "from the policy graph of pbvi() with its defaults",
                     bpi_schema().params(), "plan bpi(iterations = 1);");
-  bpi.make_planner = [](const ResolvedCall& c) { return std::make_shared<const BpiPlanner>(bpi_schema().decode(c)); };
+  bpi.planner().make = [](const ResolvedCall& c) { return std::make_shared<const BpiPlanner>(bpi_schema().decode(c)); };
   r.register_planner(std::move(bpi));
 
   Entry qmdp = entry("qmdp", "the QMDP approximation: Q of the underlying MDP, maximised under the belief", qmdp_schema().params(),
                      "plan qmdp();");
-  qmdp.make_planner = [](const ResolvedCall& c) { return std::make_shared<const QmdpPlanner>(qmdp_schema().decode(c)); };
+  qmdp.planner().make = [](const ResolvedCall& c) { return std::make_shared<const QmdpPlanner>(qmdp_schema().decode(c)); };
   r.register_planner(std::move(qmdp));
 }
 
@@ -462,16 +462,16 @@ void register_action_rules(Registry& r) {
                                       "draw a new sample at every step (the literal reading), or once per episode and follow it")
                               .defaults_to(Value::of_word("step"))},
                          "experiment { act = weighted_sample(per = episode); }");
-  weighted.make_action_rule = [](const ResolvedCall& c) { return std::make_shared<const WeightedSample>(c.word("per") == "episode"); };
+  weighted.action_rule().make = [](const ResolvedCall& c) { return std::make_shared<const WeightedSample>(c.word("per") == "episode"); };
   r.register_action_rule(std::move(weighted));
   Entry greedy = entry("greedy_mean", "the action with the best weighted mean score Σ_i w_i Q_i(b_i, a) (the test episodes' default)", {},
                        "experiment { test_act = greedy_mean; }");
-  greedy.make_action_rule = [](const ResolvedCall&) { return std::make_shared<const GreedyMean>(); };
+  greedy.action_rule().make = [](const ResolvedCall&) { return std::make_shared<const GreedyMean>(); };
   r.register_action_rule(std::move(greedy));
   Entry epsilon = entry("epsilon_greedy", "greedy_mean, or a uniformly random action with probability epsilon",
                         {Param::real("epsilon", "probability of a uniformly random action").range(0, 1).defaults_to(0.1)},
                         "experiment { act = epsilon_greedy(epsilon = 0.1); }");
-  epsilon.make_action_rule = [](const ResolvedCall& c) { return std::make_shared<const EpsilonGreedy>(c.number("epsilon")); };
+  epsilon.action_rule().make = [](const ResolvedCall& c) { return std::make_shared<const EpsilonGreedy>(c.number("epsilon")); };
   r.register_action_rule(std::move(epsilon));
   static const OptionSchema<ForwardSearchOptions> search_schema = [] {
     OptionSchema<ForwardSearchOptions> s{ForwardSearchOptions{}};
@@ -482,7 +482,7 @@ void register_action_rules(Registry& r) {
   Entry search = entry("forward_search", "stochastic forward search over the weighted models (Doshi-Velez 2009)", search_schema.params(),
                        "experiment { act = forward_search(depth = 2, branching = 3); }");
   search.details = "Costs about (|A|·K)^D belief updates per model and step: use it on small problems.";
-  search.make_action_rule = [](const ResolvedCall& c) { return std::make_shared<const ForwardSearch>(search_schema.decode(c)); };
+  search.action_rule().make = [](const ResolvedCall& c) { return std::make_shared<const ForwardSearch>(search_schema.decode(c)); };
   r.register_action_rule(std::move(search));
 }
 
@@ -493,67 +493,67 @@ void register_kernels(Registry& r) {
                            "sample the world model from its posterior p(M | D): blocked Gibbs on the weak-limit truncation "
                            "of the HDP (ipomdp(sampler = weak_limit), the default; parallel tempering with replicas > 1)");
   sample_world.example = "infer ipomdp;";
-  sample_world.updates = "M";
-  sample_world.given = "D_a, D_e^{o,r} (expert actions as inputs)";
-  sample_world.make_prior_kernel = make_sample_world;
+  sample_world.kernel().updates = "M";
+  sample_world.kernel().given = "D_a, D_e^{o,r} (expert actions as inputs)";
+  sample_world.kernel().make_prior = make_sample_world;
   r.register_kernel(std::move(sample_world));
 
   Entry beam_world = entry("beam_world",
                            "sample the world model from its posterior p(M | D) with the iPOMDP beam sampler "
                            "(Doshi-Velez 2009; ipomdp(sampler = beam))");
   beam_world.example = "world M ~ ipomdp(sampler = beam);\ninfer ipomdp;";
-  beam_world.updates = "M";
-  beam_world.given = "D_a, D_e^{o,r} (expert actions as inputs)";
-  beam_world.make_prior_kernel = make_beam_world;
+  beam_world.kernel().updates = "M";
+  beam_world.kernel().given = "D_a, D_e^{o,r} (expert actions as inputs)";
+  beam_world.kernel().make_prior = make_beam_world;
   r.register_kernel(std::move(beam_world));
 
   Entry beam_policy = entry("beam_policy", "beam-sample the expert's controller from p(π | D_e^a) (the iFSC beam sampler, paper §3.1)");
   beam_policy.example = "infer weighted_policy;";
-  beam_policy.updates = "π_e";
-  beam_policy.given = "D_e^a (observations as inputs)";
-  beam_policy.make_prior_kernel = make_beam_policy;
+  beam_policy.kernel().updates = "π_e";
+  beam_policy.kernel().given = "D_e^a (observations as inputs)";
+  beam_policy.kernel().make_prior = make_beam_policy;
   r.register_kernel(std::move(beam_policy));
 
   Entry gibbs_finite = entry("gibbs_finite", "Gibbs-sample a fixed-size Dirichlet IO-HMM: FFBS of the states, then conjugate rows");
   gibbs_finite.example = "world F ~ finite(states = 2);\ninfer ipomdp;";
-  gibbs_finite.updates = "M or π_e";
-  gibbs_finite.given = "its sequences";
-  gibbs_finite.make_prior_kernel = make_gibbs_finite;
+  gibbs_finite.kernel().updates = "M or π_e";
+  gibbs_finite.kernel().given = "its sequences";
+  gibbs_finite.kernel().make_prior = make_gibbs_finite;
   r.register_kernel(std::move(gibbs_finite));
 
   Entry baum_welch = entry("baum_welch", "fit a finite world model by EM (Baum–Welch) with random restarts (paper §4)");
   baum_welch.example = "world F ~ finite(states = 2);\ninfer em;";
-  baum_welch.updates = "M";
-  baum_welch.given = "D_a, D_e^{o,r}";
-  baum_welch.make_kernel = make_baum_welch;
+  baum_welch.kernel().updates = "M";
+  baum_welch.kernel().given = "D_a, D_e^{o,r}";
+  baum_welch.kernel().make = make_baum_welch;
   r.register_kernel(std::move(baum_welch));
 
   Entry importance_plan = entry("importance_plan", "weight each model by p(D_e^a | plan(M)), ε-soft greedy on its own belief track (Eq. 6)");
   importance_plan.example = "infer weighted_plan;";
-  importance_plan.updates = "w(M)";
-  importance_plan.given = "D_e^a, plan(M)";
-  importance_plan.make_kernel = make_importance_plan;
+  importance_plan.kernel().updates = "w(M)";
+  importance_plan.kernel().given = "D_e^a, plan(M)";
+  importance_plan.kernel().make = make_importance_plan;
   r.register_kernel(std::move(importance_plan));
 
   Entry weight_value = entry("weight_value", "weight each model by Σ_j exp{a·V(π_j | M)} over the policy samples (Eq. 8)");
   weight_value.example = "infer weighted_policy;";
-  weight_value.updates = "w(M)";
-  weight_value.given = "π_1..π_J, V(π_j | M)";
-  weight_value.make_kernel = make_weight_value;
+  weight_value.kernel().updates = "w(M)";
+  weight_value.kernel().given = "π_1..π_J, V(π_j | M)";
+  weight_value.kernel().make = make_weight_value;
   r.register_kernel(std::move(weight_value));
 
   Entry gibbs_policy = entry("gibbs_policy", "Gibbs step for π | M: the policy posterior with a_k-scaled counts of one BPI iteration from π in M (Eq. 9)");
   gibbs_policy.example = "infer joint;";
-  gibbs_policy.updates = "π_e";
-  gibbs_policy.given = "D_e^a, f_M(π_e; a_k)";
-  gibbs_policy.make_kernel = make_gibbs_policy;
+  gibbs_policy.kernel().updates = "π_e";
+  gibbs_policy.kernel().given = "D_e^a, f_M(π_e; a_k)";
+  gibbs_policy.kernel().make = make_gibbs_policy;
   r.register_kernel(std::move(gibbs_policy));
 
   Entry mh_world = entry("mh_world", "MH step for M | π: propose from the pool of p(M | D) samples, accept by f_M'(π)/f_M(π) at a_k (Eq. 10)");
   mh_world.example = "infer joint;";
-  mh_world.updates = "M";
-  mh_world.given = "D, f_M(π_e; a_k)";
-  mh_world.make_kernel = make_mh_world;
+  mh_world.kernel().updates = "M";
+  mh_world.kernel().given = "D, f_M(π_e; a_k)";
+  mh_world.kernel().make = make_mh_world;
   r.register_kernel(std::move(mh_world));
 }
 
@@ -580,9 +580,9 @@ StepTemplate step(KernelSource source, std::string role, StepTarget updates, std
 void register_approaches(Registry& r) {
   Entry ipomdp = entry("ipomdp", "the iPOMDP baseline: world models from p(M | D); expert actions carry no information",
                        sampling_settings(), "infer ipomdp { burnin = 500; samples = 50; thin = 10; }");
-  ipomdp.approach.paper = "the iPOMDP baseline (Doshi-Velez 2009)";
-  ipomdp.approach.phases = {{"sweeps", PhaseRepeat::sweeps, {step(KernelSource::world_prior, "posterior", StepTarget::world, kWorldData)}}};
-  ipomdp.approach.records = "M every `thin` sweeps after the burn-in, equal weights";
+  ipomdp.approach().paper = "the iPOMDP baseline (Doshi-Velez 2009)";
+  ipomdp.approach().phases = {{"sweeps", PhaseRepeat::sweeps, {step(KernelSource::world_prior, "posterior", StepTarget::world, kWorldData)}}};
+  ipomdp.approach().records = "M every `thin` sweeps after the burn-in, equal weights";
   r.register_approach(std::move(ipomdp));
 
   std::vector<Param> wp = sampling_settings();
@@ -590,33 +590,33 @@ void register_approaches(Registry& r) {
   Entry weighted_plan = entry("weighted_plan",
                               "approach #1: models from p(M | D), weighted by p(D_e^a | plan(M)) (uniform policy prior, Eq. 6)",
                               wp, "infer weighted_plan { burnin = 500; samples = 50; thin = 10; }");
-  weighted_plan.approach.paper = "approach #1 (uniform policy prior, Bayesian RL with expert data)";
-  weighted_plan.approach.policy = PolicyUse::uniform;
-  weighted_plan.approach.default_policy = "uniform";
-  weighted_plan.approach.default_coupling = [](const Registry& r, const ResolvedCall&) {
+  weighted_plan.approach().paper = "approach #1 (uniform policy prior, Bayesian RL with expert data)";
+  weighted_plan.approach().policy = PolicyUse::uniform;
+  weighted_plan.approach().default_policy = "uniform";
+  weighted_plan.approach().default_coupling = [](const Registry& r, const ResolvedCall&) {
     return std::optional<ResolvedCall>(complete_call(r, EntryKind::coupling, "delta_plan"));
   };
-  weighted_plan.approach.phases = {
+  weighted_plan.approach().phases = {
       {"sweeps", PhaseRepeat::sweeps, {step(KernelSource::world_prior, "posterior", StepTarget::world, kWorldData)}},
       {"weights", PhaseRepeat::per_sample, {step(KernelSource::coupling, "weight_plan", StepTarget::weights, {StepInput::expert_actions, StepInput::plans})}}};
-  weighted_plan.approach.records = "M every `thin` sweeps after the burn-in, weighted by p(D_e^a | plan(M))";
+  weighted_plan.approach().records = "M every `thin` sweeps after the burn-in, weighted by p(D_e^a | plan(M))";
   r.register_approach(std::move(weighted_plan));
 
   Entry weighted_policy = entry("weighted_policy",
                                 "approach #2: models from p(M | D) and policies from p(π | D_e^a), each model weighted by Σ_j exp{a·V(π_j | M)} (Eq. 8)",
                                 sampling_settings(), "infer weighted_policy { burnin = 500; samples = 50; thin = 10; }");
-  weighted_policy.approach.paper = "approach #2 (policy priors with model-based inference)";
-  weighted_policy.approach.policy = PolicyUse::sampled;
-  weighted_policy.approach.default_policy = "ifsc";
-  weighted_policy.approach.default_coupling = [](const Registry& r, const ResolvedCall&) {
+  weighted_policy.approach().paper = "approach #2 (policy priors with model-based inference)";
+  weighted_policy.approach().policy = PolicyUse::sampled;
+  weighted_policy.approach().default_policy = "ifsc";
+  weighted_policy.approach().default_coupling = [](const Registry& r, const ResolvedCall&) {
     return std::optional<ResolvedCall>(complete_call(r, EntryKind::coupling, "exp_value"));
   };
-  weighted_policy.approach.phases = {
+  weighted_policy.approach().phases = {
       {"sweeps",
        PhaseRepeat::sweeps,
        {step(KernelSource::world_prior, "posterior", StepTarget::world, kWorldData), step(KernelSource::policy_prior, "posterior", StepTarget::policy, {StepInput::expert_actions})}},
       {"weights", PhaseRepeat::per_sample, {step(KernelSource::coupling, "weight_policy", StepTarget::weights, {StepInput::policy_samples, StepInput::coupling})}}};
-  weighted_policy.approach.records = "M every `thin` sweeps after the burn-in, weighted by Σ_j f_M(π_j)";
+  weighted_policy.approach().records = "M every `thin` sweeps after the burn-in, weighted by Σ_j f_M(π_j)";
   r.register_approach(std::move(weighted_policy));
 
   std::vector<Param> js = sampling_settings();
@@ -630,32 +630,32 @@ void register_approaches(Registry& r) {
   Entry joint = entry("joint",
                       "approach #3: alternate a Gibbs step for π | M and an MH step for M | π, tempered by a schedule (Eqs. 9–10)",
                       js, "infer joint { burnin = 500; samples = 50; thin = 10; }");
-  joint.approach.paper = "approach #3 (joint model-policy inference)";
-  joint.approach.policy = PolicyUse::sampled;
-  joint.approach.default_policy = "ifsc";
-  joint.approach.default_coupling = [](const Registry& r, const ResolvedCall& settings) {
+  joint.approach().paper = "approach #3 (joint model-policy inference)";
+  joint.approach().policy = PolicyUse::sampled;
+  joint.approach().default_policy = "ifsc";
+  joint.approach().default_coupling = [](const Registry& r, const ResolvedCall& settings) {
     // The tempering schedule: geometric from 0.1 to 10 over the burn-in, then constant.
     const Value schedule = Value::of_call(complete_call(r, EntryKind::schedule, "geometric",
                                                         {{"sweeps", Value::of_integer(std::max<long long>(1, settings.integer("burnin")))}}));
     return std::optional<ResolvedCall>(complete_call(r, EntryKind::coupling, "counts", {{"scale", schedule}}));
   };
-  joint.approach.phases = {
+  joint.approach().phases = {
       {"pool", PhaseRepeat::pool, {step(KernelSource::world_prior, "posterior", StepTarget::world, kWorldData)}},
       {"sweeps",
        PhaseRepeat::sweeps,
        {step(KernelSource::coupling, "policy_step", StepTarget::policy, {StepInput::expert_actions, StepInput::coupling}),
         step(KernelSource::coupling, "world_step", StepTarget::world, {StepInput::agent_data, StepInput::expert_observations, StepInput::coupling})}}};
-  joint.approach.requires_roles = {{KernelSource::policy_prior, "posterior"}};
-  joint.approach.records = "(M, π_e) every `thin` sweeps after the burn-in";
+  joint.approach().requires_roles = {{KernelSource::policy_prior, "posterior"}};
+  joint.approach().records = "(M, π_e) every `thin` sweeps after the burn-in";
   r.register_approach(std::move(joint));
 
   Entry em = entry("em", "the EM baseline: a finite world model fit by Baum–Welch, retrained from random starts at every update",
                    em_schema().params(),
                    "world F ~ finite(states = 2);\ninfer em { iterations = 100; restarts = 5; }");
-  em.approach.paper = "the EM baseline (Baum–Welch, paper §4)";
-  em.approach.default_world = "finite";  // `infer em;` alone fits the paper's EM baseline
-  em.approach.phases = {{"fit", PhaseRepeat::fit, {step(KernelSource::world_prior, "em", StepTarget::world, kWorldData)}}};
-  em.approach.records = "the fitted M";
+  em.approach().paper = "the EM baseline (Baum–Welch, paper §4)";
+  em.approach().default_world = "finite";  // `infer em;` alone fits the paper's EM baseline
+  em.approach().phases = {{"fit", PhaseRepeat::fit, {step(KernelSource::world_prior, "em", StepTarget::world, kWorldData)}}};
+  em.approach().records = "the fitted M";
   r.register_approach(std::move(em));
 }
 

@@ -92,8 +92,8 @@ std::string phase_name(const PhaseTemplate& p) {
 /// A role's kernel as the reference prints it: `kernel`, or, where a parameter picks it, each
 /// kernel with the word that picks it ("beam_world (sampler = beam), sample_world (sampler = weak_limit)").
 std::string role_kernel_text(const Entry& e, const std::string& role, const std::string& kernel, std::string_view quote) {
-  const auto pick = e.kernel_picks.find(role);
-  if (pick == e.kernel_picks.end()) return fmt::format("{0}{1}{0}", quote, kernel);
+  const auto pick = e.factor().kernel_picks.find(role);
+  if (pick == e.factor().kernel_picks.end()) return fmt::format("{0}{1}{0}", quote, kernel);
   std::string out;
   for (const auto& [word, k] : pick->second.by_word)
     out += fmt::format("{0}{1}{2}{1} ({3} = {4})", out.empty() ? "" : ", ", quote, k, pick->second.param, word);
@@ -127,10 +127,10 @@ std::string registry_text(const Registry& registry, const std::vector<std::strin
         const std::string d = default_text(p);
         out += fmt::format("      {}: {}{}: {}\n", p.name, p.type_text(), p.required ? std::string(", required") : fmt::format(", default {}", d), p.doc);
       }
-      for (const auto& [role, kernel] : e->kernels) out += fmt::format("      kernel for {}: {}\n", role, role_kernel_text(*e, role, kernel, ""));
-      if (!e->updates.empty()) out += fmt::format("      updates {} given {}\n", e->updates, e->given);
+      for (const auto& [role, kernel] : e->factor().kernels) out += fmt::format("      kernel for {}: {}\n", role, role_kernel_text(*e, role, kernel, ""));
+      if (!e->kernel().updates.empty()) out += fmt::format("      updates {} given {}\n", e->kernel().updates, e->kernel().given);
       if (kind == EntryKind::approach)
-        for (const PhaseTemplate& ph : e->approach.phases)
+        for (const PhaseTemplate& ph : e->approach().phases)
           for (const StepTemplate& s : ph.steps) out += fmt::format("      {}: {}\n", phase_name(ph), step_text(s));
     }
   }
@@ -162,22 +162,22 @@ std::string registry_markdown(const Registry& registry) {
                              p.required ? "required" : (p.default_value ? fmt::format("`{}`", md_escape(d)) : md_escape(d)), md_escape(p.doc));
         }
       }
-      if (!e->kernels.empty()) {
+      if (!e->factor().kernels.empty()) {
         out += "\nKernels:";
         bool first = true;
-        for (const auto& [role, kernel] : e->kernels) {
+        for (const auto& [role, kernel] : e->factor().kernels) {
           out += fmt::format("{} {} → {}", first ? "" : ",", role, role_kernel_text(*e, role, kernel, "`"));
           first = false;
         }
         out += ".\n";
       }
-      if (e->uniform) out += "\nThe uniform policy prior (approach #1's assumption).\n";
-      if (!e->updates.empty()) out += fmt::format("\nUpdates {} given {}.\n", e->updates, e->given);
+      if (e->factor().uniform) out += "\nThe uniform policy prior (approach #1's assumption).\n";
+      if (!e->kernel().updates.empty()) out += fmt::format("\nUpdates {} given {}.\n", e->kernel().updates, e->kernel().given);
       if (kind == EntryKind::approach) {
-        out += fmt::format("\n{}; policy prior: {}. Program:\n\n", e->approach.paper, policy_use_id(e->approach.policy));
-        for (const PhaseTemplate& ph : e->approach.phases)
+        out += fmt::format("\n{}; policy prior: {}. Program:\n\n", e->approach().paper, policy_use_id(e->approach().policy));
+        for (const PhaseTemplate& ph : e->approach().phases)
           for (const StepTemplate& s : ph.steps) out += fmt::format("* {}: {}\n", phase_name(ph), md_escape(step_text(s)));
-        if (!e->approach.records.empty()) out += fmt::format("\nRecords {}.\n", md_escape(e->approach.records));
+        if (!e->approach().records.empty()) out += fmt::format("\nRecords {}.\n", md_escape(e->approach().records));
       }
       if (!e->example.empty()) out += fmt::format("\n```ppl\n{}\n```\n", e->example);
     }
@@ -210,13 +210,13 @@ nlohmann::json registry_json(const Registry& registry, const std::vector<std::st
                           {"signature", e->signature()}, {"origin", e->origin}, {"params", params}};
       if (!e->details.empty()) j["details"] = e->details;
       if (!e->example.empty()) j["example"] = e->example;
-      if (!e->kernels.empty()) j["kernels"] = e->kernels;
-      for (const auto& [role, pick] : e->kernel_picks) j["kernel_picks"][role] = {{"param", pick.param}, {"by_word", pick.by_word}};
-      if (e->uniform) j["uniform"] = true;
-      if (!e->updates.empty()) j["updates"] = e->updates, j["given"] = e->given;
+      if (!e->factor().kernels.empty()) j["kernels"] = e->factor().kernels;
+      for (const auto& [role, pick] : e->factor().kernel_picks) j["kernel_picks"][role] = {{"param", pick.param}, {"by_word", pick.by_word}};
+      if (e->factor().uniform) j["uniform"] = true;
+      if (!e->kernel().updates.empty()) j["updates"] = e->kernel().updates, j["given"] = e->kernel().given;
       if (kind == EntryKind::approach) {
         nlohmann::json phases = nlohmann::json::array();
-        for (const PhaseTemplate& ph : e->approach.phases) {
+        for (const PhaseTemplate& ph : e->approach().phases) {
           nlohmann::json steps = nlohmann::json::array();
           for (const StepTemplate& s : ph.steps) {
             nlohmann::json given = nlohmann::json::array();
@@ -225,10 +225,10 @@ nlohmann::json registry_json(const Registry& registry, const std::vector<std::st
           }
           phases.push_back({{"name", ph.name}, {"repeat", repeat_id(ph.repeat)}, {"steps", steps}});
         }
-        j["approach"] = {{"paper", e->approach.paper},
-                         {"policy", policy_use_id(e->approach.policy)},
+        j["approach"] = {{"paper", e->approach().paper},
+                         {"policy", policy_use_id(e->approach().policy)},
                          {"phases", phases},
-                         {"records", e->approach.records}};
+                         {"records", e->approach().records}};
       }
       list.push_back(j);
     }

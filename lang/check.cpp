@@ -796,8 +796,8 @@ void Checker::finish() {
     if (!have_infer_) out_.infer = {std::string(kDefaultApproach), complete_call(registry_, EntryKind::approach, std::string(kDefaultApproach)), {}, true};
     if (!have_world_) {  // the approach's own default (em: a finite model), else the iPOMDP
       const Entry* a = registry_.find(EntryKind::approach, out_.infer.value.entry);
-      const std::string entry = a && !a->approach.default_world.empty() && registry_.find(EntryKind::world_prior, a->approach.default_world)
-                                    ? a->approach.default_world
+      const std::string entry = a && !a->approach().default_world.empty() && registry_.find(EntryKind::world_prior, a->approach().default_world)
+                                    ? a->approach().default_world
                                     : std::string(kDefaultWorldEntry);
       out_.world = {std::string(kDefaultWorldName), complete_call(registry_, EntryKind::world_prior, entry), {}, true};
     }
@@ -820,7 +820,7 @@ void Checker::finish() {
 
   const Entry* approach = registry_.find(EntryKind::approach, out_.infer.value.entry);
   if (!approach) return;
-  const ApproachRules& rules = approach->approach;
+  const ApproachRules& rules = approach->approach();
   const std::string& an = approach->name;
   if (rules.policy != PolicyUse::none) {
     if (!out_.policy && !rules.default_policy.empty() && registry_.find(EntryKind::policy_prior, rules.default_policy))
@@ -843,7 +843,7 @@ void Checker::finish() {
 
   // A policy prior needs expert data.
   const Entry* expert = registry_.find(EntryKind::expert, out_.expert.value.entry);
-  if (out_.policy && expert && expert->no_demonstrations && rules.policy != PolicyUse::none) {
+  if (out_.policy && expert && expert->expert().no_demonstrations && rules.policy != PolicyUse::none) {
     report(err::policy_without_expert_data(policy_declared_ ? policy_at_ : expert_at_, out_.policy->name, out_.expert.name,
                                            policy_declared_ ? expert_at_ : Span{}, out_.policy->defaulted, an));
   }
@@ -892,10 +892,10 @@ void Checker::finish() {
   }
   if (rules.policy == PolicyUse::uniform && out_.policy) {
     const Entry* p = registry_.find(EntryKind::policy_prior, out_.policy->value.entry);
-    if (p && !p->uniform) {
+    if (p && !p->factor().uniform) {
       std::vector<std::string> alternatives;
       for (const Entry* e : registry_.entries(EntryKind::approach))
-        if (e->approach.policy == PolicyUse::sampled) alternatives.push_back(e->name);
+        if (e->approach().policy == PolicyUse::sampled) alternatives.push_back(e->name);
       report(err::approach_needs_uniform_policy(policy_at_, an, p->name, alternatives, infer_at_));
     }
   }

@@ -28,7 +28,7 @@ std::optional<Value> scale_of(const ResolvedCall& coupling, const Registry& regi
 FactorGraph lower(const CheckedSpec& spec, const Registry& registry) {
   FactorGraph g;
   const Entry* expert = registry.find(EntryKind::expert, spec.expert.value.entry);
-  const bool expert_data = !(expert && expert->no_demonstrations);
+  const bool expert_data = !(expert && expert->expert().no_demonstrations);
   const bool policy = spec.policy.has_value();
 
   g.variables.push_back({std::string(kVarWorld), "M", VariableRole::latent, "the world model (a POMDP)"});

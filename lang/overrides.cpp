@@ -138,8 +138,8 @@ void apply_overrides(CheckedSpec& spec, const Registry& registry, const std::vec
   for (const auto& [call, key] : changed) validate_settings(*call, registry, key);
   // The default coupling depends on the approach's settings (its schedule spans the burn-in).
   const Entry* approach = registry.find(EntryKind::approach, s.infer.value.entry);
-  if (s.coupling && s.coupling->defaulted && approach && approach->approach.default_coupling)
-    if (auto c = approach->approach.default_coupling(registry, s.infer.value)) s.coupling->value = std::move(*c);
+  if (s.coupling && s.coupling->defaulted && approach && approach->approach().default_coupling)
+    if (auto c = approach->approach().default_coupling(registry, s.infer.value)) s.coupling->value = std::move(*c);
   spec = std::move(s);
 }
 

@@ -186,8 +186,8 @@ void register_sticky_dirichlet(ppi::Registry& registry) {
   kernel.name = "sticky_gibbs";
   kernel.doc = "blocked Gibbs for sticky_dirichlet: conjugate rows given the states, then FFBS of the states";
   kernel.example = "world M ~ sticky_dirichlet(states = 3);\ninfer ipomdp;";
-  kernel.given = "D_a, D_e^{o,r} (expert actions as inputs)";
-  kernel.make_prior_kernel = [](const ppi::ResolvedCall& prior) -> std::unique_ptr<ppi::PriorKernel> {
+  kernel.kernel().given = "D_a, D_e^{o,r} (expert actions as inputs)";
+  kernel.kernel().make_prior = [](const ppi::ResolvedCall& prior) -> std::unique_ptr<ppi::PriorKernel> {
     StickyOptions o;
     o.states = static_cast<int>(prior.integer("states"));
     o.stickiness = prior.number("stickiness");

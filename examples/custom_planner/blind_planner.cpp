@@ -91,7 +91,7 @@ void register_blind_planner(ppi::Registry& registry) {
   e.doc = "the blind policies' values: one vector per action, the value of repeating it forever (a lower bound on V*)";
   e.example = "plan blind();";
   e.params = {ppi::Param::real("tolerance", "value iteration stops once no entry changes by more").above(0).defaults_to(1e-9)};
-  e.make_planner = [](const ppi::ResolvedCall& c) { return std::make_shared<const BlindPlanner>(c.number("tolerance")); };
+  e.planner().make = [](const ppi::ResolvedCall& c) { return std::make_shared<const BlindPlanner>(c.number("tolerance")); };
   registry.register_planner(std::move(e));
 
   ppi::Entry x;
@@ -99,7 +99,7 @@ void register_blind_planner(ppi::Registry& registry) {
   x.doc = "an expert who does not look: repeats one action (by default the best blind policy's at b0)";
   x.example = "expert demo = repeat(action = 0);";
   x.params = {ppi::Param::integer("action", "the action repeated (-1: the one of the best blind policy at b0)").at_least(-1).defaults_to(-1)};
-  x.make_expert = [](const ppi::ResolvedCall& c, const ppi::Registry&, const ppi::Pomdp& world, std::uint64_t) {
+  x.expert().make = [](const ppi::ResolvedCall& c, const ppi::Registry&, const ppi::Pomdp& world, std::uint64_t) {
     int action = static_cast<int>(c.integer("action"));
     if (action >= world.num_actions())
       throw ppi::UsageError("repeat: action " + std::to_string(action) + " is out of range (the problem has " +

@@ -196,8 +196,8 @@ TEST_CASE("compiled in: a program linking ppi registers the custom kernel and sa
   CHECK(step.kernel == "sticky_gibbs");
   const ppi::Entry* kernel = registry.find(ppi::EntryKind::kernel, step.kernel);
   REQUIRE(kernel);
-  REQUIRE(kernel->make_prior_kernel);
-  const auto sampler = kernel->make_prior_kernel(c.checked->world.value);
+  REQUIRE(kernel->kernel().make_prior);
+  const auto sampler = kernel->kernel().make_prior(c.checked->world.value);
   // A two-state world that stays put: the sticky prior's draws keep a heavy diagonal.
   ppi::IohmmData data;
   data.spec.num_inputs = 1;

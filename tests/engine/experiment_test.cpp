@@ -144,13 +144,13 @@ Registry registry_with_test_priors() {
     prior.name = fail ? "failing_world" : "blind_world";
     prior.doc = "test prior";
     prior.example = "world M ~ blind_world();";
-    prior.kernels = {{"posterior", fail ? "failing_kernel" : "blind_kernel"}};
+    prior.factor().kernels = {{"posterior", fail ? "failing_kernel" : "blind_kernel"}};
     r.register_world_prior(prior);
     Entry k;
     k.name = fail ? "failing_kernel" : "blind_kernel";
     k.doc = "test kernel";
     k.example = "infer ipomdp;";
-    k.make_prior_kernel = [fail](const ResolvedCall&) { return std::make_unique<BlindKernel>(fail); };
+    k.kernel().make_prior = [fail](const ResolvedCall&) { return std::make_unique<BlindKernel>(fail); };
     r.register_kernel(k);
   }
   return r;

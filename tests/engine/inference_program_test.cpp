@@ -102,7 +102,7 @@ TEST_CASE("program: a user prior with a user kernel is found by name, like a bui
   ppi::Entry prior;
   prior.name = "sticky";
   prior.doc = "a test prior";
-  prior.kernels = {{"posterior", "sticky_beam"}};
+  prior.factor().kernels = {{"posterior", "sticky_beam"}};
   registry.register_world_prior(prior);
   const std::string spec = "world M ~ sticky(); infer ipomdp;";
   SECTION("without the kernel: a diagnostic names it") {
@@ -117,9 +117,9 @@ TEST_CASE("program: a user prior with a user kernel is found by name, like a bui
     ppi::Entry k;
     k.name = "sticky_beam";
     k.doc = "beam-sample a sticky HDP-HMM";
-    k.updates = "M";
-    k.given = "D";
-    k.make_prior_kernel = [](const ppi::ResolvedCall&) -> std::unique_ptr<ppi::PriorKernel> { return nullptr; };
+    k.kernel().updates = "M";
+    k.kernel().given = "D";
+    k.kernel().make_prior = [](const ppi::ResolvedCall&) -> std::unique_ptr<ppi::PriorKernel> { return nullptr; };
     registry.register_kernel(k);
     const auto r = compile(spec, registry);
     INFO(render(r.sources, r.diagnostics));

@@ -98,7 +98,7 @@ TEST_CASE("option schema: the pbvi entry's defaults are PbviOptions' and its pla
   CHECK(plain.number("prune") == defaults.prune);
   const ResolvedCall set = complete_call(r, EntryKind::planner, "pbvi",
                                          {{"beliefs", Value::of_integer(77)}, {"init", Value::of_word("blind")}, {"prune", Value::of_real(0)}});
-  const auto planner = std::dynamic_pointer_cast<const PbviPlanner>(r.require(EntryKind::planner, "pbvi").make_planner(set));
+  const auto planner = std::dynamic_pointer_cast<const PbviPlanner>(r.require(EntryKind::planner, "pbvi").planner().make(set));
   REQUIRE(planner);
   CHECK(planner->options().beliefs == 77);
   CHECK(planner->options().backups == defaults.backups);

@@ -21,7 +21,7 @@ Entry toy(const std::string& name) {
 
 Entry toy_kernel(const std::string& name) {
   Entry k = toy(name);
-  k.make_prior_kernel = [](const ResolvedCall&) -> std::unique_ptr<PriorKernel> { return nullptr; };
+  k.kernel().make_prior = [](const ResolvedCall&) -> std::unique_ptr<PriorKernel> { return nullptr; };
   return k;
 }
 
@@ -54,13 +54,13 @@ TEST_CASE("prior params: a prior and its kernel register in one call, the role p
   const Entry* kernel = r.find(EntryKind::kernel, "toy_world_gibbs");
   REQUIRE(prior);
   REQUIRE(kernel);
-  CHECK(prior->kernels.at("posterior") == "toy_world_gibbs");
-  CHECK(kernel->updates == "M");
+  CHECK(prior->factor().kernels.at("posterior") == "toy_world_gibbs");
+  CHECK(kernel->kernel().updates == "M");
   register_prior_with_kernel(r, EntryKind::policy_prior, toy("toy_policy"), toy_kernel("toy_policy_gibbs"), "posterior");
-  CHECK(r.find(EntryKind::kernel, "toy_policy_gibbs")->updates == "π_e");
+  CHECK(r.find(EntryKind::kernel, "toy_policy_gibbs")->kernel().updates == "π_e");
   // Another role (the EM baseline asks a world prior for `em`).
   register_prior_with_kernel(r, EntryKind::world_prior, toy("toy_fit"), toy_kernel("toy_fit_em"), "em");
-  CHECK(r.find(EntryKind::world_prior, "toy_fit")->kernels.at("em") == "toy_fit_em");
+  CHECK(r.find(EntryKind::world_prior, "toy_fit")->factor().kernels.at("em") == "toy_fit_em");
   // A name taken is the registry's error; an environment is not a prior.
   CHECK_THROWS_AS(register_prior_with_kernel(r, EntryKind::world_prior, toy("toy_world"), toy_kernel("other")), std::invalid_argument);
   CHECK_THROWS_AS(register_prior_with_kernel(r, EntryKind::environment, toy("x"), toy_kernel("y")), std::invalid_argument);

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <utility>
 #include <unistd.h>
 
 #include "inference/ipomdp_posterior.hpp"
@@ -76,10 +77,10 @@ TEST_CASE("registry: environments are the built-in problems' own schema, plus po
     }
   }
   CHECK(envs.back()->name == "pomdp");
-  const Pomdp tiger = r.find(EntryKind::environment, "tiger")->make_environment(complete_call(r, EntryKind::environment, "tiger"));
+  const Pomdp tiger = r.find(EntryKind::environment, "tiger")->environment().make(complete_call(r, EntryKind::environment, "tiger"));
   CHECK(tiger.num_states() == 2);
   const Pomdp rs = r.find(EntryKind::environment, "rocksample")
-                       ->make_environment(complete_call(r, EntryKind::environment, "rocksample",
+                       ->environment().make(complete_call(r, EntryKind::environment, "rocksample",
                                                         {{"n", Value::of_integer(3)}, {"k", Value::of_integer(2)}}));
   CHECK(rs.num_states() == 3 * 3 * 4 + 1);
 }
@@ -90,15 +91,15 @@ TEST_CASE("registry: defaults are the algorithms' own option defaults", "[regist
   const auto pbvi = complete_call(r, EntryKind::planner, "pbvi");
   CHECK(pbvi.integer("beliefs") == d.beliefs);
   CHECK(pbvi.integer("backups") == d.backups);
-  const auto s = r.find(EntryKind::planner, "pbvi")->make_planner(pbvi);
+  const auto s = r.find(EntryKind::planner, "pbvi")->planner().make(pbvi);
   CHECK(s->name() == "pbvi");
   CHECK(dynamic_cast<const PbviPlanner&>(*s).options().beliefs == d.beliefs);
-  const auto b = r.find(EntryKind::planner, "bpi")->make_planner(
+  const auto b = r.find(EntryKind::planner, "bpi")->planner().make(
       complete_call(r, EntryKind::planner, "bpi", {{"iterations", Value::of_integer(1)}}));
   CHECK(b->name() == "bpi");
   CHECK(dynamic_cast<const BpiPlanner&>(*b).options().iterations == 1);
   CHECK(dynamic_cast<const BpiPlanner&>(*b).options().max_nodes == default_bpi_options().max_nodes);
-  CHECK(r.find(EntryKind::planner, "qmdp")->make_planner(complete_call(r, EntryKind::planner, "qmdp"))->name() == "qmdp");
+  CHECK(r.find(EntryKind::planner, "qmdp")->planner().make(complete_call(r, EntryKind::planner, "qmdp"))->name() == "qmdp");
   const auto world = complete_call(r, EntryKind::world_prior, "ipomdp");
   const BeamSamplerOptions w = ipomdp_default_options();
   CHECK(world.call("gamma").number("shape") == w.gamma.shape);
@@ -141,23 +142,31 @@ TEST_CASE("registry: registration rules", "[registry]") {
   e.doc = "a test entry";
   e.params = {Param::integer("n", "a count").range(1, 10).defaults_to(3)};
   Entry lacking = e;
-  CHECK_THROWS_WITH(r.register_planner(lacking), Catch::Contains("it has no make_planner"));
-  CHECK_THROWS_WITH(r.register_schedule(lacking), Catch::Contains("it has no schedule_value"));
-  CHECK_THROWS_WITH(r.register_environment(lacking), Catch::Contains("it has no make_environment"));
-  CHECK_THROWS_WITH(r.register_expert(lacking), Catch::Contains("it has no make_expert"));
-  CHECK_THROWS_WITH(r.register_action_rule(lacking), Catch::Contains("it has no make_action_rule"));
-  CHECK_THROWS_WITH(r.register_kernel(lacking), Catch::Contains("it has no make_kernel or make_prior_kernel"));
-  e.make_planner = [](const ResolvedCall&) { return std::make_shared<const QmdpPlanner>(QmdpOptions{}); };
-  e.schedule_value = [](const ResolvedCall&, long long) { return 1.0; };
-  e.make_kernel = [](const KernelContext&) -> std::unique_ptr<Kernel> { return nullptr; };
-  r.register_planner(e);
+  CHECK_THROWS_WITH(r.register_planner(lacking), Catch::Contains("it has no planner().make"));
+  CHECK_THROWS_WITH(r.register_schedule(lacking), Catch::Contains("it has no schedule().value"));
+  CHECK_THROWS_WITH(r.register_environment(lacking), Catch::Contains("it has no environment().make"));
+  CHECK_THROWS_WITH(r.register_expert(lacking), Catch::Contains("it has no expert().make"));
+  CHECK_THROWS_WITH(r.register_action_rule(lacking), Catch::Contains("it has no action_rule().make"));
+  CHECK_THROWS_WITH(r.register_kernel(lacking), Catch::Contains("it has no kernel().make or kernel().make_prior"));
+  Entry planner = e, schedule = e, kernel = e;
+  planner.planner().make = [](const ResolvedCall&) { return std::make_shared<const QmdpPlanner>(QmdpOptions{}); };
+  schedule.schedule().value = [](const ResolvedCall&, long long) { return 1.0; };
+  kernel.kernel().make = [](const KernelContext&) -> std::unique_ptr<Kernel> { return nullptr; };
+  r.register_planner(planner);
   CHECK(r.find(EntryKind::planner, "thing"));
   CHECK_FALSE(r.find(EntryKind::world_prior, "thing"));
-  CHECK_THROWS_WITH(r.register_planner(e), Catch::Contains("the name is taken"));
-  r.register_world_prior(e);  // the same name in another kind is fine
+  CHECK_THROWS_WITH(r.register_planner(planner), Catch::Contains("the name is taken"));
+  r.register_world_prior(e);  // the same name in another kind is fine; a prior's members may all be defaults
   CHECK(r.find_any("thing").size() == 2);
+  // An entry is of one kind: the part of another kind is refused, and it cannot hold two.
+  Entry other = planner;
+  other.name = "other_kind";
+  CHECK_THROWS_WITH(r.register_schedule(other), Catch::Contains("carries the members of another kind"));
+  CHECK_THROWS_WITH(r.register_hyperprior(other), Catch::Contains("carries the members of another kind"));
+  CHECK_THROWS_AS(other.schedule(), std::logic_error);
+  CHECK_FALSE(std::as_const(other).schedule().value);  // read as another kind: empty
 
-  Entry bad = e;
+  Entry bad = kernel;
   bad.name = "bad-name";
   CHECK_THROWS_WITH(r.register_kernel(bad), Catch::Contains("not a .ppl name"));
   bad.name = "repeated";
@@ -171,8 +180,8 @@ TEST_CASE("registry: registration rules", "[registry]") {
   CHECK_THROWS_WITH(r.register_kernel(bad), Catch::Contains("not one of its choices"));
 
   r.set_origin("libmine.so");
-  e.name = "other";
-  CHECK(r.register_schedule(e).origin == "libmine.so");
+  schedule.name = "other";
+  CHECK(r.register_schedule(schedule).origin == "libmine.so");
 
   CHECK_THROWS_AS(complete_call(r, EntryKind::planner, "nothing"), std::invalid_argument);
   CHECK_THROWS_AS(complete_call(r, EntryKind::planner, "thing", {{"m", Value::of_integer(1)}}), std::invalid_argument);
@@ -204,11 +213,11 @@ TEST_CASE("registry: values print as .ppl, formulas with minimal parentheses", "
 
 TEST_CASE("registry: the beam-sampler kernels of ipomdp and ifsc draw posterior samples", "[registry]") {
   const Registry& r = default_registry();
-  const Entry* k = r.find(EntryKind::kernel, r.find(EntryKind::world_prior, "ipomdp")->kernels.at("posterior"));
+  const Entry* k = r.find(EntryKind::kernel, r.find(EntryKind::world_prior, "ipomdp")->factor().kernels.at("posterior"));
   REQUIRE(k);
-  REQUIRE(k->make_prior_kernel);
+  REQUIRE(k->kernel().make_prior);
   const auto prior = complete_call(r, EntryKind::world_prior, "ipomdp", {{"alpha", Value::of_real(1.0)}});
-  const auto kernel = k->make_prior_kernel(prior);
+  const auto kernel = k->kernel().make_prior(prior);
   IohmmData data;
   data.spec.num_inputs = 2;
   data.spec.channels = {{"observation", 2, Attach::next, true}, {"reward", 2, Attach::current, true}};
@@ -250,7 +259,7 @@ TEST_CASE("registry: ipomdp's sampler picks its posterior kernel, and the pick d
   const auto call = complete_call(r, EntryKind::world_prior, "ipomdp",
                                   {{"sampler", Value::of_word("beam")}, {"alpha", Value::of_real(1.0)}, {"gamma", Value::of_real(2.0)}});
   Rng a = make_rng(11), b = make_rng(11);
-  const RunResult picked = rk.kernel->make_prior_kernel(call)->sample_posterior(data, schedule, a, {});
+  const RunResult picked = rk.kernel->kernel().make_prior(call)->sample_posterior(data, schedule, a, {});
   const RunResult direct = world_kernel(ipomdp_schema().decode(call))->sample_posterior(data, schedule, b, {});
   REQUIRE(picked.samples.size() == direct.samples.size());
   for (std::size_t i = 0; i < picked.samples.size(); ++i) {
@@ -266,17 +275,17 @@ TEST_CASE("registry: a kernel pick must name a word parameter and cover its choi
   e.doc = "a test prior";
   e.params = {Param::word("how", {"a", "b"}, "which kernel").defaults_to(Value::of_word("a")),
               Param::integer("n", "a count").range(1, 10).defaults_to(3)};
-  e.kernels = {{"posterior", "ka"}};
+  e.factor().kernels = {{"posterior", "ka"}};
   Entry no_role = e;
-  no_role.kernel_picks = {{"em", {"how", {{"a", "ka"}, {"b", "kb"}}}}};
+  no_role.factor().kernel_picks = {{"em", {"how", {{"a", "ka"}, {"b", "kb"}}}}};
   CHECK_THROWS_WITH(r.register_world_prior(no_role), Catch::Contains("the role is not in kernels"));
   Entry not_word = e;
-  not_word.kernel_picks = {{"posterior", {"n", {{"a", "ka"}}}}};
+  not_word.factor().kernel_picks = {{"posterior", {"n", {{"a", "ka"}}}}};
   CHECK_THROWS_WITH(r.register_world_prior(not_word), Catch::Contains("not a word parameter"));
   Entry uncovered = e;
-  uncovered.kernel_picks = {{"posterior", {"how", {{"a", "ka"}}}}};
+  uncovered.factor().kernel_picks = {{"posterior", {"how", {{"a", "ka"}}}}};
   CHECK_THROWS_WITH(r.register_world_prior(uncovered), Catch::Contains("has no kernel for how = b"));
-  e.kernel_picks = {{"posterior", {"how", {{"a", "ka"}, {"b", "kb"}}}}};
+  e.factor().kernel_picks = {{"posterior", {"how", {{"a", "ka"}, {"b", "kb"}}}}};
   const Entry& ok = r.register_world_prior(e);
   CHECK(ok.kernel_for("posterior", complete_call(r, EntryKind::world_prior, "prior", {{"how", Value::of_word("b")}})) == "kb");
   CHECK(ok.kernel_for("posterior", complete_call(r, EntryKind::world_prior, "prior")) == "ka");

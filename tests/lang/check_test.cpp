@@ -223,7 +223,7 @@ TEST_CASE("check: a user entry registered like a built-in is resolved the same w
   e.name = "sticky";
   e.doc = "test prior";
   e.params = {ppi::Param::real("kappa", "self-transition bonus").at_least(0).defaults_to(5.0)};
-  e.kernels = {{"posterior", "sample_world"}};
+  e.factor().kernels = {{"posterior", "sample_world"}};
   registry.register_world_prior(std::move(e));
   SourceManager sm;
   const auto parsed = parse(sm, sm.add_file("u.ppl", "environment t = tiger; world M ~ sticky(kappa = 2); infer ipomdp;"));
