@@ -41,7 +41,9 @@ EpisodeEnd EpisodeEnd::on_largest_reward(const Pomdp& pomdp) {
 bool EpisodeEnd::ends(int action, int next_state, double r) const {
   if (std::find(actions.begin(), actions.end(), action) != actions.end()) return true;
   if (std::find(states.begin(), states.end(), next_state) != states.end()) return true;
-  return reward && std::abs(r - *reward) <= 1e-9 * std::max(1.0, std::abs(*reward));
+  const auto pays = [r](double v) { return std::abs(r - v) <= 1e-9 * std::max(1.0, std::abs(v)); };
+  if (reward && pays(*reward)) return true;
+  return std::any_of(arrivals.begin(), arrivals.end(), [&](const auto& a) { return a.first == next_state && pays(a.second); });
 }
 
 std::string EpisodeEnd::describe(const Pomdp& pomdp) const {
@@ -52,6 +54,8 @@ std::string EpisodeEnd::describe(const Pomdp& pomdp) const {
                                        : fmt::format("on entering one of {} goal states", states.size()));
   }
   if (reward) parts.push_back(fmt::format("on a reward of {}", *reward));
+  for (const auto& [state, r] : arrivals)
+    parts.push_back(fmt::format("on entering {} with a reward of {}", names({state}, pomdp.state_names), r));
   if (parts.empty()) return "never (the step cap only)";
   std::string out;
   for (std::size_t i = 0; i < parts.size(); ++i) out += (i ? "; or " : "") + parts[i];

@@ -6,6 +6,7 @@
 // problem read from a file achieves its task on a step paying its largest reward.
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "runtime/pomdp.hpp"
@@ -28,11 +29,15 @@ struct EpisodeEnd {
   std::vector<int> actions;      ///< the episode ends after any of these actions (tiger: opening a door)
   std::vector<int> states;       ///< ... on entering any of these states (rocksample: the exit)
   std::optional<double> reward;  ///< ... on a step paying exactly this reward (the reference simulator's maxReward rule)
+  /// ... on entering state s by a step paying r (rocksample: st with +10, the exit east; entering st
+  /// by an illegal move, −100, is not the task).
+  std::vector<std::pair<int, double>> arrivals;
 
-  bool empty() const { return actions.empty() && states.empty() && !reward; }
+  bool empty() const { return actions.empty() && states.empty() && !reward && arrivals.empty(); }
   /// Does the step (action, the state it led to, its reward) end the episode?
   bool ends(int action, int next_state, double reward) const;
-  /// "after open-left or open-right", "on entering st", "on a reward of 50", "never (the step cap only)".
+  /// "after open-left or open-right", "on entering st", "on a reward of 50", "on entering st with a
+  /// reward of 10", "never (the step cap only)".
   std::string describe(const Pomdp& pomdp) const;
 
   /// The rule of the authors' test loop: a step paying the problem's largest reward R(s, a) ends it.

@@ -269,7 +269,12 @@ EpisodeEnd builtin_episode_end(const std::string& name, const Pomdp& pomdp, Epis
   } else if (name == "image-search" || name == "image_search") {
     end.reward = 500.0;
   } else if (name == "rocksample") {
-    if (const int i = index_of(pomdp.state_names, "st"); i >= 0) end.states.push_back(i);
+    // The task is the exit east (+10 into st); an illegal move (−100) also ends in st, absorbing,
+    // a failure the episode goes on from under the task rule.
+    if (const int i = index_of(pomdp.state_names, "st"); i >= 0) {
+      if (rule == EpisodeEndRule::task) end.arrivals.emplace_back(i, kRockSampleExitReward);
+      else end.states.push_back(i);
+    }
   } else if (name == "hallway" || name == "hallway2") {
     // The goal cells: the states that emit the observation "goal" under every action.
     const int goal = index_of(pomdp.observation_names, "goal");

@@ -13,7 +13,6 @@
 namespace ppi::domains {
 namespace {
 
-constexpr double kExitReward = 10.0;
 constexpr double kIllegalPenalty = -100.0;
 constexpr double kGoodSample = 10.0;
 constexpr double kBadSample = -10.0;
@@ -100,7 +99,7 @@ Pomdp rocksample(const RockSampleLayout& layout) {
           const int nx = x + kDx[d], ny = y + kDy[d];
           if (nx >= n) {
             m.transition(d, s, terminal, 1.0);
-            m.reward(s, d, kExitReward);
+            m.reward(s, d, kRockSampleExitReward);
           } else if (nx < 0 || ny < 0 || ny >= n) {
             m.transition(d, s, terminal, 1.0);
             m.reward(s, d, kIllegalPenalty);

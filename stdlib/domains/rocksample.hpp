@@ -46,6 +46,9 @@ RockSampleLayout rocksample_layout(int n, int k);
 /// Smith's generator printed them (printed_6_decimals), so rocksample(4,4) equals
 /// RockSample_4_4.pomdp exactly. b0: robot at the start cell, rocks independently good with 1/2.
 /// Names beyond n = 10 put '_' between x, y and the rock bits so they stay unambiguous.
+/// What the exit east pays (the task; builtin_episode_end's rule).
+inline constexpr double kRockSampleExitReward = 10.0;
+
 Pomdp rocksample(int n = 4, int k = 4);
 Pomdp rocksample(const RockSampleLayout& layout);
 

@@ -100,28 +100,41 @@ TEST_CASE("episode end: tiger with episode_end = reset ends after opening a door
   }
 }
 
-TEST_CASE("episode end: rocksample ends on entering the exit state st", "[episode_end]") {
+TEST_CASE("episode end: rocksample's task is the exit east; an illegal move ends only under the reset rule", "[episode_end]") {
   const Pomdp p = domains::make_builtin("rocksample");
   const EpisodeEnd end = domains::builtin_episode_end("rocksample", p);
   const int st = index_of(p.state_names, "st");
-  REQUIRE(end.states == std::vector<int>{st});
+  REQUIRE(end.arrivals == std::vector<std::pair<int, double>>{{st, 10.0}});
+  CHECK(end.states.empty());
   CHECK(end.actions.empty());
   CHECK_FALSE(end.reward.has_value());
-  CHECK(end.describe(p) == "on entering st");
+  CHECK(end.describe(p) == "on entering st with a reward of 10");
   // Moving east off the east edge exits: x = 3, y = 0, no rock sampled (state s300000 of RockSample(4,4)).
   Rng rng = make_rng(32, {0xe2});
   Simulator sim(p, rng);
+  const int east = index_of(p.action_names, "ame"), west = index_of(p.action_names, "amw");
   sim.set_state(index_of(p.state_names, "s300000"));
-  const int east = index_of(p.action_names, "ame");
-  const StepResult r = sim.step(east);
-  CHECK(r.next_state == st);
-  CHECK(end.ends(east, r.next_state, r.reward));
-  // Any other state, whatever the action and reward, does not end the episode.
+  const StepResult exit = sim.step(east);
+  CHECK(exit.next_state == st);
+  CHECK(exit.reward == 10.0);
+  CHECK(end.ends(east, exit.next_state, exit.reward));
+  // Moving west off the west edge is illegal: −100 into st, a failure; the episode goes on in st.
+  sim.set_state(index_of(p.state_names, "s000000"));
+  const StepResult illegal = sim.step(west);
+  CHECK(illegal.next_state == st);
+  CHECK(illegal.reward == -100.0);
+  CHECK_FALSE(end.ends(west, illegal.next_state, illegal.reward));
+  CHECK_FALSE(end.ends(east, st, 0.0));  // st is absorbing: staying there is not the exit
+  // Sampling a good rock pays +10 too, and is not the task.
   for (int s = 0; s < p.num_states(); ++s)
-    if (s != st && end.ends(0, s, 0.0)) FAIL("state " << p.state_names[static_cast<std::size_t>(s)] << " ends the episode");
+    if (s != st && end.ends(0, s, 10.0)) FAIL("state " << p.state_names[static_cast<std::size_t>(s)] << " ends the episode");
+  // Under the reset rule every entry into st ends it.
+  const EpisodeEnd reset = domains::builtin_episode_end("rocksample", p, EpisodeEndRule::reset);
+  CHECK(reset.states == std::vector<int>{st});
+  CHECK(reset.ends(west, illegal.next_state, illegal.reward));
   // Another size names its exit the same way.
   const Pomdp small = domains::make_builtin("rocksample(n=3, k=2)");
-  CHECK(domains::builtin_episode_end("rocksample", small).states == std::vector<int>{index_of(small.state_names, "st")});
+  CHECK(domains::builtin_episode_end("rocksample", small).arrivals.front().first == index_of(small.state_names, "st"));
 }
 
 TEST_CASE("episode end: reward goals of gridworld, the multicoloured gridworld, follow, tag and image-search", "[episode_end]") {
