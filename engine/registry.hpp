@@ -453,10 +453,9 @@ class Registry {
   Registry() = default;
 
   /// Adds an entry; std::invalid_argument when (kind, name) is taken, a name is not a .ppl name,
-  /// a parameter is repeated, a default does not fit its parameter's type and range, or the entry
-  /// lacks what its kind runs (an environment's make_environment, an expert's make_expert, a
-  /// planner's make_planner, an action rule's make_action_rule, a schedule's schedule_value, a
-  /// kernel's factory).
+  /// a parameter is repeated, a default does not fit its parameter's type and range, the entry
+  /// carries another kind's part, or its part lacks what its kind runs (the factory of an
+  /// environment, expert, planner, action rule or kernel; a schedule's value).
   const Entry& add(Entry entry);
 
   // The same, with the kind set: what built-ins and user code call.
