@@ -100,7 +100,7 @@ TEST_CASE("episode end: tiger with episode_end = reset ends after opening a door
   }
 }
 
-TEST_CASE("episode end: rocksample's task is the exit east; an illegal move ends only under the reset rule", "[episode_end]") {
+TEST_CASE("episode end: rocksample's task is the exit east, and an illegal move ends only under the reset rule", "[episode_end]") {
   const Pomdp p = domains::make_builtin("rocksample");
   const EpisodeEnd end = domains::builtin_episode_end("rocksample", p);
   const int st = index_of(p.state_names, "st");
