@@ -494,8 +494,7 @@ std::string Entry::kernel_for(std::string_view role, const ResolvedCall& call) c
   if (it == f->kernels.end()) return "";
   const auto pick = f->kernel_picks.find(it->first);
   if (pick == f->kernel_picks.end()) return it->second;
-  const auto chosen = pick->second.by_word.find(call.word(pick->second.param));
-  return chosen == pick->second.by_word.end() ? it->second : chosen->second;
+  return pick->second.by_word.at(call.word(pick->second.param));  // add() checked every word is mapped
 }
 
 ResolvedCall call_of(EntryKind kind, std::string name, std::vector<Argument> args) {
@@ -505,6 +504,27 @@ ResolvedCall call_of(EntryKind kind, std::string name, std::vector<Argument> arg
   c.args = std::move(args);
   return c;
 }
+
+namespace {
+/// An empty part of the type entries of `kind` carry.
+Entry::Part empty_part(EntryKind kind) {
+  switch (kind) {
+    case EntryKind::environment: return EnvironmentPart{};
+    case EntryKind::expert: return ExpertPart{};
+    case EntryKind::world_prior:
+    case EntryKind::policy_prior:
+    case EntryKind::coupling: return FactorPart{};
+    case EntryKind::schedule: return SchedulePart{};
+    case EntryKind::planner: return PlannerPart{};
+    case EntryKind::action_rule: return ActionRulePart{};
+    case EntryKind::approach: return ApproachPart{};
+    case EntryKind::kernel: return KernelPart{};
+    case EntryKind::hyperprior:
+    case EntryKind::settings: break;
+  }
+  return std::monostate{};
+}
+}  // namespace
 
 EntryKind owner_kind(KernelSource source) {
   switch (source) {
@@ -631,34 +651,14 @@ const Entry& Registry::add(Entry entry) {
                                               kind_name(entry.kind), entry.name, p.name));
     check_default(entry, p);
   }
-  // The part an entry of each kind carries; hyperpriors and settings carry none.
-  const auto part_fits = [&]() -> bool {
-    switch (entry.kind) {
-      case EntryKind::environment: return std::holds_alternative<EnvironmentPart>(entry.part);
-      case EntryKind::expert: return std::holds_alternative<ExpertPart>(entry.part);
-      case EntryKind::world_prior:
-      case EntryKind::policy_prior:
-      case EntryKind::coupling: return std::holds_alternative<FactorPart>(entry.part);
-      case EntryKind::schedule: return std::holds_alternative<SchedulePart>(entry.part);
-      case EntryKind::planner: return std::holds_alternative<PlannerPart>(entry.part);
-      case EntryKind::action_rule: return std::holds_alternative<ActionRulePart>(entry.part);
-      case EntryKind::approach: return std::holds_alternative<ApproachPart>(entry.part);
-      case EntryKind::kernel: return std::holds_alternative<KernelPart>(entry.part);
-      case EntryKind::hyperprior:
-      case EntryKind::settings: return std::holds_alternative<std::monostate>(entry.part);
-    }
-    return false;
-  };
-  // Kinds whose members may all keep their defaults get their part when it is missing.
-  if (std::holds_alternative<std::monostate>(entry.part)) {
-    if (entry.kind == EntryKind::world_prior || entry.kind == EntryKind::policy_prior || entry.kind == EntryKind::coupling)
-      entry.part = FactorPart{};
-    else if (entry.kind == EntryKind::approach)
-      entry.part = ApproachPart{};
-    else if (entry.kind == EntryKind::expert)
-      entry.part = ExpertPart{};
-  }
-  if (!std::holds_alternative<std::monostate>(entry.part) && !part_fits())
+  // The part an entry of each kind carries (none for hyperpriors and settings); kinds whose
+  // members may all keep their defaults get theirs when it is missing.
+  const Entry::Part expected = empty_part(entry.kind);
+  const bool defaults_suffice = entry.kind == EntryKind::world_prior || entry.kind == EntryKind::policy_prior ||
+                                entry.kind == EntryKind::coupling || entry.kind == EntryKind::approach ||
+                                entry.kind == EntryKind::expert;
+  if (std::holds_alternative<std::monostate>(entry.part) && defaults_suffice) entry.part = expected;
+  if (!std::holds_alternative<std::monostate>(entry.part) && entry.part.index() != expected.index())
     throw std::invalid_argument(fmt::format("cannot register {} '{}': it carries the members of another kind", kind_name(entry.kind), entry.name));
   const Entry& ce = entry;  // reads: a missing part reads as empty
   const auto lacks = [&](const char* what) {

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "engine/registry.hpp"
+#include "runtime/timing.hpp"
 #include "runtime/build_info.hpp"
 #include "runtime/diagnostic.hpp"
 #include "runtime/output.hpp"
@@ -98,13 +99,14 @@ ExperimentObserver recorder(RunDirectory& run) {
 
 ExperimentResult run_to_directory(const RunPlan& plan, const std::filesystem::path& dir, RunInfo info,
                                   const ExperimentOptions& options, bool force) {
+  const auto started = std::chrono::steady_clock::now();
   RunDirectory run(dir, std::move(info), force);
   try {
     ExperimentResult result = run_experiment(plan, options, recorder(run));
     run.finish(result.interrupted ? "interrupted" : "complete", result.seconds);
     return result;
   } catch (const std::exception& e) {
-    run.finish("failed", 0, e.what());
+    run.finish("failed", timing::seconds_since(started), e.what());
     throw;
   }
 }
