@@ -100,6 +100,12 @@ if(PPI_BUILD_TESTS)
   add_subdirectory(examples/custom_planner)
   target_compile_definitions(ppi_tests PRIVATE PPI_CUSTOM_PLANNER_PLUGIN="$<TARGET_FILE:blind_planner>")
   add_dependencies(ppi_tests blind_planner)
+  # The user-simulator example: a world given as a generative model, in a plugin; ppi_tests also
+  # compiles it in and runs the protocol on it.
+  add_subdirectory(examples/custom_simulator)
+  target_sources(ppi_tests PRIVATE ${PROJECT_SOURCE_DIR}/examples/custom_simulator/drift.cpp)
+  target_compile_definitions(ppi_tests PRIVATE PPI_CUSTOM_SIMULATOR_PLUGIN="$<TARGET_FILE:drift_world>")
+  add_dependencies(ppi_tests drift_world)
 endif()
 
 # `cmake --install build --prefix DIR`, then find_package(ppi) with CMAKE_PREFIX_PATH=DIR:

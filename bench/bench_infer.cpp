@@ -39,7 +39,7 @@
 #include "engine/expert.hpp"
 #include "engine/registry.hpp"
 #include "lang/lower.hpp"
-#include "runtime/simulator.hpp"
+#include "runtime/world_simulator.hpp"
 
 using namespace ppi;
 
@@ -85,13 +85,13 @@ Dataset make_data(const World& world, const Expert& expert, long long steps, std
   int episodes = 0;
   while (n < steps) {
     History h;
-    Simulator sim(world.pomdp, rng);
-    sim.reset();
+    const auto sim = world.simulator->reset(rng);
+    const int actions = world.symbols().num_actions();
     for (int t = 0; t < 50 && n < steps; ++t, ++n) {
-      const int a = std::min(static_cast<int>(uniform01(rng) * world.pomdp.num_actions()), world.pomdp.num_actions() - 1);
-      const StepResult r = sim.step(a);
+      const int a = std::min(static_cast<int>(uniform01(rng) * actions), actions - 1);
+      const WorldStep r = sim->step(a, rng);
       h.steps.push_back({a, r.observation, r.reward});
-      if (world.episode_end.ends(a, r.next_state, r.reward)) break;
+      if (r.done) break;
     }
     data.histories.push_back(h);
     if (++episodes % 5 == 0 && expert.gives_demonstrations()) {
@@ -99,14 +99,13 @@ Dataset make_data(const World& world, const Expert& expert, long long steps, std
       e.source = Source::expert;
       auto c = expert.make_controller();
       c->reset(rng);
-      Simulator es(world.pomdp, rng);
-      es.reset();
+      const auto es = world.simulator->reset(rng);
       for (int t = 0; t < 50; ++t) {
         const int a = c->act(rng);
-        const StepResult r = es.step(a);
+        const WorldStep r = es->step(a, rng);
         e.steps.push_back({a, r.observation, r.reward});
         c->observe(a, r.observation, rng);
-        if (world.episode_end.ends(a, r.next_state, r.reward)) break;
+        if (r.done) break;
       }
       data.histories.push_back(e);
     }
@@ -164,11 +163,11 @@ int main(int argc, char** argv) {
       const InferenceProgram& program = bound.program;
       const Protocol& protocol = bound.protocol;
       const World& world = bound.world;
-      const Expert expert = make_expert(graph.expert.value, registry, world.pomdp, 7);
+      const Expert expert = make_expert(graph.expert.value, registry, *world.simulator, 7);
       for (const long long steps : sizes) {
         auto inputs = std::make_shared<InferenceInputs>();
         inputs->data = make_data(world, expert, steps, 11);
-        inputs->problem = IpomdpProblem::from_domain(world.pomdp);
+        inputs->problem = world.problem();
         inputs->planners = bound.planners;
         ExecutorOptions eo;
         eo.seed = 3;

@@ -89,15 +89,17 @@ json to_json(const MeanCi& m) { return {{"mean", m.mean}, {"ci95", m.ci95}, {"n"
 json to_json(const TrialRecord& r) {
   json updates = json::array();
   for (const UpdateRecord& u : r.updates) updates.push_back(to_json(u));
-  return {{"trial", r.trial},
-          {"updates", updates},
-          {"cumulative_reward", r.cumulative_reward},
-          {"agent_steps", r.agent_steps},
-          {"expert_steps", r.expert_steps},
-          {"expert_episodes", r.expert_episodes},
-          {"agent_episodes", r.agent_episodes},
-          {"random", reference_json(r.random)},
-          {"true_model", reference_json(r.true_model)}};
+  json j = {{"trial", r.trial},
+            {"updates", updates},
+            {"cumulative_reward", r.cumulative_reward},
+            {"agent_steps", r.agent_steps},
+            {"expert_steps", r.expert_steps},
+            {"expert_episodes", r.expert_episodes},
+            {"agent_episodes", r.agent_episodes},
+            {"random", reference_json(r.random)}};
+  if (r.true_model) j["true_model"] = reference_json(*r.true_model);
+  if (r.expert) j["expert"] = reference_json(*r.expert);
+  return j;
 }
 
 TrialRecord trial_record_from_json(const json& j) {
@@ -110,7 +112,8 @@ TrialRecord trial_record_from_json(const json& j) {
   r.expert_episodes = j.at("expert_episodes").get<int>();
   r.agent_episodes = j.at("agent_episodes").get<int>();
   r.random = reference_from(j.at("random"));
-  r.true_model = reference_from(j.at("true_model"));
+  if (j.contains("true_model")) r.true_model = reference_from(j.at("true_model"));
+  if (j.contains("expert")) r.expert = reference_from(j.at("expert"));
   return r;
 }
 

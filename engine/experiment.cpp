@@ -14,7 +14,6 @@
 #include "inference/ipomdp_posterior.hpp"
 #include "runtime/diagnostic.hpp"
 #include "runtime/parallel.hpp"
-#include "runtime/simulator.hpp"
 #include "runtime/timing.hpp"
 
 namespace ppi {
@@ -40,37 +39,77 @@ template <class Pick, class Tell>
 Episode run_episode(const World& world, Rng& rng, int cap, long long budget, Source source, Pick pick, Tell tell) {
   Episode ep;
   ep.history.source = source;
-  Simulator sim(world.pomdp, rng);
-  sim.reset();
+  const std::unique_ptr<WorldEpisode> episode = world.simulator->reset(rng);
+  const double gamma = world.symbols().discount;
   double discount = 1;
   for (int t = 0; t < cap && (budget < 0 || t < budget); ++t) {
     const int a = pick();
-    const StepResult r = sim.step(a);
+    const WorldStep r = world.checked(episode->step(a, rng));
     ep.history.steps.push_back({a, r.observation, r.reward});
     ep.reward += r.reward;
     ep.discounted += discount * r.reward;
-    discount *= world.pomdp.discount;
+    discount *= gamma;
     tell(a, r.observation, r.reward);
-    if (world.episode_end.ends(a, r.next_state, r.reward)) break;
+    if (r.done) break;
   }
   return ep;
 }
 
-}  // namespace
+/// A policy that does not learn, playing episodes: begin starts one (drawing from the episode's
+/// stream before the world's first state), act picks an action, observe hears what happened.
+class Player {
+ public:
+  virtual ~Player() = default;
+  virtual void begin(Rng& rng) = 0;
+  virtual int act(Rng& rng) = 0;
+  virtual void observe(int action, int observation, double reward, Rng& rng) = 0;
+};
 
-TestReturns test_agent(const SampleAgent& agent, const World& world, const Protocol& protocol, std::uint64_t base) {
+/// A frozen agent acting by a rule.
+class AgentPlayer final : public Player {
+ public:
+  AgentPlayer(const SampleAgent& agent, const ActionRule& rule) : agent_(agent), rule_(rule) {}
+  void begin(Rng&) override { agent_.begin_episode(); }
+  int act(Rng& rng) override { return agent_.act(rule_, rng); }
+  void observe(int action, int observation, double reward, Rng&) override { agent_.observe(action, observation, reward); }
+
+ private:
+  SampleAgent agent_;
+  const ActionRule& rule_;
+};
+
+/// The expert, a fresh controller every episode (as when it demonstrates).
+class ExpertPlayer final : public Player {
+ public:
+  explicit ExpertPlayer(const Expert& expert) : expert_(expert) {}
+  void begin(Rng& rng) override {
+    controller_ = expert_.make_controller();
+    controller_->reset(rng);
+  }
+  int act(Rng& rng) override { return controller_->act(rng); }
+  void observe(int action, int observation, double, Rng& rng) override { controller_->observe(action, observation, rng); }
+
+ private:
+  const Expert& expert_;
+  std::unique_ptr<Controller> controller_;
+};
+
+Episode play_episode(Player& player, const World& world, Rng& rng, int cap, long long budget) {
+  player.begin(rng);
+  return run_episode(
+      world, rng, cap, budget, Source::agent, [&] { return player.act(rng); },
+      [&](int a, int o, double r) { player.observe(a, o, r, rng); });
+}
+
+/// The test episodes of the protocol, each played by a fresh player; episode e draws from
+/// make_rng(base, {e}).
+TestReturns test_players(const std::function<std::unique_ptr<Player>()>& fresh, const World& world, const Protocol& protocol,
+                         std::uint64_t base) {
   std::vector<double> u, d, per_step;
-  // Every test episode starts from the update's agent, so the greedy scores along a history
-  // are the same in every episode that meets it: computed once.
-  SampleAgent start = agent;
-  start.share_episode_scores();
   for (int e = 0; e < protocol.test_episodes; ++e) {
     Rng rng = make_rng(base, {static_cast<std::uint64_t>(e)});
-    SampleAgent a = start;
-    a.begin_episode();
-    const Episode ep = run_episode(
-        world, rng, protocol.episode_cap, -1, Source::agent, [&] { return a.act(*protocol.test_act, rng); },
-        [&](int act, int o, double r) { a.observe(act, o, r); });
+    const std::unique_ptr<Player> player = fresh();
+    const Episode ep = play_episode(*player, world, rng, protocol.episode_cap, -1);
     u.push_back(ep.reward);
     d.push_back(ep.discounted);
     per_step.push_back(ep.history.size() == 0 ? 0.0 : ep.reward / ep.history.size());
@@ -78,31 +117,68 @@ TestReturns test_agent(const SampleAgent& agent, const World& world, const Proto
   return {MeanCi::of(u), MeanCi::of(d), MeanCi::of(per_step)};
 }
 
+}  // namespace
+
+const WorldSymbols& World::symbols() const { return simulator->symbols(); }
+
+WorldStep World::checked(const WorldStep& step) const {
+  if (step.observation < 0 || step.observation >= symbols().num_observations())
+    throw std::runtime_error(fmt::format("environment {} gave observation {}, outside 0..{}", description, step.observation,
+                                         symbols().num_observations() - 1));
+  if (rewards.find(step.reward) < 0)
+    throw std::runtime_error(fmt::format("environment {} paid a reward of {}, which is not one of the rewards it declares ({})",
+                                         description, step.reward, fmt::join(rewards.values(), ", ")));
+  return step;
+}
+
+TestReturns test_agent(const SampleAgent& agent, const World& world, const Protocol& protocol, std::uint64_t base) {
+  // Every test episode starts from the update's agent, so the greedy scores along a history
+  // are the same in every episode that meets it: computed once.
+  SampleAgent start = agent;
+  start.share_episode_scores();
+  return test_players([&] { return std::make_unique<AgentPlayer>(start, *protocol.test_act); }, world, protocol, base);
+}
+
 namespace {
 
-/// A policy that does not learn, through the same protocol: N interactions in capped episodes,
-/// then the test episodes.
-ReferenceRecord run_reference(const SampleAgent& agent, const World& world, const Protocol& protocol, std::uint64_t seed,
-                              int trial, std::uint64_t which) {
+/// The references' streams: {trial, kReferenceStream, which}.
+constexpr std::uint64_t kRandomReference = 0, kTrueModelReference = 1, kExpertReference = 2;
+
+/// A policy that does not learn, through the same protocol: N interactions in capped episodes
+/// played by `player` (who acts by protocol.act), then the test episodes `test` plays from its seed.
+ReferenceRecord run_reference(Player& player, const std::function<TestReturns(std::uint64_t)>& test, const World& world,
+                              const Protocol& protocol, std::uint64_t seed, int trial, std::uint64_t which) {
   ReferenceRecord rec;
   rec.trial = trial;
   Rng rng = make_rng(seed, {static_cast<std::uint64_t>(trial), kReferenceStream, which});
   long long n = 0;
-  SampleAgent a = agent;
   while (n < protocol.iterations) {
-    a.begin_episode();
-    const Episode ep = run_episode(
-        world, rng, protocol.episode_cap, protocol.iterations - n, Source::agent, [&] { return a.act(*protocol.act, rng); },
-        [&](int act, int o, double r) { a.observe(act, o, r); });
+    const Episode ep = play_episode(player, world, rng, protocol.episode_cap, protocol.iterations - n);
     n += ep.history.size();
     rec.cumulative_reward += ep.reward;
   }
-  const TestReturns test =
-      test_agent(agent, world, protocol, derive_seed(seed, {static_cast<std::uint64_t>(trial), kReferenceStream, which, 1}));
-  rec.test_return = test.undiscounted;
-  rec.test_discounted = test.discounted;
-  rec.test_per_step = test.per_step;
+  const TestReturns t = test(derive_seed(seed, {static_cast<std::uint64_t>(trial), kReferenceStream, which, 1}));
+  rec.test_return = t.undiscounted;
+  rec.test_discounted = t.discounted;
+  rec.test_per_step = t.per_step;
   return rec;
+}
+
+/// run_reference for an agent that does not learn (random, the true model's plan).
+ReferenceRecord agent_reference(const SampleAgent& agent, const World& world, const Protocol& protocol, std::uint64_t seed, int trial,
+                                std::uint64_t which) {
+  AgentPlayer player(agent, *protocol.act);
+  return run_reference(
+      player, [&](std::uint64_t base) { return test_agent(agent, world, protocol, base); }, world, protocol, seed, trial, which);
+}
+
+/// run_reference for the expert: its controllers acting in the agent's place.
+ReferenceRecord expert_reference(const Expert& expert, const World& world, const Protocol& protocol, std::uint64_t seed, int trial) {
+  ExpertPlayer player(expert);
+  return run_reference(
+      player,
+      [&](std::uint64_t base) { return test_players([&] { return std::make_unique<ExpertPlayer>(expert); }, world, protocol, base); },
+      world, protocol, seed, trial, kExpertReference);
 }
 
 }  // namespace
@@ -223,14 +299,41 @@ ExperimentFailure::ExperimentFailure(int trial, int update, std::uint64_t seed, 
 World make_world(const FactorGraph& graph, const Registry& registry, EpisodeEndRule episode_end) {
   const ResolvedCall& env = graph.environment.value;
   const Entry* e = registry.find(EntryKind::environment, env.entry);
-  if (!e || !e->environment().make) throw UsageError(fmt::format("environment '{}' cannot be built", env.entry));
+  if (!e || !(e->environment().make || e->environment().simulator))
+    throw UsageError(fmt::format("environment '{}' cannot be built", env.entry));
   World w;
-  w.pomdp = e->environment().make(env);
-  w.pomdp.validate();
-  if (e->environment().episode_end) w.episode_end = e->environment().episode_end(env, w.pomdp, episode_end);
-  else if (episode_end != EpisodeEndRule::cap) w.episode_end = EpisodeEnd::on_largest_reward(w.pomdp);
   w.description = format_call(env);
+  if (e->environment().simulator) {
+    w.simulator = e->environment().simulator(env, episode_end);
+    if (!w.simulator) throw UsageError(fmt::format("environment '{}' built no simulator", env.entry));
+    try {
+      w.simulator->symbols().validate();
+    } catch (const std::invalid_argument& x) {
+      throw UsageError(fmt::format("environment {}: {}", w.description, x.what()));
+    }
+  } else {
+    Pomdp pomdp = e->environment().make(env);
+    pomdp.validate();
+    EpisodeEnd end;
+    if (e->environment().episode_end) end = e->environment().episode_end(env, pomdp, episode_end);
+    else if (episode_end != EpisodeEndRule::cap) end = EpisodeEnd::on_largest_reward(pomdp);
+    w.simulator = std::make_shared<const TabularWorld>(std::move(pomdp), std::move(end));
+  }
+  w.rewards = RewardSymbolTable::from_values(w.symbols().rewards);
   return w;
+}
+
+IpomdpProblem World::problem() const {
+  // A table's symbols are its names, the distinct R(s, a) and its discount: from_domain's problem.
+  const WorldSymbols& s = symbols();
+  IpomdpProblem p;
+  p.num_actions = s.num_actions();
+  p.num_observations = s.num_observations();
+  p.rewards = rewards;
+  p.action_names = s.action_names;
+  p.observation_names = s.observation_names;
+  p.discount = s.discount;
+  return p;
 }
 
 PlanChain plan_chain_of(const FactorGraph& graph, const Registry& registry) {
@@ -244,7 +347,7 @@ RunPlan bind_run(FactorGraph graph, InferenceProgram program, const Registry& re
   plan.protocol = Protocol::from(graph.experiment, registry);
   plan.world = make_world(graph, registry, plan.protocol.episode_end);
   plan.planners = plan_chain_of(graph, registry);
-  plan.sized_graph = size_to_environment(graph, registry, plan.world.pomdp.num_states());
+  plan.sized_graph = size_to_environment(graph, registry, plan.world.symbols().num_states);
   plan.graph = std::move(graph);
   plan.program = std::move(program);
   plan.registry = &registry;
@@ -268,7 +371,10 @@ struct TrialSetup {
   const PlanChain& planners;
   const IpomdpProblem& problem;
   const Expert& expert;
-  SampleAgent random_agent, true_agent;  ///< the references: random actions, the true model's plan
+  /// The references: random actions; the true model's plan (a world with a tabular model); the
+  /// expert (when it gives demonstrations).
+  SampleAgent random_agent;
+  std::optional<SampleAgent> true_agent;
   bool warm_start = false;
   int inner_threads = 1;  ///< threads each trial's inference may use
 
@@ -310,8 +416,11 @@ class Trial {
       if (!learn(lock)) return std::nullopt;
     }
     rec_.agent_steps = n_;
-    rec_.random = run_reference(s_.random_agent, s_.world, s_.protocol, s_.options.seed, trial_, 0);
-    rec_.true_model = run_reference(s_.true_agent, s_.world, s_.protocol, s_.options.seed, trial_, 1);
+    rec_.random = agent_reference(s_.random_agent, s_.world, s_.protocol, s_.options.seed, trial_, kRandomReference);
+    if (s_.true_agent)
+      rec_.true_model = agent_reference(*s_.true_agent, s_.world, s_.protocol, s_.options.seed, trial_, kTrueModelReference);
+    if (s_.expert.gives_demonstrations())
+      rec_.expert = expert_reference(s_.expert, s_.world, s_.protocol, s_.options.seed, trial_);
     std::lock_guard<std::mutex> g(lock);
     if (s_.observer.on_trial) s_.observer.on_trial(rec_);
     save(true);
@@ -514,9 +623,9 @@ ExperimentResult run_experiment(const RunPlan& plan, const ExperimentOptions& op
   const Protocol& protocol = plan.protocol;
   const World& world = plan.world;
   const PlanChain& planners = plan.planners;
-  const IpomdpProblem problem = IpomdpProblem::from_domain(world.pomdp);
+  const IpomdpProblem problem = world.problem();
   const Expert expert = graph.has_variable(kVarExpertObservations)
-                            ? make_expert(graph.expert.value, registry, world.pomdp, derive_seed(seed, {kExpertStream}))
+                            ? make_expert(graph.expert.value, registry, *world.simulator, derive_seed(seed, {kExpertStream}))
                             : Expert{};
   const Argument* warm_setting = program.settings.find("warm_start");
 
@@ -534,8 +643,9 @@ ExperimentResult run_experiment(const RunPlan& plan, const ExperimentOptions& op
                          planners,
                          problem,
                          expert,
-                         SampleAgent::random(world.pomdp.num_actions()),
-                         true_model_agent(world.pomdp, problem, planners, seed),
+                         SampleAgent::random(world.symbols().num_actions()),
+                         world.model() ? std::optional<SampleAgent>(true_model_agent(*world.model(), problem, planners, seed))
+                                       : std::nullopt,
                          warm_setting && warm_setting->value.text == "on",
                          std::max(1, options.threads / outer)};
   std::mutex lock;

@@ -8,8 +8,9 @@
 // the data) measure the new policy. Expert steps do not count towards n. An update's
 // cumulative_reward sums the agent's training rewards; Table 1's cumulative line is the area under
 // the test curve (run_directory.cpp; docs/choices.md).
-// Two reference policies run through the same protocol in every trial: uniformly random actions,
-// and the true model's plan (the ceiling).
+// Reference policies run through the same protocol in every trial: uniformly random actions; the
+// true model's plan (the ceiling) when the world has a tabular model; the expert, when it gives
+// demonstrations.
 //
 // Streams: trial t draws its world from make_rng(seed, {t, kWorldStream}), its expert offers and
 // episodes from {t, kExpertStream}, its actions from {t, kActStream}; update u's inference from
@@ -18,6 +19,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <optional>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -31,6 +33,7 @@
 #include "engine/registry.hpp"
 #include "runtime/episode_end.hpp"
 #include "runtime/pomdp.hpp"
+#include "runtime/world_simulator.hpp"
 
 namespace ppi {
 
@@ -110,7 +113,9 @@ struct TrialRecord {
   double cumulative_reward = 0;
   long long agent_steps = 0, expert_steps = 0;
   int expert_episodes = 0, agent_episodes = 0;
-  ReferenceRecord random, true_model;
+  ReferenceRecord random;
+  std::optional<ReferenceRecord> true_model;  ///< a world with a tabular model only
+  std::optional<ReferenceRecord> expert;      ///< an expert who gives demonstrations only
   /// The final reward: the test mean after the last update (0 updates: the random policy's).
   double final_reward() const;
   /// The final reward per step: the mean per-step test reward after the last update (0 updates:
@@ -154,11 +159,20 @@ struct ExperimentOptions {
   std::function<bool(int trial)> runs_trial;
 };
 
-/// The environment and expert of a graph, built once per run.
+/// The environment of a graph, built once per run and shared by its trials.
 struct World {
-  Pomdp pomdp;
-  EpisodeEnd episode_end;
-  std::string description;  ///< "tiger", "pomdp(file = ...)"
+  std::shared_ptr<const WorldSimulator> simulator;  ///< a TabularWorld for a table
+  RewardSymbolTable rewards;                        ///< the rewards it declares
+  std::string description;                          ///< "tiger", "pomdp(file = ...)"
+
+  const WorldSymbols& symbols() const;
+  /// The tabular model, when the world has one.
+  const Pomdp* model() const { return simulator->model(); }
+  /// What the models learn over: the world's symbols, reward set and discount.
+  IpomdpProblem problem() const;
+  /// `step` when it is one the world may give (an observation in range, a declared reward);
+  /// std::runtime_error naming the environment otherwise.
+  WorldStep checked(const WorldStep& step) const;
 };
 
 /// Builds the environment of `graph` through its registry entry.

@@ -12,6 +12,7 @@
 #include "engine/registry.hpp"
 #include "runtime/policy.hpp"
 #include "runtime/pomdp.hpp"
+#include "runtime/world_simulator.hpp"
 
 namespace ppi {
 
@@ -25,17 +26,18 @@ struct Expert {
 
 /// Builds the expert of a checked `expert` call for the world `world` (which must outlive the
 /// expert) through its entry's expert().make. `seed` seeds the expert's planner. Throws
-/// ppi::UsageError for an unreadable or unfitting policy file.
-Expert make_expert(const ResolvedCall& call, const Registry& registry, const Pomdp& world, std::uint64_t seed);
+/// ppi::UsageError for an unreadable or unfitting policy file, and for an expert that plans in a
+/// world without a tabular model.
+Expert make_expert(const ResolvedCall& call, const Registry& registry, const WorldSimulator& world, std::uint64_t seed);
 
 // The built-in experts' factories (an expert entry's expert().make), registered by engine/registry_builtins.cpp.
 
 /// `optimal`: the plan of the call's planner in the true problem, acted greedily or carried out.
-Expert optimal_expert(const ResolvedCall& call, const Registry& registry, const Pomdp& world, std::uint64_t seed);
-/// `policy_file`: a saved policy.
-Expert policy_file_expert(const ResolvedCall& call, const Registry& registry, const Pomdp& world, std::uint64_t seed);
+Expert optimal_expert(const ResolvedCall& call, const Registry& registry, const WorldSimulator& world, std::uint64_t seed);
+/// `policy_file`: a saved policy (in a world without a tabular model: a controller only).
+Expert policy_file_expert(const ResolvedCall& call, const Registry& registry, const WorldSimulator& world, std::uint64_t seed);
 /// `epsilon_greedy` and `noisy`: the inner expert, its action replaced by a random one (any, or a
 /// different one) with the call's probability.
-Expert perturbed_expert(const ResolvedCall& call, const Registry& registry, const Pomdp& world, std::uint64_t seed);
+Expert perturbed_expert(const ResolvedCall& call, const Registry& registry, const WorldSimulator& world, std::uint64_t seed);
 
 }  // namespace ppi

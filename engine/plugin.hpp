@@ -25,9 +25,10 @@
 /// ResolvedCall, Argument; PriorKernel, PriorChain, IohmmData (IohmmSpec, OutputChannel,
 /// IohmmEpisode), HdpParameters, FiniteDraw, IterationStats, PseudoCounts, BeamState; Kernel,
 /// KernelContext, InferenceState, InferenceInputs; Planner, SolvedModel, PlannedPolicy; Expert;
+/// WorldSimulator, WorldEpisode, WorldSymbols, WorldStep;
 /// ActionRule, SampleAgent; the approach templates (ApproachRules); the helpers of
 /// engine/prior_params.hpp and engine/option_schema.hpp.
-#define PPI_PLUGIN_API_VERSION 6
+#define PPI_PLUGIN_API_VERSION 7
 
 #define PPI_PLUGIN(registry)                                                           \
   extern "C" __attribute__((visibility("default"))) int ppi_plugin_api_version() {   \

@@ -664,7 +664,18 @@ const Entry& Registry::add(Entry entry) {
   const auto lacks = [&](const char* what) {
     return std::invalid_argument(fmt::format("cannot register {} '{}': it has no {}", kind_name(entry.kind), entry.name, what));
   };
-  if (entry.kind == EntryKind::environment && !ce.environment().make) throw lacks("environment().make");
+  if (entry.kind == EntryKind::environment) {
+    const EnvironmentPart& env = ce.environment();
+    if (!env.make && !env.simulator) throw lacks("environment().make or environment().simulator");
+    if (env.make && env.simulator)
+      throw std::invalid_argument(fmt::format("cannot register environment '{}': it has both environment().make and "
+                                              "environment().simulator (a world is a table or a simulator)",
+                                              entry.name));
+    if (env.simulator && env.episode_end)
+      throw std::invalid_argument(fmt::format("cannot register environment '{}': a simulator ends its own episodes "
+                                              "(environment().episode_end is for a table)",
+                                              entry.name));
+  }
   if (entry.kind == EntryKind::expert && !ce.expert().make && !ce.expert().no_demonstrations) throw lacks("expert().make");
   if (entry.kind == EntryKind::planner && !ce.planner().make) throw lacks("planner().make");
   if (entry.kind == EntryKind::action_rule && !ce.action_rule().make) throw lacks("action_rule().make");

@@ -37,6 +37,7 @@ namespace ppi {
 class PriorKernel;  // inference/prior_chain.hpp
 class Planner;      // inference/planning/planner.hpp
 struct Expert;      // engine/expert.hpp
+class WorldSimulator;  // runtime/world_simulator.hpp
 class ActionRule;   // engine/action_rule.hpp
 class Registry;
 
@@ -320,23 +321,31 @@ struct ApproachRules {
 // of its kind: the behaviour its factory returns and the facts the checker reads. Registry::add
 // refuses an entry whose part is of another kind or lacks what its kind runs.
 
-/// Environments: the problem, and when its episodes end.
+/// Environments: a tabular problem and when its episodes end, or a world known only as a
+/// simulator (one of the two).
 struct EnvironmentPart {
-  /// Builds the problem (`path` values hold the resolved file).
+  /// Builds the tabular problem (`path` values hold the resolved file).
   std::function<Pomdp(const ResolvedCall&)> make;
   /// When an episode ends before the step cap under a rule, for the problem `make` built (empty:
   /// the problem's largest reward, unless the rule is cap).
   std::function<EpisodeEnd(const ResolvedCall&, const Pomdp&, EpisodeEndRule)> episode_end;
+  /// Builds the world as a simulator (instead of `make`), its episodes ended as the experiment's
+  /// `episode_end` rule says (runtime/world_simulator.hpp; docs/simulators.md). Built once per
+  /// run; its trials share it.
+  std::function<std::shared_ptr<const WorldSimulator>(const ResolvedCall&, EpisodeEndRule)> simulator;
 };
 
 /// Experts: the demonstrator.
 struct ExpertPart {
   /// Gives no demonstrations (D_e is empty: `none`); such an expert needs no `make`.
   bool no_demonstrations = false;
-  /// The demonstrator of a checked call in the true problem `world` (which outlives it), its
-  /// planner seeded with `seed`; `registry` builds the entries the call names (an inner expert, a
-  /// planner).
-  std::function<Expert(const ResolvedCall&, const Registry& registry, const Pomdp& world, std::uint64_t seed)> make;
+  /// Plans in the world's tabular model (`optimal`): refused where it is written for a world
+  /// known only as a simulator.
+  bool plans_in_model = false;
+  /// The demonstrator of a checked call in the world `world` (which outlives it; world.model() is
+  /// its tabular model, when it has one), its planner seeded with `seed`; `registry` builds the
+  /// entries the call names (an inner expert, a planner).
+  std::function<Expert(const ResolvedCall&, const Registry& registry, const WorldSimulator& world, std::uint64_t seed)> make;
 };
 
 /// World-model priors, policy priors and couplings (the factors of the graph): the kernels they

@@ -203,6 +203,7 @@ void register_experts(Registry& r) {
     return out;
   };
   optimal.expert().make = optimal_expert;
+  optimal.expert().plans_in_model = true;
   r.register_expert(std::move(optimal));
   Entry policy_file = entry("policy_file", "a saved policy (alpha vectors, a controller or QMDP), as `ppi solve --out` writes it",
                             {Param::path("file", "the policy document (JSON), relative to the spec").require()},

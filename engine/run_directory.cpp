@@ -117,7 +117,7 @@ RunInfo describe_run(const RunPlan& plan) {
   info.paper = plan.program.paper;
   info.environment = format_call(plan.graph.environment.value);
   info.problem = problem_name(plan.graph.environment);
-  info.episode_end = plan.world.episode_end.describe(plan.world.pomdp);
+  info.episode_end = plan.world.simulator->episode_end();
   info.trials = plan.protocol.trials;
   info.iterations = plan.protocol.iterations;
   info.update_every = plan.protocol.update_every;
@@ -361,8 +361,10 @@ double reference_per_step_area(const TrialRecord& trial, const ReferenceRecord& 
 }
 
 nlohmann::json RunDirectory::summary_json(const RunInfo& info, const std::vector<TrialRecord>& trials) {
-  // Per policy (the agent, random, the true model's plan): cumulative, training and final reward,
-  // and the cumulative and final reward per step.
+  // Per policy (the agent and the references: random, the true model's plan, the expert):
+  // cumulative, training and final reward, and the cumulative and final reward per step. A
+  // reference appears when every trial has it (a world without a tabular model has no true model's
+  // plan; an expert who gives no demonstrations has no return).
   struct Columns {
     std::vector<double> cumulative, training, final_reward, cumulative_per_step, final_per_step;
     nlohmann::json add(double c, double t, double f, double cs, double fs) {
@@ -373,6 +375,9 @@ nlohmann::json RunDirectory::summary_json(const RunInfo& info, const std::vector
       final_per_step.push_back(fs);
       return {{"cumulative_reward", c}, {"training_reward", t}, {"final_reward", f}, {"cumulative_per_step", cs}, {"final_per_step", fs}};
     }
+    nlohmann::json add(const TrialRecord& t, const ReferenceRecord& r) {
+      return add(reference_curve_area(t, r), r.cumulative_reward, r.test_return.mean, reference_per_step_area(t, r), r.test_per_step.mean);
+    }
     nlohmann::json stats() const {
       return {{"cumulative_reward", to_json(MeanCi::of(cumulative))},
               {"training_reward", to_json(MeanCi::of(training))},
@@ -380,7 +385,11 @@ nlohmann::json RunDirectory::summary_json(const RunInfo& info, const std::vector
               {"cumulative_per_step", to_json(MeanCi::of(cumulative_per_step))},
               {"final_per_step", to_json(MeanCi::of(final_per_step))}};
     }
-  } agent, random, true_model;
+  } agent, random, true_model, expert;
+  const auto every = [&](auto member) {
+    return std::all_of(trials.begin(), trials.end(), [&](const TrialRecord& t) { return (t.*member).has_value(); });
+  };
+  const bool with_true_model = every(&TrialRecord::true_model), with_expert = !trials.empty() && every(&TrialRecord::expert);
   nlohmann::json per = nlohmann::json::array();
   for (const TrialRecord& t : trials) {
     nlohmann::json row = agent.add(test_curve_area(t), t.cumulative_reward, t.final_reward(), per_step_curve_area(t), t.final_per_step());
@@ -390,11 +399,9 @@ nlohmann::json RunDirectory::summary_json(const RunInfo& info, const std::vector
     row["agent_episodes"] = t.agent_episodes;
     row["expert_steps"] = t.expert_steps;
     row["expert_episodes"] = t.expert_episodes;
-    row["random"] = random.add(reference_curve_area(t, t.random), t.random.cumulative_reward, t.random.test_return.mean,
-                               reference_per_step_area(t, t.random), t.random.test_per_step.mean);
-    row["true_model"] = true_model.add(reference_curve_area(t, t.true_model), t.true_model.cumulative_reward,
-                                       t.true_model.test_return.mean, reference_per_step_area(t, t.true_model),
-                                       t.true_model.test_per_step.mean);
+    row["random"] = random.add(t, t.random);
+    if (with_true_model) row["true_model"] = true_model.add(t, *t.true_model);
+    if (with_expert) row["expert"] = expert.add(t, *t.expert);
     per.push_back(std::move(row));
   }
   nlohmann::json j = {{"format", "ppi-summary"},
@@ -406,8 +413,9 @@ nlohmann::json RunDirectory::summary_json(const RunInfo& info, const std::vector
                       {"trials", trials.size()},
                       {"agent", agent.stats()},
                       {"random", random.stats()},
-                      {"true_model", true_model.stats()},
                       {"per_trial", per}};
+  if (with_true_model) j["true_model"] = true_model.stats();
+  if (with_expert) j["expert"] = expert.stats();
   return j;
 }
 

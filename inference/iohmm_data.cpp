@@ -1,5 +1,7 @@
 #include "inference/iohmm_data.hpp"
 
+#include "runtime/world_simulator.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -63,14 +65,13 @@ void IohmmData::validate() const {
 }
 
 RewardSymbolTable RewardSymbolTable::from_values(std::vector<double> values, double tolerance) {
-  for (double v : values)
-    if (!std::isfinite(v)) throw std::invalid_argument("RewardSymbolTable: reward values must be finite");
-  std::sort(values.begin(), values.end());
   RewardSymbolTable r;
   r.tolerance_ = tolerance;
-  for (double v : values)
-    if (r.values_.empty() || std::abs(v - r.values_.back()) > tolerance * std::max(1.0, std::abs(v)))
-      r.values_.push_back(v);
+  try {
+    r.values_ = distinct_values(std::move(values), tolerance);
+  } catch (const std::invalid_argument&) {
+    throw std::invalid_argument("RewardSymbolTable: reward values must be finite");
+  }
   return r;
 }
 

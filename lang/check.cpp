@@ -43,6 +43,7 @@ constexpr std::string_view kDefaultPolicyName = "pi";
 constexpr std::string_view kDefaultCouplingName = "f";
 constexpr std::string_view kDefaultExpertName = "demo";
 constexpr std::string_view kDefaultExpertEntry = "optimal";
+constexpr std::string_view kNoExpertEntry = "none";
 constexpr std::string_view kDefaultApproach = "joint";
 constexpr std::string_view kDefaultPlanner = "pbvi";
 constexpr std::string_view kExperimentEntry = "experiment";
@@ -115,6 +116,16 @@ class Checker {
 
  private:
   void report(Diagnostic d) { diags_.push_back(std::move(d)); }
+
+  /// The expert call in `call` (itself, or an expert it wraps) that plans in the world's table.
+  const ResolvedCall* expert_planning_in_table(const ResolvedCall& call) const {
+    const Entry* e = registry_.find(EntryKind::expert, call.entry);
+    if (call.kind == EntryKind::expert && e && e->expert().plans_in_model) return &call;
+    for (const Argument& a : call.args)
+      if (a.value.type == Value::Type::call && a.value.call && a.value.call->kind == EntryKind::expert)
+        if (const ResolvedCall* inner = expert_planning_in_table(*a.value.call)) return inner;
+    return nullptr;
+  }
 
   // ---- declarations ----
   const Decl* find_decl(std::string_view name) const {
@@ -801,12 +812,25 @@ void Checker::finish() {
                                     : std::string(kDefaultWorldEntry);
       out_.world = {std::string(kDefaultWorldName), complete_call(registry_, EntryKind::world_prior, entry), {}, true};
     }
-    if (!have_expert_) {
+    // A world known only as a simulator has no table to plan in: its default expert gives no
+    // demonstrations, and an expert who plans in the table is an error where it is written.
+    const Entry* environment = registry_.find(EntryKind::environment, out_.environment.value.entry);
+    const bool simulated = environment && environment->environment().simulator;
+    if (!have_expert_ && simulated) {
+      out_.expert = {std::string(kDefaultExpertName), complete_call(registry_, EntryKind::expert, std::string(kNoExpertEntry)), {}, true};
+    } else if (!have_expert_) {
       out_.expert = {std::string(kDefaultExpertName),
                      complete_call(registry_, EntryKind::expert, std::string(kDefaultExpertEntry),
                                    {{"environment", Value::of_reference(EntryKind::environment, environment_name_)}}),
                      {},
                      true};
+    } else if (simulated) {
+      if (const ResolvedCall* planning = expert_planning_in_table(out_.expert.value))
+        report(err::setting_problem(expert_at_,
+                                    fmt::format("expert '{}' plans in the world's tabular model, and environment {} is known only "
+                                                "as a simulator: give the expert as a controller (policy_file) or an expert of "
+                                                "the simulator's own",
+                                                planning->entry, format_call(out_.environment.value))));
     }
     if (!have_plan_ && out_.planners.empty()) {
       out_.planners.push_back(complete_call(registry_, EntryKind::planner, std::string(kDefaultPlanner)));

@@ -55,8 +55,7 @@ PlotJob curves_plot(const std::string& problem, const std::vector<CurveSeries>& 
     };
     for (const CurveSeries& c : series)
       for (std::size_t k = 0; k < c.mean.size(); ++k) take(c.mean[k]);
-    if (refs.has_random) take(refs.random_final);
-    if (refs.has_true) take(refs.true_final);
+    for (const auto& [key, value] : refs.finals) take(value);
     if (std::isfinite(lo)) {
       const double pad = std::max(0.35 * (hi - lo), 1.0);
       cmd += fmt::format("set yrange [{}:{}]\n", lo - pad, hi + pad);
@@ -80,8 +79,13 @@ PlotJob curves_plot(const std::string& problem, const std::vector<CurveSeries>& 
     plots.push_back(fmt::format("'{}' using 1:2 with linespoints pt 7 ps 0.5 lc rgb '{}' title {}", file, colour,
                                 gnuplot_quote(ResultsTable::heading(s.approach))));
   }
-  if (refs.has_random) plots.push_back(fmt::format("{} with lines dt 3 lc rgb '#888888' title 'random policy'", refs.random_final));
-  if (refs.has_true) plots.push_back(fmt::format("{} with lines dt 4 lc rgb '#222222' title 'true model plan'", refs.true_final));
+  // The references in reference_keys()'s order: random, the true model's plan, the expert.
+  const std::map<std::string, std::string> style = {{"random", "dt 3 lc rgb '#888888' title 'random policy'"},
+                                                    {"true_model", "dt 4 lc rgb '#222222' title 'true model plan'"},
+                                                    {"expert", "dt 5 lc rgb '#8c510a' title 'expert'"}};
+  for (const std::string& key : reference_keys())
+    if (const auto it = refs.finals.find(key); it != refs.finals.end())
+      plots.push_back(fmt::format("{} with lines {}", it->second, style.at(key)));
   if (plots.empty()) plots.push_back("NaN notitle");
   cmd += "plot ";
   for (std::size_t i = 0; i < plots.size(); ++i) cmd += (i ? ", \\\n     " : "") + plots[i];

@@ -3,6 +3,7 @@
 // confidence band over trials, the reference policies as horizontal lines and the iteration where
 // the expert's demonstrations stop marked (the paper's Figure 3 layout).
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -35,8 +36,9 @@ CurveSeries aggregate_curve(const std::string& approach, const std::vector<const
 struct CurveReferences {
   long long iterations = 0;      ///< the x range
   double expert_until = -1;      ///< < 0: no expert cutoff to mark
-  bool has_random = false, has_true = false;
-  double random_final = 0, true_final = 0;  ///< the references' mean final test return (in the curves' measure)
+  /// The references' mean final test return (in the curves' measure), by key (reference_keys()):
+  /// a horizontal line each.
+  std::map<std::string, double> finals;
   CurveMeasure measure = CurveMeasure::episode_return;
 };
 

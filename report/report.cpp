@@ -82,10 +82,8 @@ ReportOutput write_report(const std::vector<fs::path>& dirs, const fs::path& out
       }
       refs.measure = options.curves;
       const auto& fin = options.curves == CurveMeasure::per_step ? r.table.final_per_step[problem] : r.table.final_reward[problem];
-      if (const auto it = fin.find("random"); it != fin.end() && it->second.present)
-        refs.has_random = true, refs.random_final = it->second.stat.mean;
-      if (const auto it = fin.find("true_model"); it != fin.end() && it->second.present)
-        refs.has_true = true, refs.true_final = it->second.stat.mean;
+      for (const std::string& key : reference_keys())
+        if (const auto it = fin.find(key); it != fin.end() && it->second.present) refs.finals[key] = it->second.stat.mean;
       const fs::path stem = out / curves_stem(problem, r.table.problems);
       try {
         draw(curves_plot(problem, series, refs), stem);

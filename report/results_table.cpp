@@ -62,10 +62,13 @@ std::string ResultsTable::heading(const std::string& column) {
     if (key == column) return name;
   if (column == "random") return "random";
   if (column == "true_model") return "true model";
+  if (column == "expert") return "expert";
   return column;
 }
 
-bool ResultsTable::reference(const std::string& column) { return column == "random" || column == "true_model"; }
+bool ResultsTable::reference(const std::string& column) {
+  return std::find(reference_keys().begin(), reference_keys().end(), column) != reference_keys().end();
+}
 
 std::string ResultsTable::best(const std::map<std::string, TableCell>& line, const std::vector<std::string>& columns) {
   std::string top;
@@ -82,24 +85,29 @@ std::string ResultsTable::best(const std::map<std::string, TableCell>& line, con
 ResultsTable build_table(const std::vector<RunRecord>& runs) {
   ResultsTable t;
   std::map<std::string, std::map<std::string, std::vector<double>>> cum, train, fin, cum_step, fin_step;
-  // Reference trials keyed by (seed, trial) so runs sharing a seed count them once.
-  std::map<std::string, std::map<std::pair<std::uint64_t, int>, TrialOutcome>> refs;
+  // Reference trials by problem and reference, keyed by (seed, trial) so runs sharing a seed count
+  // them once.
+  std::map<std::string, std::map<std::string, std::map<std::pair<std::uint64_t, int>, PolicyOutcome>>> refs;
   std::set<std::string> approaches;
+  const auto take = [&](const std::string& p, const std::string& column, const PolicyOutcome& o) {
+    cum[p][column].push_back(o.cumulative);
+    train[p][column].push_back(o.training);
+    fin[p][column].push_back(o.final_reward);
+    cum_step[p][column].push_back(o.cumulative_per_step);
+    fin_step[p][column].push_back(o.final_per_step);
+  };
   for (const RunRecord& r : runs) {
     const std::string p = r.problem();
     if (std::find(t.problems.begin(), t.problems.end(), p) == t.problems.end()) t.problems.push_back(p);
     approaches.insert(r.column());
     for (const TrialOutcome& o : r.complete) {
-      cum[p][r.column()].push_back(o.cumulative);
-      train[p][r.column()].push_back(o.training);
-      fin[p][r.column()].push_back(o.final_reward);
-      cum_step[p][r.column()].push_back(o.cumulative_per_step);
-      fin_step[p][r.column()].push_back(o.final_per_step);
-      refs[p][{r.seed, o.trial}] = o;
+      take(p, r.column(), o);
+      for (const auto& [key, ref] : o.references) refs[p][key][{r.seed, o.trial}] = ref;
     }
     for (const std::string& m : r.missing()) t.notes.push_back(fmt::format("{} ({} on {}): {}", r.dir.string(), ResultsTable::heading(r.column()), p, m));
   }
-  // The paper's order, each approach's variants after it; then other approaches by name.
+  // The paper's order, each approach's variants after it; then other approaches by name; then the
+  // references some problem has.
   const auto approach_of = [](const std::string& column) { return column.substr(0, column.find('|')); };
   for (const auto& [key, name] : kPaperColumns)
     for (const std::string& a : approaches)
@@ -107,8 +115,11 @@ ResultsTable build_table(const std::vector<RunRecord>& runs) {
   for (const std::string& a : approaches)
     if (std::none_of(kPaperColumns.begin(), kPaperColumns.end(), [&](const auto& c) { return c.first == approach_of(a); }))
       t.columns.push_back(a);
-  t.columns.push_back("random");
-  t.columns.push_back("true_model");
+  for (const std::string& key : reference_keys())
+    if (std::any_of(refs.begin(), refs.end(), [&](const auto& problem) { return problem.second.count(key) > 0; })) t.columns.push_back(key);
+  for (const auto& [p, by_key] : refs)
+    for (const auto& [key, trials] : by_key)
+      for (const auto& [k, o] : trials) take(p, key, o);
   for (const std::string& p : t.problems) {
     for (const auto& [a, v] : cum[p])
       if (const TableCell c = cell_of(v); c.present) t.cumulative[p][a] = c;
@@ -118,31 +129,6 @@ ResultsTable build_table(const std::vector<RunRecord>& runs) {
       if (const TableCell c = cell_of(v); c.present) t.cumulative_per_step[p][a] = c;
     for (const auto& [a, v] : fin_step[p])
       if (const TableCell c = cell_of(v); c.present) t.final_per_step[p][a] = c;
-    std::vector<double> rc, rt, rf, rcs, rfs, tc, tt, tf, tcs, tfs;
-    for (const auto& [k, o] : refs[p]) {
-      rc.push_back(o.random_cumulative);
-      rt.push_back(o.random_training);
-      rf.push_back(o.random_final);
-      rcs.push_back(o.random_cumulative_per_step);
-      rfs.push_back(o.random_final_per_step);
-      tc.push_back(o.true_cumulative);
-      tt.push_back(o.true_training);
-      tf.push_back(o.true_final);
-      tcs.push_back(o.true_cumulative_per_step);
-      tfs.push_back(o.true_final_per_step);
-    }
-    if (!rc.empty()) {
-      if (const TableCell c = cell_of(rc); c.present) t.cumulative[p]["random"] = c;
-      t.training[p]["random"] = cell_of(rt);
-      t.final_reward[p]["random"] = cell_of(rf);
-      if (const TableCell c = cell_of(tc); c.present) t.cumulative[p]["true_model"] = c;
-      t.training[p]["true_model"] = cell_of(tt);
-      t.final_reward[p]["true_model"] = cell_of(tf);
-      for (const auto& [column, cs, fs] : {std::tuple{"random", &rcs, &rfs}, std::tuple{"true_model", &tcs, &tfs}}) {
-        if (const TableCell c = cell_of(*cs); c.present) t.cumulative_per_step[p][column] = c;
-        if (const TableCell c = cell_of(*fs); c.present) t.final_per_step[p][column] = c;
-      }
-    }
   }
   return t;
 }

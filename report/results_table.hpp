@@ -24,13 +24,13 @@ struct TableCell {
 
 struct ResultsTable {
   std::vector<std::string> problems;  ///< in the order first seen
-  std::vector<std::string> columns;   ///< approach keys, then "random", "true_model"
+  std::vector<std::string> columns;   ///< approach keys, then the references some problem has (reference_keys())
   /// [problem][column]: cumulative (area under the test curve), training and final reward; the
   /// cumulative and final reward per step (lines shown only where some run recorded them).
   std::map<std::string, std::map<std::string, TableCell>> cumulative, training, final_reward, cumulative_per_step, final_per_step;
   std::vector<std::string> notes;  ///< what did not finish, per run
 
-  /// The column's heading: "iPOMDP", "App. 1", …, "random", "true model".
+  /// The column's heading: "iPOMDP", "App. 1", …, "random", "true model", "expert".
   static std::string heading(const std::string& column);
   /// Whether the column is a reference policy (not ranked).
   static bool reference(const std::string& column);
@@ -50,8 +50,8 @@ ResultsTable build_table(const std::vector<RunRecord>& runs);
 
 /// What the table's numbers are, in words (below table.md's table and report.html's).
 inline constexpr std::string_view kTableFootnote =
-    "Mean ± 95% CI over trials (Student's t); the best approach of each line in bold (random and the true model's plan "
-    "are references, not ranked). Cumulative reward, the paper's Table 1 column: the area under the test curve, the mean "
+    "Mean ± 95% CI over trials (Student's t); the best approach of each line in bold (the references "
+    "are not ranked: random actions, the true model's plan, the expert). Cumulative reward, the paper's Table 1 column: the area under the test curve, the mean "
     "undiscounted test return summed over a trial's updates (a reference policy does not learn: its test mean times the "
     "trial's updates). Training reward: the agent's own rewards summed over its training interactions. Final reward: the "
     "mean undiscounted return of the test episodes after the last update. Per step: each test episode's return divided "

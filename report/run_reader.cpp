@@ -181,41 +181,34 @@ RunRecord read_run(const fs::path& dir) {
       const nlohmann::json s = nlohmann::json::parse(*summary);
       // A summary without training_reward holds the training sum as its cumulative_reward; the
       // area under the test curve then comes from the trial's rows of curves.csv (NaN when some
-      // are missing).
+      // are missing; a reference's is its final reward times the rows).
       for (const nlohmann::json& t : s.at("per_trial")) {
         TrialOutcome o;
         o.trial = t.at("trial").get<int>();
-        o.final_reward = t.at("final_reward").get<double>();
-        o.random_final = t.at("random").at("final_reward").get<double>();
-        o.true_final = t.at("true_model").at("final_reward").get<double>();
-        o.cumulative_per_step = optional_number(t, "cumulative_per_step");
-        o.final_per_step = optional_number(t, "final_per_step");
-        o.random_cumulative_per_step = optional_number(t.at("random"), "cumulative_per_step");
-        o.random_final_per_step = optional_number(t.at("random"), "final_per_step");
-        o.true_cumulative_per_step = optional_number(t.at("true_model"), "cumulative_per_step");
-        o.true_final_per_step = optional_number(t.at("true_model"), "final_per_step");
-        if (t.contains("training_reward")) {
-          o.cumulative = t.at("cumulative_reward").get<double>();
-          o.training = t.at("training_reward").get<double>();
-          o.random_cumulative = t.at("random").at("cumulative_reward").get<double>();
-          o.random_training = t.at("random").at("training_reward").get<double>();
-          o.true_cumulative = t.at("true_model").at("cumulative_reward").get<double>();
-          o.true_training = t.at("true_model").at("training_reward").get<double>();
-        } else {
-          o.training = t.at("cumulative_reward").get<double>();
-          o.random_training = t.at("random").at("cumulative_reward").get<double>();
-          o.true_training = t.at("true_model").at("cumulative_reward").get<double>();
-          const long long updates = t.value("updates", -1LL);
-          double area = 0;
-          long long rows = 0;
-          for (const CurvePoint& c : r.curves)
-            if (c.trial == o.trial) area += c.test_return, ++rows;
-          const double nan = std::numeric_limits<double>::quiet_NaN();
-          const bool known = rows == updates;
-          o.cumulative = known ? area : nan;
-          o.random_cumulative = known ? static_cast<double>(rows) * o.random_final : nan;
-          o.true_cumulative = known ? static_cast<double>(rows) * o.true_final : nan;
-        }
+        const bool with_training = t.contains("training_reward");
+        long long rows = 0;
+        double area = 0;
+        for (const CurvePoint& c : r.curves)
+          if (c.trial == o.trial) area += c.test_return, ++rows;
+        const bool known = rows == t.value("updates", -1LL);
+        // A policy's numbers from its object of the trial (the trial's own for the agent).
+        const auto outcome = [&](const nlohmann::json& j, bool agent) {
+          PolicyOutcome p;
+          p.final_reward = j.at("final_reward").get<double>();
+          p.cumulative_per_step = optional_number(j, "cumulative_per_step");
+          p.final_per_step = optional_number(j, "final_per_step");
+          if (with_training) {
+            p.cumulative = j.at("cumulative_reward").get<double>();
+            p.training = j.at("training_reward").get<double>();
+          } else {
+            p.training = j.at("cumulative_reward").get<double>();
+            p.cumulative = !known ? std::numeric_limits<double>::quiet_NaN() : agent ? area : static_cast<double>(rows) * p.final_reward;
+          }
+          return p;
+        };
+        static_cast<PolicyOutcome&>(o) = outcome(t, true);
+        for (const std::string& key : reference_keys())
+          if (t.contains(key)) o.references[key] = outcome(t.at(key), false);
         r.complete.push_back(o);
       }
     } catch (const std::exception& e) {
@@ -223,6 +216,11 @@ RunRecord read_run(const fs::path& dir) {
     }
   }
   return r;
+}
+
+const std::vector<std::string>& reference_keys() {
+  static const std::vector<std::string> keys = {"random", "true_model", "expert"};
+  return keys;
 }
 
 std::vector<SweepPoint> read_trace(const RunRecord& run, int trial) {

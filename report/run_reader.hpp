@@ -25,21 +25,28 @@ struct CurvePoint {
   double world_states = -1, policy_nodes = -1;  ///< -1: not sampled
 };
 
-/// A complete trial's numbers of Table 1, and its reference policies'. Cumulative: the area under
-/// the test curve (the sum over updates of the mean test return; NaN when neither summary.json nor
-/// curves.csv gives it). Training: the rewards of the N training interactions summed. Final: the
-/// test mean after the last update. Per step (NaN in a run directory written without them): the
-/// cumulative and final reward with each test episode's return divided by its length, the
-/// cumulative one counting each update's rate for the interactions since the update before.
-struct TrialOutcome {
+/// One policy's numbers of Table 1 in a trial. Cumulative: the area under the test curve (the sum
+/// over updates of the mean test return; NaN when neither summary.json nor curves.csv gives it).
+/// Training: the rewards of the N training interactions summed. Final: the test mean after the
+/// last update. Per step (NaN in a run directory written without them): the cumulative and final
+/// reward with each test episode's return divided by its length, the cumulative one counting each
+/// update's rate for the interactions since the update before.
+struct PolicyOutcome {
   static constexpr double kUnknown = std::numeric_limits<double>::quiet_NaN();
-  int trial = 0;
   double cumulative = 0, training = 0, final_reward = 0, cumulative_per_step = kUnknown, final_per_step = kUnknown;
-  double random_cumulative = 0, random_training = 0, random_final = 0;
-  double random_cumulative_per_step = kUnknown, random_final_per_step = kUnknown;
-  double true_cumulative = 0, true_training = 0, true_final = 0;
-  double true_cumulative_per_step = kUnknown, true_final_per_step = kUnknown;
 };
+
+/// A complete trial: the agent's numbers, and its reference policies'.
+struct TrialOutcome : PolicyOutcome {
+  int trial = 0;
+  /// The references the summary holds, by key (reference_keys()): the random policy always, the
+  /// true model's plan in a world with a tabular model, the expert where it gave demonstrations.
+  std::map<std::string, PolicyOutcome> references;
+};
+
+/// The reference policies' keys in summary.json, in the order tables and pictures show them:
+/// "random", "true_model", "expert".
+const std::vector<std::string>& reference_keys();
 
 /// Everything a report needs from one run directory.
 struct RunRecord {

@@ -15,8 +15,12 @@ struct StepResult {
 /// A sampled trajectory through a Pomdp. Holds a reference: the Pomdp must outlive it.
 class Simulator {
  public:
+  /// Starts at s_1 ~ b0 (one draw from `rng`).
   Simulator(const Pomdp& pomdp, Rng& rng);
+  /// Starts at `state`, drawing nothing.
+  Simulator(const Pomdp& pomdp, Rng& rng, int state) : pomdp_(pomdp), rng_(rng), state_(state) {}
   Simulator(Pomdp&&, Rng&) = delete;  // a temporary would dangle
+  Simulator(Pomdp&&, Rng&, int) = delete;
   /// Draws s_1 ~ b0.
   void reset();
   /// Sets the hidden state directly (tests, expert rollouts from a known state).

@@ -10,6 +10,7 @@
 #include "inference/planning/planner.hpp"
 #include "runtime/diagnostic.hpp"
 #include "runtime/policy.hpp"
+#include "runtime/world_simulator.hpp"
 
 namespace blind {
 namespace {
@@ -99,14 +100,15 @@ void register_blind_planner(ppi::Registry& registry) {
   x.doc = "an expert who does not look: repeats one action (by default the best blind policy's at b0)";
   x.example = "expert demo = repeat(action = 0);";
   x.params = {ppi::Param::integer("action", "the action repeated (-1: the one of the best blind policy at b0)").at_least(-1).defaults_to(-1)};
-  x.expert().make = [](const ppi::ResolvedCall& c, const ppi::Registry&, const ppi::Pomdp& world, std::uint64_t) {
+  x.expert().make = [](const ppi::ResolvedCall& c, const ppi::Registry&, const ppi::WorldSimulator& world, std::uint64_t) {
     int action = static_cast<int>(c.integer("action"));
-    if (action >= world.num_actions())
+    if (action >= world.symbols().num_actions())
       throw ppi::UsageError("repeat: action " + std::to_string(action) + " is out of range (the problem has " +
-                            std::to_string(world.num_actions()) + " actions)");
+                            std::to_string(world.symbols().num_actions()) + " actions)");
     if (action < 0) {
-      const ppi::AlphaVectors v = blind_vectors(world, 1e-9);
-      action = v.best_action(world.start);
+      if (!world.model()) throw ppi::UsageError("repeat(action = -1) picks the best blind policy of the world's tabular model, and it has none");
+      const ppi::AlphaVectors v = blind_vectors(*world.model(), 1e-9);
+      action = v.best_action(world.model()->start);
     }
     ppi::Expert out;
     out.make_controller = [action] { return std::make_unique<RepeatController>(action); };

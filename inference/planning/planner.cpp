@@ -244,6 +244,7 @@ LoadedPolicy load_policy(const nlohmann::json& doc, const std::string& name) {
       throw UsageError(fmt::format("{}: {}", name, e.what()));
     }
     out.kind = "fsc";
+    out.controller = fsc;
     out.check_fits = [fsc, name](const Pomdp& p) { check_sizes(name, -1, fsc->num_actions(), fsc->num_observations(), p); };
     out.make_controller = [fsc](const Pomdp&) { return std::make_unique<FscController>(*fsc); };
     out.exact_value = [fsc](const Pomdp& p) { return fsc_value(*fsc, p); };

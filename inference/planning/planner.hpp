@@ -141,6 +141,9 @@ Fsc best_blind_controller(const Pomdp& pomdp);
 /// ("format": "ppi-alpha-vectors"), a finite-state controller (has "pi"), or QMDP ("format": "ppi-qmdp").
 struct LoadedPolicy {
   std::string kind;  ///< "alpha_vectors", "fsc", "qmdp"
+  /// The controller of an "fsc" policy (null otherwise): it acts on the symbols alone, in any
+  /// world with as many actions and observations.
+  std::shared_ptr<const Fsc> controller;
   std::function<std::unique_ptr<Controller>(const Pomdp&)> make_controller;
   /// Exact value at b0 when the policy can be evaluated exactly in a model (FSCs); empty otherwise.
   std::function<double(const Pomdp&)> exact_value;

@@ -266,12 +266,14 @@ TEST_CASE("experiment: the per-step test reward is each test episode's return ov
       CHECK(u.test_per_step.n == 3);
     }
     CHECK(t.random.test_per_step.mean == Approx(t.random.test_return.mean / 20));
-    CHECK(t.true_model.test_per_step.mean == Approx(t.true_model.test_return.mean / 20));
+    REQUIRE(t.true_model);
+    CHECK(t.true_model->test_per_step.mean == Approx(t.true_model->test_return.mean / 20));
   }
   SECTION("tiger: episodes end at the task, so the rate lies between the rewards' extremes and is not return / cap") {
     Compiled c = compile("t.ppl", registry, {"experiment.test_episodes=20"}, "environment t = tiger;\ninfer ipomdp;\n");
     const TrialRecord t = run_experiment(c.graph, c.program, registry, {}).trials.at(0);
-    const ReferenceRecord& plan = t.true_model;
+    REQUIRE(t.true_model);
+    const ReferenceRecord& plan = *t.true_model;
     CHECK(plan.test_per_step.mean >= -100);
     CHECK(plan.test_per_step.mean <= 10);
     // The true model's plan listens a few times and opens: its episodes are shorter than the cap.

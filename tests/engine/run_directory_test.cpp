@@ -26,8 +26,9 @@ TrialRecord trial_with_three_updates() {
   t.cumulative_reward = -900;
   t.random.cumulative_reward = -3000;
   t.random.test_return = {-45, 10, 5};
-  t.true_model.cumulative_reward = 400;
-  t.true_model.test_return = {19, 1, 5};
+  t.true_model.emplace();
+  t.true_model->cumulative_reward = 400;
+  t.true_model->test_return = {19, 1, 5};
   return t;
 }
 
@@ -38,7 +39,7 @@ TEST_CASE("a trial's cumulative reward is the area under its test curve", "[engi
   CHECK(test_curve_area(t) == Approx(-15));
   // The references do not learn: a flat curve at their test mean over the trial's three updates.
   CHECK(reference_curve_area(t, t.random) == Approx(-135));
-  CHECK(reference_curve_area(t, t.true_model) == Approx(57));
+  CHECK(reference_curve_area(t, *t.true_model) == Approx(57));
   CHECK(test_curve_area(TrialRecord{}) == 0);
 }
 

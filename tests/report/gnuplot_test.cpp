@@ -68,10 +68,7 @@ TEST_CASE("learning curves render as a PNG and an SVG of the documented sizes", 
   CurveReferences refs;
   refs.iterations = 1000;
   refs.expert_until = 750;
-  refs.has_random = true;
-  refs.random_final = -40;
-  refs.has_true = true;
-  refs.true_final = 12;
+  refs.finals = {{"random", -40}, {"true_model", 12}};
   draw(curves_plot("tiger", {series("joint", -20), series("ipomdp", -30)}, refs), d / "curves");
   const Picture png = read_png(d / "curves.png");
   CHECK(png.width == static_cast<unsigned>(kPngWidth));

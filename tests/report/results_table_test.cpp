@@ -26,12 +26,14 @@ RunRecord run(const std::string& approach, const std::string& env, std::uint64_t
     o.cumulative = cumulative[i];
     o.training = 10 * cumulative[i];
     o.final_reward = finals[i];
-    o.random_cumulative = -100.0 * (i + 1);
-    o.random_training = -1000.0 * (i + 1);
-    o.random_final = -50;
-    o.true_cumulative = 500;
-    o.true_training = 5000;
-    o.true_final = 8 + static_cast<double>(i);
+    PolicyOutcome& random = o.references["random"];
+    random.cumulative = -100.0 * (i + 1);
+    random.training = -1000.0 * (i + 1);
+    random.final_reward = -50;
+    PolicyOutcome& truth = o.references["true_model"];
+    truth.cumulative = 500;
+    truth.training = 5000;
+    truth.final_reward = 8 + static_cast<double>(i);
     r.complete.push_back(o);
   }
   r.trials_planned = planned < 0 ? static_cast<int>(cumulative.size()) : planned;
@@ -80,10 +82,11 @@ TEST_CASE("Table 1 says what did not finish", "[report]") {
   CHECK_THAT(t.notes[1], Catch::Contains("trial 2 stopped after 4 of at most 25 updates"));
   CHECK_THAT(t.notes[2], Catch::Contains("1 trial did not start"));
   CHECK_THAT(t.markdown(), Catch::Contains("Not finished:"));
-  // No complete trial at all: dashes, not zeros.
+  // No complete trial at all: dashes, not zeros, and no reference column (none ran).
   RunRecord none = run("joint", "tiger()", 1, {}, {}, 2);
   none.status = "interrupted";
-  CHECK_THAT(build_table({none}).markdown(), Catch::Contains("| tiger | 0 | cumulative | — | — | — |"));
+  CHECK_THAT(build_table({none}).markdown(), Catch::Contains("| problem | trials | reward | App. 3 |\n") &&
+                                               Catch::Contains("| tiger | 0 | cumulative | — |\n"));
 }
 
 TEST_CASE("Table 1 as CSV and LaTeX", "[report]") {
@@ -121,7 +124,7 @@ TEST_CASE("Table 1's footnote says in words what each line is", "[report]") {
 
 TEST_CASE("Table 1 leaves a cumulative reward it cannot know blank and still counts the trials", "[report]") {
   RunRecord r = run("joint", "tiger()", 1, {-200, -100}, {3, 4});
-  for (TrialOutcome& o : r.complete) o.cumulative = o.random_cumulative = o.true_cumulative = std::nan("");
+  for (TrialOutcome& o : r.complete) o.cumulative = o.references["random"].cumulative = o.references["true_model"].cumulative = std::nan("");
   const std::string md = build_table({r}).markdown();
   CHECK_THAT(md, Catch::Contains("| tiger | 2 | cumulative | — | — | — |\n| | | training reward | **-1500 ± 6353** |"));
 }
@@ -139,8 +142,8 @@ TEST_CASE("Table 1 adds the per-step lines only where some run recorded them", "
   for (TrialOutcome& o : with.complete) {
     o.cumulative_per_step = 0.5 * o.cumulative;
     o.final_per_step = 0.25 * o.final_reward;
-    o.random_cumulative_per_step = -900;
-    o.random_final_per_step = -3;
+    o.references["random"].cumulative_per_step = -900;
+    o.references["random"].final_per_step = -3;
   }
   CHECK_THAT(build_table({with}).markdown(), Catch::Contains("| | | final | **3.50 ± 6.35** | -50.0 ± 0.0 | 8.50 ± 6.35 |\n"
                                                             "| | | cumulative per step | **-75 ± 318** | -900 ± 0 | — |\n"

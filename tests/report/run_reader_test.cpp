@@ -81,10 +81,10 @@ TEST_CASE("a run's summary gives each trial's cumulative reward (the test curve'
   CHECK(o.cumulative == -14.5);
   CHECK(o.training == -900);
   CHECK(o.final_reward == 5.5);
-  CHECK(o.random_cumulative == -90);
-  CHECK(o.random_training == -3000);
-  CHECK(o.true_cumulative == 38);
-  CHECK(o.true_training == 400);
+  CHECK(o.references.at("random").cumulative == -90);
+  CHECK(o.references.at("random").training == -3000);
+  CHECK(o.references.at("true_model").cumulative == 38);
+  CHECK(o.references.at("true_model").training == 400);
   fs::remove_all(d);
 }
 
@@ -105,14 +105,14 @@ TEST_CASE("an older summary without the training reward reads its sum as that, t
   const TrialOutcome& o = r.complete[0];
   CHECK(o.training == -900);
   CHECK(o.cumulative == Approx(-14.5));
-  CHECK(o.random_training == -3000);
-  CHECK(o.random_cumulative == Approx(-90));
-  CHECK(o.true_training == 400);
-  CHECK(o.true_cumulative == Approx(38));
+  CHECK(o.references.at("random").training == -3000);
+  CHECK(o.references.at("random").cumulative == Approx(-90));
+  CHECK(o.references.at("true_model").training == 400);
+  CHECK(o.references.at("true_model").cumulative == Approx(38));
   CHECK(r.curves[0].training_reward == -700);  // the column's older name
   CHECK(r.complete[1].training == -950);
   CHECK(std::isnan(r.complete[1].cumulative));
-  CHECK(std::isnan(r.complete[1].random_cumulative));
+  CHECK(std::isnan(r.complete[1].references.at("random").cumulative));
   fs::remove_all(d);
 }
 
