@@ -25,6 +25,7 @@ find_package(Boost 1.74 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(box2d REQUIRED)  # the snake's physics (stdlib/simulators/snake_body.cpp)
 
 # ppi's own targets only (never exported): warnings. GCC 12 at -O3 reports some assignments of a
 # string literal to a std::string as an overlapping memcpy (-Wrestrict inside libstdc++, a false
@@ -73,7 +74,7 @@ add_library(ppi::ppi ALIAS ppi_lib)
 include(cmake/clp.cmake)
 include(cmake/mpi.cmake)
 set_target_properties(ppi_lib PROPERTIES OUTPUT_NAME ppi EXPORT_NAME ppi POSITION_INDEPENDENT_CODE ON)
-target_link_libraries(ppi_lib PUBLIC ppi_headers ${CMAKE_DL_LIBS} PRIVATE $<BUILD_INTERFACE:ppi_warnings>)
+target_link_libraries(ppi_lib PUBLIC ppi_headers box2d::box2d ${CMAKE_DL_LIBS} PRIVATE $<BUILD_INTERFACE:ppi_warnings>)
 
 # The command-line tool. It holds the whole library and exports its symbols, so that plugins
 # loaded with --plugin find every ppi function they call.

@@ -20,6 +20,7 @@
 #include "engine/prior_params.hpp"
 #include "stdlib/cassandra.hpp"
 #include "stdlib/domains/builtin.hpp"
+#include "stdlib/simulators/snake.hpp"
 
 namespace ppi {
 namespace {
@@ -140,6 +141,8 @@ std::string spec_name(std::string name) {
   return name;
 }
 
+void register_snake(Registry& r);
+
 void register_environments(Registry& r) {
   for (const domains::BuiltinInfo& info : domains::builtin_problems()) {
     Entry e = entry(spec_name(info.name), info.description);
@@ -181,6 +184,55 @@ void register_environments(Registry& r) {
     return read_cassandra_file(f.path.empty() ? f.text : f.path);
   };
   r.register_environment(std::move(file));
+  register_snake(r);
+}
+
+void register_snake(Registry& r) {
+  const simulators::SnakeWorldSettings d;
+  Entry snake = entry(
+      "snake", "the paper's snake robot: a Box2D chain of segments slithering along a twisty corridor (a simulator)",
+      {Param::integer("segments", "rigid segments of the body (segments - 1 motorised joints)").range(2, 30).defaults_to(d.body.segments),
+       Param::real("lateral_friction", "viscous ground friction across a segment, per kilogram (1/s)").at_least(0).defaults_to(d.body.lateral_friction),
+       Param::real("longitudinal_friction", "viscous ground friction along a segment, per kilogram (1/s); below the lateral one the snake can slither")
+           .at_least(0)
+           .defaults_to(d.body.longitudinal_friction),
+       Param::integer("turns", "right-angle turns of the corridor, alternately left and right").range(0, 12).defaults_to(d.turns),
+       Param::real("piece", "metres of each straight piece of the corridor").range(1, 100).defaults_to(d.piece),
+       Param::real("width", "metres between the corridor's walls").range(0.1, 10).defaults_to(d.width),
+       Param::integer("primitives", "motor primitives, the agent's actions: the phases of a travelling wave").range(2, 64).defaults_to(16),
+       Param::real("amplitude", "the wave's joint amplitude (radians)").above(0).at_most(d.body.joint_limit).defaults_to(0.6),
+       Param::real("waves", "waves along the body at once").above(0).at_most(5).defaults_to(1),
+       Param::real("control_period", "seconds of simulated time each action is held").above(0).at_most(5).defaults_to(d.body.control_period)},
+      "environment robot = snake(turns = 2);\ninfer ipomdp;");
+  snake.details = "Observations: the head's heading to the corridor (turned left, straight, turned right) times what is ahead "
+                  "(clear, a wall with more room left, a wall with more room right). Reward: the head's progress along the "
+                  "corridor's centre line in the step, in centimetres, rounded to 5 and clamped to [-10, 25]. docs/simulators.md.";
+  const auto settings_of = [](const ResolvedCall& c) {
+    simulators::SnakeWorldSettings s;
+    s.body.segments = static_cast<int>(c.integer("segments"));
+    s.body.lateral_friction = c.number("lateral_friction");
+    s.body.longitudinal_friction = c.number("longitudinal_friction");
+    s.body.control_period = c.number("control_period");
+    s.turns = static_cast<int>(c.integer("turns"));
+    s.piece = c.number("piece");
+    s.width = c.number("width");
+    s.primitives = simulators::serpenoid_primitives(s.body.segments - 1, static_cast<int>(c.integer("primitives")),
+                                                    c.number("amplitude"), c.number("waves"));
+    return s;
+  };
+  snake.validate = [settings_of](const ResolvedCall& c) {
+    std::vector<Problem> out;
+    try {
+      settings_of(c).validate();
+    } catch (const std::invalid_argument& e) {
+      out.push_back({"", e.what()});
+    }
+    return out;
+  };
+  snake.environment().simulator = [settings_of](const ResolvedCall& c, EpisodeEndRule rule) {
+    return std::make_shared<const simulators::SnakeWorld>(settings_of(c), rule != EpisodeEndRule::cap);
+  };
+  r.register_environment(std::move(snake));
 }
 
 // ---- experts ----------------------------------------------------------------------------------

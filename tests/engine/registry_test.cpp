@@ -51,11 +51,14 @@ TEST_CASE("registry: the built-ins of every kind", "[registry]") {
   }
 }
 
-TEST_CASE("registry: environments are the built-in problems' own schema, plus pomdp(file)", "[registry]") {
+TEST_CASE("registry: environments are the built-in problems' own schema, plus pomdp(file) and the simulators", "[registry]") {
   const Registry& r = default_registry();
   const auto& builtins = domains::builtin_problems();
   const auto envs = r.entries(EntryKind::environment);
-  REQUIRE(envs.size() == builtins.size() + 1);
+  REQUIRE(envs.size() == builtins.size() + 2);
+  CHECK(envs.back()->name == "snake");
+  CHECK(envs.back()->environment().simulator);
+  CHECK_FALSE(envs.back()->environment().make);
   for (std::size_t i = 0; i < builtins.size(); ++i) {
     const domains::BuiltinInfo& b = builtins[i];
     const Entry& e = *envs[i];
@@ -76,7 +79,7 @@ TEST_CASE("registry: environments are the built-in problems' own schema, plus po
       }
     }
   }
-  CHECK(envs.back()->name == "pomdp");
+  CHECK(envs[builtins.size()]->name == "pomdp");
   const Pomdp tiger = r.find(EntryKind::environment, "tiger")->environment().make(complete_call(r, EntryKind::environment, "tiger"));
   CHECK(tiger.num_states() == 2);
   const Pomdp rs = r.find(EntryKind::environment, "rocksample")
