@@ -53,6 +53,9 @@ ExperimentObserver forwarding_observer(int run, std::function<bool()> interrupte
   o.on_checkpoint = [run](const TrialCheckpoint& c) {
     Ranks::send_to_root(json{{"e", "checkpoint"}, {"run", run}, {"checkpoint", c.to_json()}}.dump());
   };
+  o.on_path = [run](int trial, int update, const std::vector<Polyline>& scenery, const std::vector<Polyline>& poses) {
+    Ranks::send_to_root(json{{"e", "samples"}, {"run", run}, {"files", RunDirectory::path_files(trial, update, scenery, poses)}}.dump());
+  };
   o.on_samples = [run](int trial, int update, const InferenceResult& res) {
     Ranks::send_to_root(json{{"e", "samples"}, {"run", run}, {"files", RunDirectory::sample_files(trial, update, res)}}.dump());
   };

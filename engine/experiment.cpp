@@ -34,12 +34,15 @@ struct Episode {
 };
 
 /// Runs one episode of at most `cap` steps (and at most `budget` steps when ≥ 0) with `pick`
-/// choosing actions and `tell` learning what happened.
+/// choosing actions and `tell` learning what happened; with `poses`, the world's pose before the
+/// first step and after each.
 template <class Pick, class Tell>
-Episode run_episode(const World& world, Rng& rng, int cap, long long budget, Source source, Pick pick, Tell tell) {
+Episode run_episode(const World& world, Rng& rng, int cap, long long budget, Source source, Pick pick, Tell tell,
+                    std::vector<Polyline>* poses = nullptr) {
   Episode ep;
   ep.history.source = source;
   const std::unique_ptr<WorldEpisode> episode = world.simulator->reset(rng);
+  if (poses) poses->push_back(episode->pose());
   const double gamma = world.symbols().discount;
   double discount = 1;
   for (int t = 0; t < cap && (budget < 0 || t < budget); ++t) {
@@ -50,6 +53,7 @@ Episode run_episode(const World& world, Rng& rng, int cap, long long budget, Sou
     ep.discounted += discount * r.reward;
     discount *= gamma;
     tell(a, r.observation, r.reward);
+    if (poses) poses->push_back(episode->pose());
     if (r.done) break;
   }
   return ep;
@@ -94,22 +98,23 @@ class ExpertPlayer final : public Player {
   std::unique_ptr<Controller> controller_;
 };
 
-Episode play_episode(Player& player, const World& world, Rng& rng, int cap, long long budget) {
+Episode play_episode(Player& player, const World& world, Rng& rng, int cap, long long budget,
+                     std::vector<Polyline>* poses = nullptr) {
   player.begin(rng);
   return run_episode(
       world, rng, cap, budget, Source::agent, [&] { return player.act(rng); },
-      [&](int a, int o, double r) { player.observe(a, o, r, rng); });
+      [&](int a, int o, double r) { player.observe(a, o, r, rng); }, poses);
 }
 
 /// The test episodes of the protocol, each played by a fresh player; episode e draws from
-/// make_rng(base, {e}).
+/// make_rng(base, {e}); with `poses`, the first episode's.
 TestReturns test_players(const std::function<std::unique_ptr<Player>()>& fresh, const World& world, const Protocol& protocol,
-                         std::uint64_t base) {
+                         std::uint64_t base, std::vector<Polyline>* poses = nullptr) {
   std::vector<double> u, d, per_step;
   for (int e = 0; e < protocol.test_episodes; ++e) {
     Rng rng = make_rng(base, {static_cast<std::uint64_t>(e)});
     const std::unique_ptr<Player> player = fresh();
-    const Episode ep = play_episode(*player, world, rng, protocol.episode_cap, -1);
+    const Episode ep = play_episode(*player, world, rng, protocol.episode_cap, -1, e == 0 ? poses : nullptr);
     u.push_back(ep.reward);
     d.push_back(ep.discounted);
     per_step.push_back(ep.history.size() == 0 ? 0.0 : ep.reward / ep.history.size());
@@ -131,12 +136,13 @@ WorldStep World::checked(const WorldStep& step) const {
   return step;
 }
 
-TestReturns test_agent(const SampleAgent& agent, const World& world, const Protocol& protocol, std::uint64_t base) {
+TestReturns test_agent(const SampleAgent& agent, const World& world, const Protocol& protocol, std::uint64_t base,
+                       std::vector<Polyline>* poses) {
   // Every test episode starts from the update's agent, so the greedy scores along a history
   // are the same in every episode that meets it: computed once.
   SampleAgent start = agent;
   start.share_episode_scores();
-  return test_players([&] { return std::make_unique<AgentPlayer>(start, *protocol.test_act); }, world, protocol, base);
+  return test_players([&] { return std::make_unique<AgentPlayer>(start, *protocol.test_act); }, world, protocol, base, poses);
 }
 
 namespace {
@@ -377,6 +383,7 @@ struct TrialSetup {
   std::optional<SampleAgent> true_agent;
   bool warm_start = false;
   int inner_threads = 1;  ///< threads each trial's inference may use
+  std::vector<Polyline> scenery;  ///< the world's picture (empty: none)
 
   bool stop() const { return observer.interrupted && observer.interrupted(); }
 };
@@ -543,8 +550,11 @@ class Trial {
     row.world_states = mean_or(ks, -1);
     row.policy_nodes = mean_or(nodes, -1);
     const auto t_test = std::chrono::steady_clock::now();
-    const TestReturns test =
-        test_agent(agent_, s_.world, s_.protocol, derive_seed(s_.options.seed, {t_, kTestStream, static_cast<std::uint64_t>(update_)}));
+    std::vector<Polyline> poses;
+    const bool drawn = s_.observer.on_path && !s_.scenery.empty();
+    const TestReturns test = test_agent(agent_, s_.world, s_.protocol,
+                                        derive_seed(s_.options.seed, {t_, kTestStream, static_cast<std::uint64_t>(update_)}),
+                                        drawn ? &poses : nullptr);
     row.test_return = test.undiscounted;
     row.test_discounted = test.discounted;
     row.test_per_step = test.per_step;
@@ -558,6 +568,7 @@ class Trial {
     trace.weights = res.weights();
     std::lock_guard<std::mutex> g(lock);
     if (s_.observer.on_update) s_.observer.on_update(row, trace);
+    if (drawn) s_.observer.on_path(trial_, update_, s_.scenery, poses);
     if (s_.options.keep_samples && s_.observer.on_samples) s_.observer.on_samples(trial_, update_, res);
     save(false);
     return !(s_.observer.stop_after_update && s_.observer.stop_after_update() && n_ < s_.protocol.iterations);
@@ -647,7 +658,8 @@ ExperimentResult run_experiment(const RunPlan& plan, const ExperimentOptions& op
                          world.model() ? std::optional<SampleAgent>(true_model_agent(*world.model(), problem, planners, seed))
                                        : std::nullopt,
                          warm_setting && warm_setting->value.text == "on",
-                         std::max(1, options.threads / outer)};
+                         std::max(1, options.threads / outer),
+                         world.simulator->scenery()};
   std::mutex lock;
   std::vector<std::optional<TrialRecord>> trials(static_cast<std::size_t>(protocol.trials));
   bool interrupted = false;

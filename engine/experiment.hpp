@@ -134,6 +134,9 @@ struct ExperimentResult {
 struct ExperimentObserver {
   std::function<void(const UpdateRecord&, const UpdateTrace&)> on_update;
   std::function<void(const TrialRecord&)> on_trial;
+  /// The first test episode of an update in a world with a picture (WorldSimulator::scenery): the
+  /// world's fixed lines and the pose after every step (the first: before the first action).
+  std::function<void(int trial, int update, const std::vector<Polyline>& scenery, const std::vector<Polyline>& poses)> on_path;
   /// The samples of an update, for --save-samples: the models (with their plans) and controllers.
   std::function<void(int trial, int update, const InferenceResult&)> on_samples;
   /// Polled before every episode and every sweep: true abandons the update in flight (a signal).
@@ -204,8 +207,10 @@ struct TestReturns {
 
 /// Test episodes of a frozen agent (not added to any data): `protocol.test_episodes` episodes of
 /// at most `protocol.episode_cap` steps with `protocol.test_act`, each from the agent as it is
-/// now; episode e draws from make_rng(base, {e}).
-TestReturns test_agent(const SampleAgent& agent, const World& world, const Protocol& protocol, std::uint64_t base);
+/// now; episode e draws from make_rng(base, {e}). With `poses`, the first episode's poses
+/// (WorldEpisode::pose, before the first step and after each).
+TestReturns test_agent(const SampleAgent& agent, const World& world, const Protocol& protocol, std::uint64_t base,
+                       std::vector<Polyline>* poses = nullptr);
 
 /// Whether the approach acts with its controller samples (`act_with = policies`).
 bool acts_with_policies(const InferenceProgram& program);

@@ -93,6 +93,9 @@ ExperimentObserver recorder(RunDirectory& run) {
   o.on_update = [&run](const UpdateRecord& row, const UpdateTrace& trace) { run.update(row, trace); };
   o.on_trial = [&run](const TrialRecord& t) { run.trial(t); };
   o.on_samples = [&run](int trial, int update, const InferenceResult& res) { run.samples(trial, update, res); };
+  o.on_path = [&run](int trial, int update, const std::vector<Polyline>& scenery, const std::vector<Polyline>& poses) {
+    run.episode_path(trial, update, scenery, poses);
+  };
   o.on_checkpoint = [&run](const TrialCheckpoint& cp) { run.checkpoint(cp); };
   return o;
 }
@@ -455,6 +458,21 @@ std::vector<std::pair<std::string, std::string>> RunDirectory::sample_files(int 
 }
 
 void RunDirectory::samples(int trial, int update, const InferenceResult& result) { write_files(sample_files(trial, update, result)); }
+
+std::vector<std::pair<std::string, std::string>> RunDirectory::path_files(int trial, int update, const std::vector<Polyline>& scenery,
+                                                                          const std::vector<Polyline>& poses) {
+  const auto rows = [](const char* first, const std::vector<Polyline>& lines) {
+    std::string text = fmt::format("{},point,x,y\n", first);
+    for (std::size_t l = 0; l < lines.size(); ++l)
+      for (std::size_t p = 0; p < lines[l].size(); ++p) text += fmt::format("{},{},{},{}\n", l, p, lines[l][p].x(), lines[l][p].y());
+    return text;
+  };
+  return {{"paths/scenery.csv", rows("line", scenery)}, {fmt::format("paths/trial-{}-update-{}.csv", trial, update), rows("step", poses)}};
+}
+
+void RunDirectory::episode_path(int trial, int update, const std::vector<Polyline>& scenery, const std::vector<Polyline>& poses) {
+  write_files(path_files(trial, update, scenery, poses));
+}
 
 void RunDirectory::write_files(const std::vector<std::pair<std::string, std::string>>& files) {
   for (const auto& [rel, text] : files) {

@@ -97,6 +97,13 @@ class RunDirectory {
   void samples(int trial, int update, const InferenceResult& result);
   /// The files of samples(): (path relative to the run directory, content).
   static std::vector<std::pair<std::string, std::string>> sample_files(int trial, int update, const InferenceResult& result);
+  /// The first test episode of an update in a world with a picture: paths/scenery.csv
+  /// (`line, point, x, y`: the world's fixed lines) and paths/trial-T-update-U.csv (`step, point,
+  /// x, y`: the pose before the first step, step 0, and after each).
+  void episode_path(int trial, int update, const std::vector<Polyline>& scenery, const std::vector<Polyline>& poses);
+  /// The files of episode_path(): (path relative to the run directory, content).
+  static std::vector<std::pair<std::string, std::string>> path_files(int trial, int update, const std::vector<Polyline>& scenery,
+                                                                     const std::vector<Polyline>& poses);
   /// Writes files given relative to the run directory (paths leaving it are refused).
   void write_files(const std::vector<std::pair<std::string, std::string>>& files);
   /// The end: status "complete", "interrupted", "time_limit" or "failed" (with the message), end

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <map>
 
+#include "report/episode_path.hpp"
 #include "report/gnuplot.hpp"
 #include "report/learning_curves.hpp"
 #include "runtime/build_info.hpp"
@@ -97,6 +98,28 @@ ReportOutput write_report(const std::vector<fs::path>& dirs, const fs::path& out
     }
   }
 
+  // A picture of the first test episode early and late, per problem, where a run recorded one
+  // (a world with a picture: the snake's corridor).
+  std::map<std::string, fs::path> path_pictures;
+  if (options.plots) {
+    for (const std::string& problem : r.table.problems)
+      for (const RunRecord& run : runs) {
+        if (run.problem() != problem) continue;
+        const std::optional<RecordedPaths> paths = read_paths(run.dir);
+        if (!paths) continue;
+        const fs::path stem = out / (r.table.problems.size() == 1 ? std::string("path") : "path-" + file_safe(problem));
+        try {
+          draw(path_plot(*paths), stem);
+          r.files.push_back(fs::path(stem.string() + ".png"));
+          r.files.push_back(fs::path(stem.string() + ".svg"));
+          path_pictures[problem] = fs::path(stem.string() + ".svg");
+        } catch (const PlotError& e) {
+          r.warnings.push_back(fmt::format("the episode picture was not drawn: {}", e.what()));
+        }
+        break;
+      }
+  }
+
   // report.html: self-contained (inline SVG, inline style), readable offline.
   std::string html = fmt::format("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>ppi report</title>"
                                  "<style>{}</style></head><body>\n<h1>ppi report</h1>\n",
@@ -118,6 +141,13 @@ ReportOutput write_report(const std::vector<fs::path>& dirs, const fs::path& out
                           inline_svg(svg), text::html_escaped(problem),
                           options.curves == CurveMeasure::per_step ? "test reward per step" : "test return",
                           text::html_escaped(svg.stem().string()));
+  }
+  if (!path_pictures.empty()) {
+    html += "<h2>Episodes</h2>\n";
+    for (const auto& [problem, svg] : path_pictures)
+      html += fmt::format("<figure>{}<figcaption>{}: the first test episode after the first and the last update of a "
+                          "trial; files {}.png and .svg</figcaption></figure>\n",
+                          inline_svg(svg), text::html_escaped(problem), text::html_escaped(svg.stem().string()));
   }
   for (const auto& w : r.warnings) html += "<p class=\"note\">" + text::html_escaped(w) + "</p>\n";
   html += "<h2>Runs</h2>\n";

@@ -35,6 +35,9 @@ struct WorldSymbols {
   void validate() const;
 };
 
+/// Points in the world's plane (metres, or its own units), for pictures of an episode.
+using Polyline = std::vector<Eigen::Vector2d>;
+
 /// What one step of a world gives.
 struct WorldStep {
   int observation = 0;
@@ -48,6 +51,9 @@ class WorldEpisode {
   virtual ~WorldEpisode() = default;
   /// Applies `action` (0 ≤ action < num_actions), drawing any randomness from `rng`.
   virtual WorldStep step(int action, Rng& rng) = 0;
+  /// The points of the world's moving part now, for pictures (a snake's segment centres, head
+  /// first); empty when the world has no picture.
+  virtual Polyline pose() const { return {}; }
 };
 
 /// A world given as a generative model. Implementations are immutable once built (one instance
@@ -64,6 +70,9 @@ class WorldSimulator {
   /// The world's tabular model when it has one (what a planning expert and the true model's
   /// reference plan in); nullptr for a world known only as a simulator.
   virtual const Pomdp* model() const { return nullptr; }
+  /// The fixed lines of a picture of the world (a corridor's walls); empty when it has no picture
+  /// (then no episode's pose is recorded).
+  virtual std::vector<Polyline> scenery() const { return {}; }
 };
 
 /// A tabular Pomdp as a world: s_1 ~ b0, each step as Simulator draws it, ended by `end`.

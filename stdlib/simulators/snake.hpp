@@ -51,6 +51,8 @@ class SnakeWorld final : public WorldSimulator {
   const WorldSymbols& symbols() const override { return symbols_; }
   std::unique_ptr<WorldEpisode> reset(Rng& rng) const override;
   std::string episode_end() const override;
+  /// The corridor's walls.
+  std::vector<Polyline> scenery() const override { return corridor_.walls(); }
 
   const SnakeWorldSettings& settings() const { return settings_; }
   const Corridor& corridor() const { return corridor_; }
@@ -71,6 +73,8 @@ class SnakeWorld final : public WorldSimulator {
 class SnakeEpisode : public WorldEpisode {
  public:
   virtual const SnakeBody& body() const = 0;
+  /// The segments' centres, head first.
+  Polyline pose() const override { return body().centres(); }
 };
 
 }  // namespace ppi::simulators

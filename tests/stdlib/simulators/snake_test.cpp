@@ -156,3 +156,37 @@ TEST_CASE("snake: the protocol runs on it through the registry, with random as i
   CHECK_FALSE(r.trials[0].expert);
   CHECK(r.trials[0].updates.size() == 2);
 }
+
+TEST_CASE("snake: the first test episode of every update is recorded as the body's pose at every step", "[snake][experiment]") {
+  const Registry& registry = default_registry();
+  const lang::Compilation c = lang::compile_text(
+      "snake.ppl",
+      "environment robot = snake;\ninfer ipomdp { burnin = 5; samples = 2; }\nplan pbvi(beliefs = 10, backups = 3);\n"
+      "experiment { trials = 1; iterations = 80; update_every = 40; episode_cap = 20; test_episodes = 2; }\n",
+      registry);
+  REQUIRE(c.ok());
+  const RunPlan plan = bind_run(*c.graph, *c.program, registry);
+  std::vector<std::pair<int, std::vector<Polyline>>> recorded;
+  std::size_t walls = 0;
+  ExperimentObserver o;
+  o.on_path = [&](int, int update, const std::vector<Polyline>& scenery, const std::vector<Polyline>& poses) {
+    walls = scenery.size();
+    recorded.emplace_back(update, poses);
+  };
+  run_experiment(plan, {}, o);
+  REQUIRE(recorded.size() == 2);
+  CHECK(walls == 4);
+  for (const auto& [update, poses] : recorded) {
+    CHECK(poses.size() == 21);  // before the first action and after each of 20
+    for (const Polyline& pose : poses) CHECK(pose.size() == 10);
+  }
+  // A table has no picture: nothing is recorded.
+  const lang::Compilation t = lang::compile_text(
+      "tiger.ppl", "environment t = tiger;\ninfer ipomdp { burnin = 5; samples = 2; }\nplan pbvi(beliefs = 10, backups = 3);\n"
+                   "experiment { trials = 1; iterations = 40; update_every = 40; test_episodes = 2; }\n",
+      registry);
+  REQUIRE(t.ok());
+  recorded.clear();
+  run_experiment(bind_run(*t.graph, *t.program, registry), {}, o);
+  CHECK(recorded.empty());
+}
