@@ -62,7 +62,7 @@ std::optional<RecordedPaths> read_paths(const fs::path& run_dir) {
 
 PlotJob path_plot(const RecordedPaths& paths) {
   PlotJob job;
-  std::string cmd = "set datafile separator ','\nset title 'the first test episode'\nset size ratio -1\nset key outside right top\nunset border\n";
+  std::string cmd = "set datafile separator ','\nset title 'the first test episode'\nset size ratio -1\nset key inside left top Left reverse samplen 2\nunset border\n";
   cmd += "set xtics nomirror\nset ytics nomirror\n";
   std::vector<std::string> plots;
   std::string walls;
@@ -87,9 +87,7 @@ PlotJob path_plot(const RecordedPaths& paths) {
     plots.push_back(fmt::format("'{}' using 1:2 with linespoints lw 4 pt 7 ps 0.6 lc rgb '{}' title {}", b, colour,
                                 gnuplot_quote(fmt::format("the body after {} steps", ep.poses.size() - 1))));
   }
-  cmd += "plot ";
-  for (std::size_t i = 0; i < plots.size(); ++i) cmd += (i ? ", \\\n     " : "") + plots[i];
-  cmd += "\n";
+  cmd += plot_command(plots);
   job.commands = std::move(cmd);
   return job;
 }

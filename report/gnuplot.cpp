@@ -47,6 +47,13 @@ std::string gnuplot_quote(const std::string& s) {
   return out + "'";
 }
 
+std::string plot_command(const std::vector<std::string>& items) {
+  if (items.empty()) return "plot NaN notitle\n";
+  std::string cmd = "plot ";
+  for (std::size_t i = 0; i < items.size(); ++i) cmd += (i ? ", \\\n     " : "") + items[i];
+  return cmd + "\n";
+}
+
 std::string data_field(double v) { return std::isfinite(v) ? fmt::format("{}", v) : std::string(); }
 
 const std::string& line_colour(std::size_t i) {

@@ -40,6 +40,10 @@ std::string gnuplot_quote(const std::string& s);
 /// A number for a data file: shortest round-trip text, empty (gnuplot: missing) when not finite.
 std::string data_field(double v);
 
+/// `plot A, \ B, ...`: one plot command of the given items, a line each ("NaN notitle" when there
+/// are none, so that an empty picture still draws its frame).
+std::string plot_command(const std::vector<std::string>& items);
+
 /// The i-th line colour (Okabe–Ito: distinguishable by colour-blind readers and in greyscale).
 const std::string& line_colour(std::size_t i);
 

@@ -86,10 +86,7 @@ PlotJob curves_plot(const std::string& problem, const std::vector<CurveSeries>& 
   for (const std::string& key : reference_keys())
     if (const auto it = refs.finals.find(key); it != refs.finals.end())
       plots.push_back(fmt::format("{} with lines {}", it->second, style.at(key)));
-  if (plots.empty()) plots.push_back("NaN notitle");
-  cmd += "plot ";
-  for (std::size_t i = 0; i < plots.size(); ++i) cmd += (i ? ", \\\n     " : "") + plots[i];
-  cmd += "\n";
+  cmd += plot_command(plots);
   job.commands = std::move(cmd);
   return job;
 }
