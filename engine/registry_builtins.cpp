@@ -20,7 +20,10 @@
 #include "engine/prior_params.hpp"
 #include "stdlib/cassandra.hpp"
 #include "stdlib/domains/builtin.hpp"
+#include "inference/planning/cross_entropy_search.hpp"
+#include "stdlib/simulators/motor_primitives.hpp"
 #include "stdlib/simulators/snake.hpp"
+#include "stdlib/simulators/snake_rrt.hpp"
 
 namespace ppi {
 namespace {
@@ -199,14 +202,21 @@ void register_snake(Registry& r) {
        Param::integer("turns", "right-angle turns of the corridor, alternately left and right").range(0, 12).defaults_to(d.turns),
        Param::real("piece", "metres of each straight piece of the corridor").range(1, 100).defaults_to(d.piece),
        Param::real("width", "metres between the corridor's walls").range(0.1, 10).defaults_to(d.width),
-       Param::integer("primitives", "motor primitives, the agent's actions: the phases of a travelling wave").range(2, 64).defaults_to(16),
-       Param::real("amplitude", "the wave's joint amplitude (radians)").above(0).at_most(d.body.joint_limit).defaults_to(0.6),
-       Param::real("waves", "waves along the body at once").above(0).at_most(5).defaults_to(1),
+       Param::integer("primitives", "motor primitives, the agent's actions").range(2, 50).defaults_to(16),
+       Param::word("motion", {"wave", "rrt"},
+                   "where the primitives come from: wave takes the phases of a travelling wave; rrt clusters (k-means) the "
+                   "actions of an RRT trajectory, as the paper derived them")
+           .defaults_to(Value::of_word("wave")),
+       Param::integer("rrt_iterations", "expansions of the RRT tree (motion = rrt)").range(100, 1000000).defaults_to(10000),
+       Param::integer("rrt_seed", "the RRT's random seed (motion = rrt)").range(0, 4294967295LL).defaults_to(1),
+       Param::real("amplitude", "the wave's joint amplitude (radians; motion = wave)").above(0).at_most(d.body.joint_limit).defaults_to(0.6),
+       Param::real("waves", "waves along the body at once (motion = wave)").above(0).at_most(5).defaults_to(1),
        Param::real("control_period", "seconds of simulated time each action is held").above(0).at_most(5).defaults_to(d.body.control_period)},
       "environment robot = snake(turns = 2);\ninfer ipomdp;");
   snake.details = "Observations: the head's heading to the corridor (turned left, straight, turned right) times what is ahead "
                   "(clear, a wall with more room left, a wall with more room right). Reward: the head's progress along the "
                   "corridor's centre line in the step, in centimetres, rounded to 5 and clamped to [-10, 25]. docs/simulators.md.";
+  // The settings without their primitives (what validation needs: the RRT is not grown to check a spec).
   const auto settings_of = [](const ResolvedCall& c) {
     simulators::SnakeWorldSettings s;
     s.body.segments = static_cast<int>(c.integer("segments"));
@@ -220,6 +230,16 @@ void register_snake(Registry& r) {
                                                     c.number("amplitude"), c.number("waves"));
     return s;
   };
+  const auto world_of = [settings_of](const ResolvedCall& c) {
+    simulators::SnakeWorldSettings s = settings_of(c);
+    if (c.word("motion") == "rrt") {
+      simulators::RrtSettings rrt;
+      rrt.iterations = c.integer("rrt_iterations");
+      rrt.seed = static_cast<std::uint32_t>(c.integer("rrt_seed"));
+      s.primitives = simulators::cluster_primitives(simulators::rrt_trajectory(s, rrt).actions, static_cast<int>(c.integer("primitives"))).primitives;
+    }
+    return s;
+  };
   snake.validate = [settings_of](const ResolvedCall& c) {
     std::vector<Problem> out;
     try {
@@ -229,8 +249,8 @@ void register_snake(Registry& r) {
     }
     return out;
   };
-  snake.environment().simulator = [settings_of](const ResolvedCall& c, EpisodeEndRule rule) {
-    return std::make_shared<const simulators::SnakeWorld>(settings_of(c), rule != EpisodeEndRule::cap);
+  snake.environment().simulator = [world_of](const ResolvedCall& c, EpisodeEndRule rule) {
+    return std::make_shared<const simulators::SnakeWorld>(world_of(c), rule != EpisodeEndRule::cap);
   };
   r.register_environment(std::move(snake));
 }
@@ -276,6 +296,38 @@ void register_experts(Registry& r) {
                       "expert shaky = noisy(optimal(tiger), probability = 0.2);");
   noisy.expert().make = perturbed_expert;
   r.register_expert(std::move(noisy));
+
+  const CrossEntropySettings ce;
+  Entry cem = entry("cross_entropy",
+                    "a controller learned in the world by the cross-entropy method: a reasonable but not optimal expert, "
+                    "for worlds known only as simulators too",
+                    {Param::integer("nodes", "controller nodes").range(1, 64).defaults_to(ce.nodes),
+                     Param::integer("iterations", "rounds of sampling and refitting").range(1, 10000).defaults_to(ce.iterations),
+                     Param::integer("population", "controllers sampled per round").range(2, 100000).defaults_to(ce.population),
+                     Param::real("elite", "the fraction of each round kept to refit").above(0).at_most(1).defaults_to(ce.elite),
+                     Param::integer("episodes", "episodes each controller is scored on").range(1, 10000).defaults_to(ce.episodes),
+                     Param::integer("episode_cap", "steps per scoring episode").range(1, 1000000).defaults_to(ce.episode_cap),
+                     Param::integer("seed", "the search's random seed").range(0, 4294967295LL).defaults_to(1)},
+                    "expert demo = cross_entropy(nodes = 4, iterations = 20);");
+  cem.details = "Each node's action and, per observation, its next node are independent categoricals; every round samples "
+                "`population` deterministic controllers, scores each on the same `episodes` episodes, and moves the "
+                "probabilities 0.7 of the way to the best `elite` fraction's frequencies. The best controller of the last "
+                "round demonstrates.";
+  cem.expert().make = [](const ResolvedCall& c, const Registry&, const WorldSimulator& world, std::uint64_t) {
+    CrossEntropySettings s;
+    s.nodes = static_cast<int>(c.integer("nodes"));
+    s.iterations = static_cast<int>(c.integer("iterations"));
+    s.population = static_cast<int>(c.integer("population"));
+    s.elite = c.number("elite");
+    s.episodes = static_cast<int>(c.integer("episodes"));
+    s.episode_cap = static_cast<int>(c.integer("episode_cap"));
+    s.seed = static_cast<std::uint64_t>(c.integer("seed"));
+    const auto found = std::make_shared<const CrossEntropyResult>(cross_entropy_search(world, s));
+    Expert out;
+    out.make_controller = [found] { return std::make_unique<FscController>(found->controller); };
+    return out;
+  };
+  r.register_expert(std::move(cem));
   Entry none = entry("none", "no demonstrations: the agent learns from its own histories only (D_e is empty)", {},
                      "expert nobody = none;\ninfer ipomdp;");
   none.expert().no_demonstrations = true;

@@ -11,7 +11,7 @@ root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$root"
 
 packages=(g++ cmake ninja-build ccache pkg-config libeigen3-dev libboost-dev libboost-random-dev
-          catch2 libfmt-dev libcli11-dev nlohmann-json3-dev coinor-libclp-dev gnuplot-nox libpng-dev libbox2d-dev)
+          catch2 libfmt-dev libcli11-dev nlohmann-json3-dev coinor-libclp-dev gnuplot-nox libpng-dev libbox2d-dev libompl-dev libdlib-dev)
 [ "$mode" = fuzz ] && packages+=(clang libclang-rt-14-dev)
 # Open MPI is optional for ppi (mpirun -n K ppi infer|sweep); the test suite runs 2- and 3-rank jobs.
 [ "$mode" = test ] && packages+=(libopenmpi-dev openmpi-bin)

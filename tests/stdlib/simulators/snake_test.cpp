@@ -9,7 +9,10 @@
 #include "engine/experiment.hpp"
 #include "engine/registry.hpp"
 #include "lang/lower.hpp"
+#include "inference/planning/cross_entropy_search.hpp"
+#include "stdlib/simulators/motor_primitives.hpp"
 #include "stdlib/simulators/snake.hpp"
+#include "stdlib/simulators/snake_rrt.hpp"
 
 using namespace ppi;
 using namespace ppi::simulators;
@@ -143,7 +146,7 @@ TEST_CASE("snake: the protocol runs on it through the registry, with random as i
   const Registry& registry = default_registry();
   const lang::Compilation c = lang::compile_text(
       "snake.ppl",
-      "environment robot = snake(turns = 1);\ninfer ipomdp { burnin = 10; samples = 3; }\nplan pbvi(beliefs = 20, backups = 5);\n"
+      "environment robot = snake(turns = 1, motion = wave);\ninfer ipomdp { burnin = 10; samples = 3; }\nplan pbvi(beliefs = 20, backups = 5);\n"
       "experiment { trials = 1; iterations = 120; update_every = 60; episode_cap = 30; test_episodes = 3; }\n",
       registry);
   INFO(lang::render(c.sources, c.diagnostics));
@@ -161,7 +164,7 @@ TEST_CASE("snake: the first test episode of every update is recorded as the body
   const Registry& registry = default_registry();
   const lang::Compilation c = lang::compile_text(
       "snake.ppl",
-      "environment robot = snake;\ninfer ipomdp { burnin = 5; samples = 2; }\nplan pbvi(beliefs = 10, backups = 3);\n"
+      "environment robot = snake(motion = wave);\ninfer ipomdp { burnin = 5; samples = 2; }\nplan pbvi(beliefs = 10, backups = 3);\n"
       "experiment { trials = 1; iterations = 80; update_every = 40; episode_cap = 20; test_episodes = 2; }\n",
       registry);
   REQUIRE(c.ok());
@@ -189,4 +192,48 @@ TEST_CASE("snake: the first test episode of every update is recorded as the body
   recorded.clear();
   run_experiment(bind_run(*t.graph, *t.program, registry), {}, o);
   CHECK(recorded.empty());
+}
+
+TEST_CASE("snake: RRT grows a trajectory that slithers, and 16 primitives clustered from it reproduce it", "[snake]") {
+  const SnakeWorldSettings w = default_settings();
+  RrtSettings r;
+  r.iterations = 2000;
+  const SnakeTrajectory t = rrt_trajectory(w, r);
+  REQUIRE(t.actions.size() == 50);
+  CHECK(t.total > 2.5);  // metres in 50 controls; random actions make a few centimetres
+  CHECK(rrt_trajectory(w, r).actions == t.actions);  // deterministic given the seed
+  const PrimitiveClustering c = cluster_primitives(t.actions, 16);
+  REQUIRE(c.primitives.size() == 16);
+  CHECK(c.rms_error < 0.75 * c.rms_spread);  // 16 centres explain most of the actions' spread
+  std::vector<Eigen::VectorXd> replaced;
+  double error = 0;
+  for (std::size_t i = 0; i < t.actions.size(); ++i) {
+    replaced.push_back(c.primitives[static_cast<std::size_t>(c.assignment[i])]);
+    error += (t.actions[i] - replaced.back()).squaredNorm();
+  }
+  CHECK(std::sqrt(error / 50) == Approx(c.rms_error));  // each action within the clustering error of its primitive
+  CHECK(replay(w, replaced).back() > 0.2 * t.total);    // and the primitives, played in its order, still go forward
+  CHECK_THROWS_AS(cluster_primitives(std::vector<Eigen::VectorXd>(3, Eigen::VectorXd::Zero(9)), 16), std::invalid_argument);
+}
+
+TEST_CASE("snake: the cross-entropy method finds a controller over the primitives better than random actions", "[snake]") {
+  const SnakeWorld world(default_settings(), true);
+  CrossEntropySettings s;
+  s.nodes = 4;
+  s.iterations = 10;
+  s.population = 50;
+  s.episodes = 1;
+  s.episode_cap = 50;
+  const CrossEntropyResult r = cross_entropy_search(world, s);
+  CHECK(r.controller.num_nodes() == 4);
+  CHECK(r.elite_means.back() > r.elite_means.front());
+  // Random actions over 50 steps: a few tens of centimetres.
+  Rng rng = make_rng(9);
+  double random = 0;
+  for (int e = 0; e < 4; ++e) {
+    auto ep = world.reset(rng);
+    for (int t = 0; t < 50; ++t) random += ep->step(uniform_index(rng, 16), rng).reward / 4;
+  }
+  CHECK(r.mean_return > random + 100);
+  CHECK(cross_entropy_search(world, s).controller == r.controller);  // deterministic given the seed
 }
