@@ -34,7 +34,7 @@ std::vector<std::string> names_of(const Registry& r, EntryKind k) {
 
 TEST_CASE("registry: the built-ins of every kind", "[registry]") {
   const Registry& r = default_registry();
-  CHECK(names_of(r, EntryKind::expert) == std::vector<std::string>{"optimal", "policy_file", "epsilon_greedy", "noisy", "none"});
+  CHECK(names_of(r, EntryKind::expert) == std::vector<std::string>{"optimal", "policy_file", "epsilon_greedy", "noisy", "cross_entropy", "none"});
   CHECK(names_of(r, EntryKind::world_prior) == std::vector<std::string>{"ipomdp", "finite"});
   CHECK(names_of(r, EntryKind::policy_prior) == std::vector<std::string>{"ifsc", "finite_fsc", "uniform"});
   CHECK(names_of(r, EntryKind::hyperprior) == std::vector<std::string>{"gamma", "dirichlet", "fixed"});
