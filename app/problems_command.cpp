@@ -3,6 +3,8 @@
 #include <algorithm>
 
 #include "app/command.hpp"
+#include "engine/registry.hpp"
+#include "runtime/world_simulator.hpp"
 #include "stdlib/domains/builtin.hpp"
 
 namespace ppi::cli {
@@ -39,6 +41,25 @@ Action add_problems_command(CLI::App& app, const GlobalOptions& g) {
       if (!signature.empty()) say(g, fmt::format("        {:<{}} parameters: {}\n", "", width, signature));
       say(g, fmt::format("        {:<{}} an episode ends {} (the task){}\n", "", width, ends,
                          ends_reset == ends ? "" : fmt::format("; with episode_end = reset, {}", ends_reset)));
+    }
+    // The worlds known only as simulators, built with their defaults (spec only: `environment w = NAME(...)`).
+    const Registry& registry = default_registry();
+    for (const Entry* e : registry.entries(EntryKind::environment)) {
+      if (!e->environment().simulator) continue;
+      const auto world = e->environment().simulator(complete_call(registry, EntryKind::environment, e->name), EpisodeEndRule::task);
+      const WorldSymbols& sym = world->symbols();
+      list.push_back({{"name", e->name},
+                      {"kind", "simulator"},
+                      {"episode_end", world->episode_end()},
+                      {"actions", sym.num_actions()},
+                      {"observations", sym.num_observations()},
+                      {"rewards", sym.rewards},
+                      {"description", e->doc},
+                      {"signature", e->signature()}});
+      say(g, fmt::format("{:<{}}  simulator {:>3} actions {:>3} observations  {}\n", e->name, width + 8, sym.num_actions(),
+                         sym.num_observations(), e->doc));
+      say(g, fmt::format("        {:<{}} {} (in a spec only)\n", "", width, e->signature()));
+      say(g, fmt::format("        {:<{}} an episode ends {} (the task)\n", "", width, world->episode_end()));
     }
     if (g.json) emit_json(list);
     return 0;

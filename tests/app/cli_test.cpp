@@ -38,6 +38,12 @@ TEST_CASE("ppi problems lists the built-ins, as text and JSON", "[cli]") {
   REQUIRE(j.is_array());
   CHECK(j[0]["name"] == "tiger");
   CHECK(j[0]["states"] == 2);
+  // The simulators follow the tables, with their symbols and episode rule.
+  CHECK_THAT(text.out, Catch::Contains("snake") && Catch::Contains("simulator  16 actions   9 observations"));
+  CHECK(j.back()["name"] == "snake");
+  CHECK(j.back()["kind"] == "simulator");
+  CHECK(j.back()["observations"] == 9);
+  CHECK(j.back()["rewards"].size() == 8);
   CHECK(run_ppi("problems --quiet").out.empty());
 }
 
