@@ -35,11 +35,17 @@ CurveSeries aggregate_curve(const std::string& approach, const std::vector<const
   return s;
 }
 
+std::string title_name(const std::string& problem) {
+  constexpr std::size_t kLongest = 48;
+  const auto paren = problem.find('(');
+  return problem.size() <= kLongest || paren == std::string::npos ? problem : problem.substr(0, paren) + "(...)";
+}
+
 PlotJob curves_plot(const std::string& problem, const std::vector<CurveSeries>& series, const CurveReferences& refs) {
   PlotJob job;
   std::string cmd = "set datafile separator ','\n";
   const bool per_step = refs.measure == CurveMeasure::per_step;
-  cmd += fmt::format("set title {}\n", gnuplot_quote(problem + (per_step ? ": test reward per step during learning" : ": test return during learning")));
+  cmd += fmt::format("set title {}\n", gnuplot_quote(title_name(problem) + (per_step ? ": test reward per step during learning" : ": test return during learning")));
   cmd += "set xlabel 'interactions with the environment (agent steps)'\n";
   cmd += per_step ? "set ylabel 'test reward per step (episode return / its length)'\n" : "set ylabel 'test return per episode (undiscounted)'\n";
   cmd += "set grid lc rgb '#dddddd'\nset key bottom right opaque box\n";

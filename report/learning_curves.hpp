@@ -42,6 +42,10 @@ struct CurveReferences {
   CurveMeasure measure = CurveMeasure::episode_return;
 };
 
+/// A problem's name short enough for a picture's title: a call whose arguments would run past the
+/// frame is written NAME(...) (the table and the caption name it in full).
+std::string title_name(const std::string& problem);
+
 /// The gnuplot job of one problem's picture (data files c0.csv, c1.csv, …).
 PlotJob curves_plot(const std::string& problem, const std::vector<CurveSeries>& series, const CurveReferences& refs);
 

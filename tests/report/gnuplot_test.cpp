@@ -130,3 +130,11 @@ TEST_CASE("learning curves per step: each update's reward per step, rows without
   CHECK_THAT(curves_plot("tiger", {per_step}, refs).commands, Catch::Contains("test reward per step"));
   CHECK_THAT(curves_plot("tiger", {returns}, {}).commands, Catch::Contains("test return per episode"));
 }
+
+TEST_CASE("a picture's title names a long problem call by its entry, a short one in full", "[report]") {
+  CHECK(title_name("rocksample(n = 4, k = 4)") == "rocksample(n = 4, k = 4)");
+  CHECK(title_name("tiger") == "tiger");
+  const std::string snake = "snake(segments = 10, lateral_friction = 20, longitudinal_friction = 1, turns = 3)";
+  CHECK(title_name(snake) == "snake(...)");
+  CHECK_THAT(curves_plot(snake, {}, CurveReferences{}).commands, Catch::Contains("set title 'snake(...): test return during learning'"));
+}
