@@ -329,18 +329,7 @@ World make_world(const FactorGraph& graph, const Registry& registry, EpisodeEndR
   return w;
 }
 
-IpomdpProblem World::problem() const {
-  // A table's symbols are its names, the distinct R(s, a) and its discount: from_domain's problem.
-  const WorldSymbols& s = symbols();
-  IpomdpProblem p;
-  p.num_actions = s.num_actions();
-  p.num_observations = s.num_observations();
-  p.rewards = rewards;
-  p.action_names = s.action_names;
-  p.observation_names = s.observation_names;
-  p.discount = s.discount;
-  return p;
-}
+IpomdpProblem World::problem() const { return IpomdpProblem::from_symbols(symbols()); }
 
 PlanChain plan_chain_of(const FactorGraph& graph, const Registry& registry) {
   PlanChain planners;

@@ -213,9 +213,11 @@ void register_snake(Registry& r) {
        Param::real("waves", "waves along the body at once (motion = wave)").above(0).at_most(5).defaults_to(1),
        Param::real("control_period", "seconds of simulated time each action is held").above(0).at_most(5).defaults_to(d.body.control_period)},
       "environment robot = snake(turns = 2);\ninfer ipomdp;");
-  snake.details = "Observations: the head's heading to the corridor (turned left, straight, turned right) times what is ahead "
-                  "(clear, a wall with more room left, a wall with more room right). Reward: the head's progress along the "
-                  "corridor's centre line in the step, in centimetres, rounded to 5 and clamped to [-10, 25]. docs/simulators.md.";
+  snake.details = fmt::format(
+      "Observations: the head's heading to the corridor (turned left, straight, turned right) times what is ahead (clear, a "
+      "wall with more room left, a wall with more room right). Reward: the head's progress along the corridor's centre line "
+      "in the step, in centimetres, rounded to {} and clamped to [{}, {}]. docs/simulators.md.",
+      d.reward_step, d.reward_low, d.reward_high);
   // The settings without their primitives (what validation needs: the RRT is not grown to check a spec).
   const auto settings_of = [](const ResolvedCall& c) {
     simulators::SnakeWorldSettings s;
@@ -309,10 +311,11 @@ void register_experts(Registry& r) {
                      Param::integer("episode_cap", "steps per scoring episode").range(1, 1000000).defaults_to(ce.episode_cap),
                      Param::integer("seed", "the search's random seed").range(0, 4294967295LL).defaults_to(1)},
                     "expert demo = cross_entropy(nodes = 4, iterations = 20);");
-  cem.details = "Each node's action and, per observation, its next node are independent categoricals; every round samples "
-                "`population` deterministic controllers, scores each on the same `episodes` episodes, and moves the "
-                "probabilities 0.7 of the way to the best `elite` fraction's frequencies. The best controller of the last "
-                "round demonstrates.";
+  cem.details = fmt::format(
+      "Each node's action and, per observation, its next node are independent categoricals; every round samples "
+      "`population` deterministic controllers, scores each on the same `episodes` episodes, and moves the probabilities "
+      "{} of the way to the best `elite` fraction's frequencies. The best controller of the last round demonstrates.",
+      ce.smoothing);
   cem.expert().make = [](const ResolvedCall& c, const Registry&, const WorldSimulator& world, std::uint64_t) {
     CrossEntropySettings s;
     s.nodes = static_cast<int>(c.integer("nodes"));

@@ -22,6 +22,17 @@ IpomdpProblem IpomdpProblem::from_domain(const Pomdp& domain) {
   return p;
 }
 
+IpomdpProblem IpomdpProblem::from_symbols(const WorldSymbols& s) {
+  IpomdpProblem p;
+  p.num_actions = s.num_actions();
+  p.num_observations = s.num_observations();
+  p.rewards = RewardSymbolTable::from_values(s.rewards);
+  p.action_names = s.action_names;
+  p.observation_names = s.observation_names;
+  p.discount = s.discount;
+  return p;
+}
+
 IpomdpProblem IpomdpProblem::from_data(const Dataset& data, int num_actions, int num_observations, double discount) {
   IpomdpProblem p;
   p.num_actions = num_actions;

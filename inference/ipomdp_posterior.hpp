@@ -18,6 +18,7 @@
 #include "inference/iohmm_data.hpp"
 #include "runtime/history.hpp"
 #include "runtime/pomdp.hpp"
+#include "runtime/world_simulator.hpp"
 #include "runtime/rng.hpp"
 
 namespace ppi {
@@ -34,6 +35,8 @@ struct IpomdpProblem {
   /// Sizes, names, discount and the reward set (distinct R(s,a)) of a known domain, so that |R|
   /// does not change between updates.
   static IpomdpProblem from_domain(const Pomdp& domain);
+  /// A world's symbols, reward set and discount (for a table the same as from_domain).
+  static IpomdpProblem from_symbols(const WorldSymbols& symbols);
   /// Sizes given, reward symbols from the data (when the domain's reward set is unknown).
   static IpomdpProblem from_data(const Dataset& data, int num_actions, int num_observations, double discount = 0.95);
 };

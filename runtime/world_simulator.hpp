@@ -84,7 +84,6 @@ class TabularWorld final : public WorldSimulator {
   std::unique_ptr<WorldEpisode> reset(Rng& rng) const override;
   std::string episode_end() const override { return end_.describe(pomdp_); }
   const Pomdp* model() const override { return &pomdp_; }
-  const EpisodeEnd& end() const { return end_; }
 
  private:
   Pomdp pomdp_;

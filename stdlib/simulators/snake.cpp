@@ -80,7 +80,7 @@ void SnakeWorldSettings::validate() const {
 SnakeWorld::SnakeWorld(SnakeWorldSettings settings, bool task_ends_episode)
     : settings_(std::move(settings)),
       task_ends_episode_(task_ends_episode),
-      corridor_((settings_.validate(), Corridor::twisty(settings_.turns, settings_.piece, settings_.width))) {
+      corridor_((settings_.validate(), settings_.corridor())) {
   for (std::size_t k = 0; k < settings_.primitives.size(); ++k) symbols_.action_names.push_back(fmt::format("p{}", k));
   for (const char* heading : {"turned_left", "straight", "turned_right"})
     for (const char* front : {"clear", "wall_open_left", "wall_open_right"})

@@ -37,6 +37,8 @@ struct SnakeWorldSettings {
 
   /// Throws std::invalid_argument naming the first setting out of range.
   void validate() const;
+  /// The corridor these settings describe.
+  Corridor corridor() const { return Corridor::twisty(turns, piece, width); }
 };
 
 /// The snake in its corridor as a world. Observations: the head's heading relative to the

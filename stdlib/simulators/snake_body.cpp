@@ -38,9 +38,16 @@ void SnakeSettings::validate() const {
   if (substeps < 1) throw std::invalid_argument(fmt::format("the snake needs at least 1 physics step per action, not {}", substeps));
 }
 
+namespace {
+/// `s`, checked (before anything is sized by it).
+const SnakeSettings& checked(const SnakeSettings& s) {
+  s.validate();
+  return s;
+}
+}  // namespace
+
 SnakeBody::SnakeBody(const SnakeSettings& settings, const Corridor& corridor, double start, double heading)
-    : settings_(settings), world_(std::make_unique<b2World>(b2Vec2(0, 0))), desired_(Eigen::VectorXd::Zero(settings.segments - 1)) {
-  settings_.validate();
+    : settings_(checked(settings)), world_(std::make_unique<b2World>(b2Vec2(0, 0))), desired_(Eigen::VectorXd::Zero(settings.segments - 1)) {
   // The walls: one static body, a two-sided edge per wall piece.
   b2BodyDef ground_def;
   b2Body* ground = world_->CreateBody(&ground_def);

@@ -114,7 +114,7 @@ class ProgressGoal final : public ob::Goal {
 }  // namespace
 
 std::vector<double> replay(const SnakeWorldSettings& world, const std::vector<Eigen::VectorXd>& actions) {
-  const Corridor corridor = Corridor::twisty(world.turns, world.piece, world.width);
+  const Corridor corridor = world.corridor();
   SnakeBody body(world.body, corridor, world.start, 0);
   const double start = corridor.place(body.head()).along;
   std::vector<double> out;
@@ -135,7 +135,7 @@ SnakeTrajectory rrt_trajectory(const SnakeWorldSettings& world, const RrtSetting
   ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
   ompl::RNG::setSeed(settings.seed);
 
-  const Corridor corridor = Corridor::twisty(world.turns, world.piece, world.width);
+  const Corridor corridor = world.corridor();
   const int segments = world.body.segments, size = 6 * segments;
   auto space = std::make_shared<SnakeStateSpace>(static_cast<unsigned>(size + 1), settings.time_scale);
   ob::RealVectorBounds bounds(static_cast<unsigned>(size + 1));
@@ -185,7 +185,6 @@ SnakeTrajectory rrt_trajectory(const SnakeWorldSettings& world, const RrtSetting
   setup.setStartState(start);
   setup.setGoal(std::make_shared<ProgressGoal>(si, corridor));
   auto rrt = std::make_shared<oc::RRT>(si);
-  rrt->setGoalBias(settings.goal_bias);
   setup.setPlanner(rrt);
   setup.setup();
   long grown = 0;  // RRT asks once per expansion

@@ -18,7 +18,6 @@ namespace ppi::simulators {
 struct RrtSettings {
   long iterations = 20000;   ///< tree expansions
   int steps = 50;            ///< the trajectory's length in control periods (an episode's cap)
-  double goal_bias = 0.05;   ///< OMPL's goal bias (unused: progress is not a sampleable goal)
   int tries = 8;             ///< controls tried per expansion, the one ending nearest the sample kept
   double wave_amplitude = 0.8;  ///< the first joint's new angle is drawn within ± this (radians)
   double wave_noise = 0.05;     ///< the noise on the angles carried down the body (radians)

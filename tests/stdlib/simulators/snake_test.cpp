@@ -111,7 +111,7 @@ TEST_CASE("snake: observations of the head, rewards of progress", "[snake]") {
 
 TEST_CASE("snake: a body moved into another's state moves on as it does", "[snake]") {
   const SnakeWorldSettings s = default_settings();
-  const Corridor corridor = Corridor::twisty(s.turns, s.piece, s.width);
+  const Corridor corridor = s.corridor();
   SnakeBody a(s.body, corridor, s.start, 0.05), b(s.body, corridor, s.start, 0);
   for (int t = 0; t < 6; ++t) {
     a.set_desired(s.primitives[static_cast<std::size_t>(t)]);
