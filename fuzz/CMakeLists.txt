@@ -21,6 +21,7 @@ target_link_options(ppi_parser_fuzzer PRIVATE -fsanitize=fuzzer,address,undefine
 file(GLOB_RECURSE PPI_FUZZ_BASE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/runtime/*.cpp ${PROJECT_SOURCE_DIR}/stdlib/*.cpp)
 add_library(ppi_fuzz_base STATIC ${PPI_FUZZ_BASE_SOURCES})
 target_link_libraries(ppi_fuzz_base PUBLIC ppi_headers PRIVATE ppi_warnings)
+ppi_link_snake_libraries(ppi_fuzz_base)
 target_compile_options(ppi_fuzz_base PUBLIC -g -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
                        -fno-omit-frame-pointer)
 foreach(target cassandra history fsc)
