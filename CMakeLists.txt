@@ -74,7 +74,7 @@ add_library(ppi::ppi ALIAS ppi_lib)
 include(cmake/clp.cmake)
 include(cmake/mpi.cmake)
 set_target_properties(ppi_lib PROPERTIES OUTPUT_NAME ppi EXPORT_NAME ppi POSITION_INDEPENDENT_CODE ON)
-target_link_libraries(ppi_lib PUBLIC ppi_headers ${CMAKE_DL_LIBS} PRIVATE $<BUILD_INTERFACE:ppi_warnings>)
+target_link_libraries(ppi_lib PUBLIC ppi_headers box2d::box2d ${CMAKE_DL_LIBS} PRIVATE $<BUILD_INTERFACE:ppi_warnings>)
 include(cmake/snake_expert.cmake)
 
 # The command-line tool. It holds the whole library and exports its symbols, so that plugins

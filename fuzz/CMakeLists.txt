@@ -17,11 +17,13 @@ target_link_options(ppi_parser_fuzzer PRIVATE -fsanitize=fuzzer,address,undefine
 
 # The readers of the files users hand to ppi: .POMDP (Cassandra), histories (JSON Lines) and
 # controllers (FSC JSON). They live in runtime/ and stdlib/, which need nothing above them (the
-# layering rule), so those two folders are compiled once here, instrumented for the fuzzers.
+# layering rule), so those two folders are compiled once here, instrumented for the fuzzers. The
+# built-in simulators (stdlib/simulators/: the snake's physics, RRT and clustering) read no file
+# and are left out, and with them Box2D, OMPL and dlib.
 file(GLOB_RECURSE PPI_FUZZ_BASE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/runtime/*.cpp ${PROJECT_SOURCE_DIR}/stdlib/*.cpp)
+list(FILTER PPI_FUZZ_BASE_SOURCES EXCLUDE REGEX "/stdlib/simulators/")
 add_library(ppi_fuzz_base STATIC ${PPI_FUZZ_BASE_SOURCES})
 target_link_libraries(ppi_fuzz_base PUBLIC ppi_headers PRIVATE ppi_warnings)
-ppi_link_snake_libraries(ppi_fuzz_base)
 target_compile_options(ppi_fuzz_base PUBLIC -g -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
                        -fno-omit-frame-pointer)
 foreach(target cassandra history fsc)
