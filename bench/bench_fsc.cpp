@@ -6,7 +6,8 @@
 //     factored P) against dense PartialPivLU on the assembled I − γP, and P assembly against the
 //     naive O(|N|²|S|²|A||O|) loop.
 //   * BPI: sweeps with column generation over a warm-started Clp model shared by the sweep, against
-//     the full LP warm-started (dual simplex per node) and the full LP solved cold for every node.
+//     the full LP warm-started (dual simplex per node) and the full LP solved cold for every node;
+//     and the same sweeps with Clp's automatic scaling on (ppi's LPs are solved unscaled).
 // Usage: bench_fsc [problem.POMDP]  (default PPI_PROBLEMS_DIR "/hallway.POMDP"; tiger if unreadable)
 #include <fmt/format.h>
 
@@ -154,6 +155,29 @@ void bench_bpi(const Pomdp& p, const std::string& name, int nodes, int sweeps) {
     fmt::print("  sweep {}: {:.1f} ms, improved {}/{} nodes, max ε {:.3g}, V(b0) {:.5f}, LP pool {} columns\n",
                it.iteration, it.seconds * 1e3, it.improved_nodes, it.nodes, it.max_improvement, it.value,
                it.lp_columns);
+  // Clp's automatic scaling (ClpLpSolver::Options::scaling, off by default) on the same sweeps.
+  const auto retries = [](const BpiResult& res) {
+    int n = 0, failed = 0;
+    for (const auto& it : res.trace) {
+      n += it.lp_retries;
+      failed += it.lp_failures;
+    }
+    return fmt::format("{} LP retries, {} failures", n, failed);
+  };
+  ClpLpSolver::Options scaled_options;
+  scaled_options.scaling = true;
+  BpiResult unscaled_result, scaled_result;
+  const double t_unscaled = best_of(3, [&] {
+    ClpLpSolver lp;
+    unscaled_result = bounded_policy_iteration(p, f, opt, &lp);
+  });
+  const double t_scaled = best_of(3, [&] {
+    ClpLpSolver lp(scaled_options);
+    scaled_result = bounded_policy_iteration(p, f, opt, &lp);
+  });
+  fmt::print("  {} sweeps: unscaled LPs (default) {:.1f} ms, V(b0) {:.5f}, {}; Clp's scaling {:.1f} ms ({:.2f}x), V(b0) {:.5f}, {}\n",
+             sweeps, t_unscaled * 1e3, unscaled_result.value_trace().back(), retries(unscaled_result), t_scaled * 1e3,
+             t_scaled / t_unscaled, scaled_result.value_trace().back(), retries(scaled_result));
   BpiOptions one = opt;
   one.iterations = 1;
   BpiOptions full = one;

@@ -168,6 +168,7 @@ struct ClpLpSolver::Model {
     model.loadProblem(n, m, starts.data(), index.data(), value.data(), cl.data(), cu.data(), objective.data(),
                       rl.data(), ru.data());
     model.setOptimizationDirection(1.0);
+    model.scaling(options.scaling ? 3 : 0);  // 3: Clp's automatic choice, its default
     model.setPrimalTolerance(options.primal_tolerance);
     model.setDualTolerance(options.dual_tolerance);
     model.setMaximumIterations(options.max_iterations);
