@@ -11,16 +11,7 @@
 
 namespace ppi {
 
-IpomdpProblem IpomdpProblem::from_domain(const Pomdp& domain) {
-  IpomdpProblem p;
-  p.num_actions = domain.num_actions();
-  p.num_observations = domain.num_observations();
-  p.rewards = RewardSymbolTable::from_pomdp(domain);
-  p.action_names = domain.action_names;
-  p.observation_names = domain.observation_names;
-  p.discount = domain.discount;
-  return p;
-}
+IpomdpProblem IpomdpProblem::from_domain(const Pomdp& domain) { return from_symbols(WorldSymbols::of(domain)); }
 
 IpomdpProblem IpomdpProblem::from_symbols(const WorldSymbols& s) {
   IpomdpProblem p;

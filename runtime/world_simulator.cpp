@@ -20,6 +20,16 @@ void WorldSymbols::validate() const {
   if (num_states < 0) throw std::invalid_argument(fmt::format("the world's number of states {} is negative", num_states));
 }
 
+WorldSymbols WorldSymbols::of(const Pomdp& pomdp) {
+  WorldSymbols s;
+  s.action_names = pomdp.action_names;
+  s.observation_names = pomdp.observation_names;
+  s.rewards = distinct_values(std::vector<double>(pomdp.R.data(), pomdp.R.data() + pomdp.R.size()));
+  s.discount = pomdp.discount;
+  s.num_states = pomdp.num_states();
+  return s;
+}
+
 std::vector<double> distinct_values(std::vector<double> values, double tolerance) {
   for (double v : values)
     if (!std::isfinite(v)) throw std::invalid_argument(fmt::format("the value {} is not finite", v));
@@ -60,11 +70,7 @@ class TabularEpisode final : public WorldEpisode {
 
 TabularWorld::TabularWorld(Pomdp pomdp, EpisodeEnd end) : pomdp_(std::move(pomdp)), end_(std::move(end)) {
   pomdp_.validate();
-  symbols_.action_names = pomdp_.action_names;
-  symbols_.observation_names = pomdp_.observation_names;
-  symbols_.rewards = distinct_values(std::vector<double>(pomdp_.R.data(), pomdp_.R.data() + pomdp_.R.size()));
-  symbols_.discount = pomdp_.discount;
-  symbols_.num_states = pomdp_.num_states();
+  symbols_ = WorldSymbols::of(pomdp_);
 }
 
 std::unique_ptr<WorldEpisode> TabularWorld::reset(Rng& rng) const { return std::make_unique<TabularEpisode>(pomdp_, end_, rng); }

@@ -18,6 +18,8 @@ namespace ppi {
 /// What the agent sees of a world: its symbols, the finite set of rewards a step can pay, the
 /// discount, and how many hidden states it has when it is finite.
 struct WorldSymbols {
+  /// A table's symbols: its names, the distinct R(s, a), its discount and state count.
+  static WorldSymbols of(const Pomdp& pomdp);
   std::vector<std::string> action_names;       ///< one per action (the agent's discrete actions)
   std::vector<std::string> observation_names;  ///< one per observation symbol
   /// Every reward a step can pay: the reward symbols the models learn over. A step paying any

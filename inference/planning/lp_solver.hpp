@@ -106,8 +106,9 @@ class ClpLpSolver : public LpSolver {
     int max_iterations = 1000000;
     bool presolve = false;  ///< the BPI LPs are small and dense; presolve rarely pays
     /// Clp's automatic row and column scaling. The BPI LPs' coefficients are probabilities times
-    /// values of one problem's reward scale, and scaling them made a BPI sweep 1.2–1.9× slower
-    /// (bench/bench_fsc measures both in one run) for the same optimum ε.
+    /// values of one problem's reward scale; unscaled, a BPI sweep was faster on most problems
+    /// measured for the same optimum ε (bench/bench_fsc measures both in one run;
+    /// docs/results/cost.md).
     bool scaling = false;
   };
   ClpLpSolver();
