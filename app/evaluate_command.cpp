@@ -1,11 +1,17 @@
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <numeric>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "app/command.hpp"
 #include "inference/planning/planner.hpp"
+#include "report/sample_evaluation.hpp"
 #include "runtime/diagnostic.hpp"
 #include "runtime/evaluation.hpp"
 #include "runtime/rng.hpp"
@@ -13,6 +19,59 @@
 #include "stdlib/problem_source.hpp"
 
 namespace ppi::cli {
+namespace {
+
+std::string value_text(const std::optional<double>& v) { return v ? fmt::format("{:.2f}", *v) : "–"; }
+nlohmann::json value_json(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
+
+void print_sample_evaluation(const GlobalOptions& g, const std::string& dir, const std::string& problem,
+                             const report::SampleEvaluation& e) {
+  const report::SampleScore& h = e.samples[static_cast<std::size_t>(e.heaviest)];
+  std::vector<double> policies;
+  for (const auto& s : e.samples)
+    if (s.policy_in_problem) policies.push_back(*s.policy_in_problem);
+  std::sort(policies.begin(), policies.end());
+  if (g.json) {
+    nlohmann::json rows = nlohmann::json::array();
+    for (const auto& s : e.samples)
+      rows.push_back({{"sample", s.sample}, {"log_weight", s.log_weight}, {"weight", s.weight}, {"world_states", s.world_states},
+                      {"plan_in_model", value_json(s.plan_in_model)}, {"plan_in_problem", value_json(s.plan_in_problem)},
+                      {"policy_in_problem", value_json(s.policy_in_problem)}});
+    nlohmann::json j = {{"samples_dir", dir}, {"problem", problem}, {"samples", rows}, {"ess", e.ess},
+                        {"heaviest", h.sample}, {"plans", e.plans}};
+    if (e.heaviest_plan_rank > 0) j["heaviest_plan_rank"] = e.heaviest_plan_rank;
+    j["weight_value_correlation"] = std::isnan(e.weight_value_correlation) ? nlohmann::json(nullptr) : nlohmann::json(e.weight_value_correlation);
+    emit_json(j);
+    return;
+  }
+  std::vector<std::size_t> order(e.samples.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return e.samples[a].weight > e.samples[b].weight; });
+  say(g, fmt::format("{} samples of {}, heaviest first; exact discounted values at the start belief\n\n", e.samples.size(), dir));
+  say(g, fmt::format("{:>6}  {:>10}  {:>12}  {:>6}  {:>14}  {:>16}  {:>16}\n", "sample", "weight", "log weight", "states",
+                     "plan in model", "plan in problem", "policy in problem"));
+  for (std::size_t i : order) {
+    const auto& s = e.samples[i];
+    say(g, fmt::format("{:>6}  {:>10.3g}  {:>12.4g}  {:>6}  {:>14}  {:>16}  {:>16}\n", s.sample, s.weight, s.log_weight,
+                       s.world_states >= 0 ? std::to_string(s.world_states) : "–", value_text(s.plan_in_model),
+                       value_text(s.plan_in_problem), value_text(s.policy_in_problem)));
+  }
+  say(g, fmt::format("\nWeights' effective sample size: {:.2f} of {}.\n", e.ess, e.samples.size()));
+  if (e.heaviest_plan_rank > 0)
+    say(g, fmt::format("The heaviest sample, {} (weight {:.3g}): its plan is worth {} in {}, rank {} of the {} plans (1: the best).\n",
+                       h.sample, h.weight, value_text(h.plan_in_problem), problem, e.heaviest_plan_rank, e.plans));
+  if (!std::isnan(e.weight_value_correlation))
+    say(g, fmt::format("Spearman's rank correlation of log weight and the plan's value in the problem: {:.2f}.\n",
+                       e.weight_value_correlation));
+  if (!policies.empty()) {
+    const std::size_t m = policies.size() / 2;
+    const double median = policies.size() % 2 ? policies[m] : 0.5 * (policies[m - 1] + policies[m]);
+    say(g, fmt::format("The {} sampled controllers in the problem: median {:.2f}, from {:.2f} to {:.2f}.\n", policies.size(),
+                       median, policies.front(), policies.back()));
+  }
+}
+
+}  // namespace
 
 Action add_evaluate_command(CLI::App& app, const GlobalOptions& g) {
   struct Options {
@@ -24,7 +83,8 @@ Action add_evaluate_command(CLI::App& app, const GlobalOptions& g) {
   auto o = std::make_shared<Options>();
   app.add_option("policy", o->policy,
                  "A policy file: JSON from 'ppi solve --out' (alpha vectors, FSC or QMDP), or a .pg policy graph "
-                 "(pomdp-solve's format)")
+                 "(pomdp-solve's format); or one update's samples directory (ppi infer --save-samples: "
+                 "RUN/samples/trial-T/update-UU), whose plans and controllers are then evaluated exactly beside their weights")
       ->required();
   app.add_option("problem", o->problem, "A .POMDP file or builtin:NAME")->required();
   app.add_flag("--exact", o->exact, "Also evaluate exactly (finite-state controllers: the |N||S| linear system)");
@@ -33,6 +93,10 @@ Action add_evaluate_command(CLI::App& app, const GlobalOptions& g) {
       ->capture_default_str();
   add_simulation_flags(app, o->episodes, o->steps);
   return [o, &g] {
+    if (std::filesystem::is_directory(o->policy)) {
+      print_sample_evaluation(g, o->policy, o->problem, report::evaluate_samples(o->policy, load_problem(o->problem)));
+      return 0;
+    }
     const bool pg = std::filesystem::path(o->policy).extension() == ".pg";
     std::optional<LoadedPolicy> loaded;
     std::optional<Pomdp> model;

@@ -14,8 +14,16 @@ namespace {
 
 namespace fs = std::filesystem;
 
-double number(const std::map<std::string, std::string>& row, const std::string& key, const std::string& where,
-              double missing = std::numeric_limits<double>::quiet_NaN()) {
+/// A summary.json number a run directory may lack (written before ppi recorded it) or hold as
+/// null (NaN): NaN then.
+double optional_number(const nlohmann::json& j, const char* key) {
+  if (!j.contains(key) || j.at(key).is_null()) return std::numeric_limits<double>::quiet_NaN();
+  return j.at(key).get<double>();
+}
+
+}  // namespace
+
+double csv_number(const std::map<std::string, std::string>& row, const std::string& key, const std::string& where, double missing) {
   const auto it = row.find(key);
   if (it == row.end() || it->second.empty()) return missing;
   try {
@@ -27,15 +35,6 @@ double number(const std::map<std::string, std::string>& row, const std::string& 
     throw std::runtime_error(fmt::format("{}: column {} holds '{}', not a number", where, key, it->second));
   }
 }
-
-/// A summary.json number a run directory may lack (written before ppi recorded it) or hold as
-/// null (NaN): NaN then.
-double optional_number(const nlohmann::json& j, const char* key) {
-  if (!j.contains(key) || j.at(key).is_null()) return std::numeric_limits<double>::quiet_NaN();
-  return j.at(key).get<double>();
-}
-
-}  // namespace
 
 std::vector<std::map<std::string, std::string>> read_csv_rows(const std::string& text, const std::string& name) {
   std::vector<std::map<std::string, std::string>> rows;
@@ -156,20 +155,20 @@ RunRecord read_run(const fs::path& dir) {
     for (const auto& row : read_csv_rows(*curves, name)) {
       const std::string where = fmt::format("{}:{}", name, ++line);
       CurvePoint c;
-      c.trial = static_cast<int>(number(row, "trial", where, 0));
-      c.update = static_cast<int>(number(row, "update", where, 0));
-      c.n = static_cast<long long>(number(row, "n", where, 0));
-      c.expert_steps = static_cast<long long>(number(row, "expert_steps", where, 0));
-      c.test_return = number(row, "test_return_mean", where);
-      c.test_return_ci95 = number(row, "test_return_ci95", where, 0);
-      c.test_per_step = number(row, "test_per_step_mean", where);
+      c.trial = static_cast<int>(csv_number(row, "trial", where, 0));
+      c.update = static_cast<int>(csv_number(row, "update", where, 0));
+      c.n = static_cast<long long>(csv_number(row, "n", where, 0));
+      c.expert_steps = static_cast<long long>(csv_number(row, "expert_steps", where, 0));
+      c.test_return = csv_number(row, "test_return_mean", where);
+      c.test_return_ci95 = csv_number(row, "test_return_ci95", where, 0);
+      c.test_per_step = csv_number(row, "test_per_step_mean", where);
       // Run directories whose summary.json is version 1 call the column cumulative_reward.
-      c.training_reward = row.count("training_reward") ? number(row, "training_reward", where)
-                                                        : number(row, "cumulative_reward", where);
-      c.samples = static_cast<int>(number(row, "samples", where, 0));
-      c.ess = number(row, "ess", where);
-      c.world_states = number(row, "world_states", where, -1);
-      c.policy_nodes = number(row, "policy_nodes", where, -1);
+      c.training_reward = row.count("training_reward") ? csv_number(row, "training_reward", where)
+                                                        : csv_number(row, "cumulative_reward", where);
+      c.samples = static_cast<int>(csv_number(row, "samples", where, 0));
+      c.ess = csv_number(row, "ess", where);
+      c.world_states = csv_number(row, "world_states", where, -1);
+      c.policy_nodes = csv_number(row, "policy_nodes", where, -1);
       r.curves.push_back(c);
     }
     std::sort(r.curves.begin(), r.curves.end(),
@@ -232,19 +231,19 @@ std::vector<SweepPoint> read_trace(const RunRecord& run, int trial) {
   for (const auto& row : read_csv_rows(*text, path.string())) {
     const std::string where = fmt::format("{}:{}", path.string(), ++line);
     SweepPoint p;
-    p.update = static_cast<int>(number(row, "update", where, 0));
-    p.chain = static_cast<int>(number(row, "chain", where, 0));
+    p.update = static_cast<int>(csv_number(row, "update", where, 0));
+    p.chain = static_cast<int>(csv_number(row, "chain", where, 0));
     p.phase = row.count("phase") ? row.at("phase") : "";
-    p.sweep = static_cast<long long>(number(row, "sweep", where, 0));
-    p.world_states = static_cast<int>(number(row, "world_states", where, -1));
-    p.policy_nodes = static_cast<int>(number(row, "policy_nodes", where, -1));
-    p.world_log_joint = number(row, "world_log_joint", where);
-    p.world_log_likelihood = number(row, "world_log_likelihood", where);
-    p.policy_log_joint = number(row, "policy_log_joint", where);
-    p.world_alpha = number(row, "world_alpha", where);
-    p.world_gamma = number(row, "world_gamma", where);
-    p.policy_alpha = number(row, "policy_alpha", where);
-    p.policy_gamma = number(row, "policy_gamma", where);
+    p.sweep = static_cast<long long>(csv_number(row, "sweep", where, 0));
+    p.world_states = static_cast<int>(csv_number(row, "world_states", where, -1));
+    p.policy_nodes = static_cast<int>(csv_number(row, "policy_nodes", where, -1));
+    p.world_log_joint = csv_number(row, "world_log_joint", where);
+    p.world_log_likelihood = csv_number(row, "world_log_likelihood", where);
+    p.policy_log_joint = csv_number(row, "policy_log_joint", where);
+    p.world_alpha = csv_number(row, "world_alpha", where);
+    p.world_gamma = csv_number(row, "world_gamma", where);
+    p.policy_alpha = csv_number(row, "policy_alpha", where);
+    p.policy_gamma = csv_number(row, "policy_gamma", where);
     out.push_back(std::move(p));
   }
   return out;

@@ -168,6 +168,34 @@ TEST_CASE("ppi infer: --save-samples writes models and plans that ppi evaluate r
   CHECK(ev.status == 0);
   const auto fsc = run_ppi("evaluate " + (u / "model-001.fsc.json").string() + " " + (u / "model-001.POMDP").string() + " --exact --json");
   CHECK(fsc.status == 0);
+  // The whole update beside its weights, in the true problem: the heaviest sample's plan is the
+  // one whose value in the problem the rank counts from, and the weights sum to 1.
+  const auto all = run_ppi("evaluate " + u.string() + " builtin:tiger --json");
+  INFO(all.err);
+  REQUIRE(all.status == 0);
+  const auto j = nlohmann::json::parse(all.out);
+  REQUIRE(j["samples"].size() == 4);
+  double total = 0, heaviest_value = 0, heaviest_weight = -1;
+  for (const auto& s : j["samples"]) {
+    total += s["weight"].get<double>();
+    CHECK(s["plan_in_model"].is_number());
+    CHECK(s["policy_in_problem"].is_number());
+    if (s["weight"].get<double>() > heaviest_weight) {
+      heaviest_weight = s["weight"];
+      heaviest_value = s["plan_in_problem"];
+    }
+  }
+  CHECK(total == Approx(1.0));
+  int better = 0;
+  for (const auto& s : j["samples"]) better += s["plan_in_problem"].get<double>() > heaviest_value;
+  CHECK(j["heaviest_plan_rank"] == 1 + better);
+  CHECK(j["ess"].get<double>() >= 1.0);
+  CHECK(j["ess"].get<double>() <= 4.0 + 1e-9);
+  const auto text = run_ppi("evaluate " + u.string() + " builtin:tiger");
+  CHECK_THAT(text.out, Catch::Contains("The heaviest sample") && Catch::Contains("plan in problem"));
+  const auto shuttle = run_ppi("evaluate " + u.string() + " builtin:shuttle");
+  CHECK(shuttle.status == 2);
+  CHECK_THAT(shuttle.err, Catch::Contains("model-001.fsc.json"));
   fs::remove_all(dir);
 }
 
