@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "engine/greedy.hpp"
+#include "inference/distributions.hpp"
 
 namespace ppi {
 namespace {
@@ -132,10 +133,6 @@ void SampleAgent::observe(int action, int observation, double reward) {
   set_log_weights(std::move(next));
 }
 
-double SampleAgent::effective_sample_size() const {
-  double s2 = 0;
-  for (double w : weights_) s2 += w * w;
-  return s2 > 0 ? 1.0 / s2 : 0.0;
-}
+double SampleAgent::effective_sample_size() const { return dist::effective_sample_size(weights_); }
 
 }  // namespace ppi

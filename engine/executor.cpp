@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "engine/kernel.hpp"
+#include "inference/distributions.hpp"
 #include "inference/planning/plan_chain.hpp"
 #include "runtime/parallel.hpp"
 #include "runtime/rng.hpp"
@@ -103,12 +104,7 @@ std::vector<double> InferenceResult::weights() const {
   return w;
 }
 
-double InferenceResult::effective_sample_size() const {
-  const std::vector<double> w = weights();
-  double s2 = 0;
-  for (double x : w) s2 += x * x;
-  return s2 > 0 ? 1.0 / s2 : 0.0;
-}
+double InferenceResult::effective_sample_size() const { return dist::effective_sample_size(weights()); }
 
 FactorGraph size_to_environment(FactorGraph graph, const Registry& registry, int true_states) {
   for (GraphFactor& f : graph.factors) {

@@ -96,6 +96,12 @@ double crt_mean(int n, double concentration) {
   return s;
 }
 
+double effective_sample_size(std::span<const double> weights) {
+  double sum_sq = 0;
+  for (double w : weights) sum_sq += w * w;
+  return sum_sq > 0 ? 1.0 / sum_sq : 0.0;
+}
+
 double log_sum_exp(double a, double b) {
   const double m = a > b ? a : b;
   if (m == kNegInf) return kNegInf;

@@ -82,6 +82,10 @@ double crt_mean(int n, double concentration);
 double log_sum_exp(std::span<const double> x);
 double log_sum_exp(double a, double b);
 
+/// Kish's effective sample size of normalised weights (Σ w_i = 1): 1 / Σ w_i²; 0 when every
+/// weight is 0 or there are none.
+double effective_sample_size(std::span<const double> weights);
+
 /// An index drawn with probability ∝ exp(log_w[i]). Entries of −∞ are never drawn.
 /// Throws std::invalid_argument if every entry is −∞ (or the span is empty) or one is NaN/+∞.
 int categorical_from_log(Rng& rng, std::span<const double> log_w);

@@ -9,6 +9,7 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "inference/distributions.hpp"
 #include "inference/planning/planner.hpp"
 #include "report/run_reader.hpp"
 #include "runtime/diagnostic.hpp"
@@ -106,12 +107,9 @@ SampleEvaluation evaluate_samples(const fs::path& dir, const Pomdp& problem) {
   }
   if (out.samples.empty()) throw UsageError(fmt::format("{}: no samples", weights_path.string()));
 
-  double sum = 0, sum_sq = 0;
-  for (const SampleScore& s : out.samples) {
-    sum += s.weight;
-    sum_sq += s.weight * s.weight;
-  }
-  out.ess = sum_sq > 0 ? sum * sum / sum_sq : 0;
+  std::vector<double> weights;
+  for (const SampleScore& s : out.samples) weights.push_back(s.weight);
+  out.ess = dist::effective_sample_size(weights);
   out.heaviest = static_cast<int>(std::max_element(out.samples.begin(), out.samples.end(),
                                                    [](const SampleScore& a, const SampleScore& b) { return a.weight < b.weight; }) -
                                   out.samples.begin());
