@@ -174,3 +174,11 @@ TEST_CASE("log-sum-exp and categorical draws from log weights", "[distributions]
   CHECK_THROWS_AS(dist::categorical_from_log(rng, std::vector<double>{-inf, -inf}), std::invalid_argument);
   CHECK_THROWS_AS(dist::categorical_from_log(rng, std::vector<double>{0.0, std::nan("")}), std::invalid_argument);
 }
+
+TEST_CASE("effective sample size of normalised weights: equal weights count fully and one weight counts once", "[distributions]") {
+  CHECK(ppi::dist::effective_sample_size(std::vector<double>(50, 0.02)) == Approx(50.0));
+  CHECK(ppi::dist::effective_sample_size(std::vector<double>{1.0, 0.0, 0.0}) == Approx(1.0));
+  CHECK(ppi::dist::effective_sample_size(std::vector<double>{0.5, 0.25, 0.25}) == Approx(1.0 / 0.375));
+  CHECK(ppi::dist::effective_sample_size(std::vector<double>{}) == 0.0);
+  CHECK(ppi::dist::effective_sample_size(std::vector<double>{0.0, 0.0}) == 0.0);
+}
