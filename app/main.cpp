@@ -82,7 +82,10 @@ int main(int argc, char** argv) {
   add("sweep", "Run a spec's sweep { ... }: a grid of experiments (problems x approaches x settings), one run directory per cell, one combined Table 1",
       cli::add_sweep_command);
   add("solve", "Plan in a POMDP and evaluate the policy", cli::add_solve_command);
-  add("evaluate", "Evaluate a saved policy in a POMDP (simulation, or exactly for controllers)", cli::add_evaluate_command);
+  add("evaluate",
+      "Evaluate a saved policy in a POMDP (simulation, or exactly for controllers), or one update's saved samples beside "
+      "their weights",
+      cli::add_evaluate_command);
   add("export", "Write a problem as canonical Cassandra .POMDP text to stdout", cli::add_export_command);
   add("problems", "List the built-in problems", cli::add_problems_command);
   add("check", "Check a .ppl spec: every diagnostic, exit 2 on error", cli::add_check_command);
