@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "app/command.hpp"
+#include "inference/mcmc_diagnostics.hpp"
 #include "inference/planning/planner.hpp"
 #include "report/sample_evaluation.hpp"
 #include "runtime/diagnostic.hpp"
@@ -63,12 +64,9 @@ void print_sample_evaluation(const GlobalOptions& g, const std::string& dir, con
   if (!std::isnan(e.weight_value_correlation))
     say(g, fmt::format("Spearman's rank correlation of log weight and the plan's value in the problem: {:.2f}.\n",
                        e.weight_value_correlation));
-  if (!policies.empty()) {
-    const std::size_t m = policies.size() / 2;
-    const double median = policies.size() % 2 ? policies[m] : 0.5 * (policies[m - 1] + policies[m]);
+  if (!policies.empty())
     say(g, fmt::format("The {} sampled controllers in the problem: median {:.2f}, from {:.2f} to {:.2f}.\n", policies.size(),
-                       median, policies.front(), policies.back()));
-  }
+                       pooled_quantile({policies}, 0.5), policies.front(), policies.back()));
 }
 
 }  // namespace

@@ -92,20 +92,25 @@ double split_rhat(const ChainDraws& in) {
   return rhat(split_chains(c));
 }
 
-ChainDraws rank_normalize(const ChainDraws& chains) {
-  std::vector<std::pair<double, std::size_t>> all;
-  for (std::size_t i = 0, k = 0; i < chains.size(); ++i)
-    for (std::size_t j = 0; j < chains[i].size(); ++j, ++k) all.emplace_back(chains[i][j], k);
-  const std::size_t S = all.size();
-  std::sort(all.begin(), all.end());
-  std::vector<double> rank(S);
-  for (std::size_t i = 0; i < S;) {
+std::vector<double> average_ranks(const std::vector<double>& x) {
+  std::vector<std::size_t> order(x.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return x[a] < x[b]; });
+  std::vector<double> rank(x.size());
+  for (std::size_t i = 0; i < order.size();) {
     std::size_t j = i;
-    while (j + 1 < S && all[j + 1].first == all[i].first) ++j;
-    const double r = (static_cast<double>(i + 1) + static_cast<double>(j + 1)) / 2.0;  // average 1-based rank
-    for (std::size_t k = i; k <= j; ++k) rank[all[k].second] = r;
+    while (j + 1 < order.size() && x[order[j + 1]] == x[order[i]]) ++j;
+    const double r = (static_cast<double>(i + 1) + static_cast<double>(j + 1)) / 2.0;
+    for (std::size_t k = i; k <= j; ++k) rank[order[k]] = r;
     i = j + 1;
   }
+  return rank;
+}
+
+ChainDraws rank_normalize(const ChainDraws& chains) {
+  const std::vector<double> all = pooled(chains);
+  const std::size_t S = all.size();
+  const std::vector<double> rank = average_ranks(all);
   const boost::math::normal_distribution<double> normal;
   ChainDraws z;
   for (std::size_t i = 0, k = 0; i < chains.size(); ++i) {

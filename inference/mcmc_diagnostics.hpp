@@ -41,6 +41,8 @@ double tail_ess(const ChainDraws& chains);
 
 /// The chains cut into halves (each chain of n draws gives draws [0, n/2) and [n − n/2, n)).
 ChainDraws split_chains(const ChainDraws& chains);
+/// The 1-based ranks of x, ties sharing the average of their ranks.
+std::vector<double> average_ranks(const std::vector<double>& x);
 /// Φ⁻¹((r − 3/8) / (S + 1/4)) of the pooled average ranks r (ties get their average rank).
 ChainDraws rank_normalize(const ChainDraws& chains);
 /// Type-7 (linear interpolation) quantile of the pooled draws, p in [0, 1].

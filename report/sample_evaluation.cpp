@@ -6,10 +6,10 @@
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
-#include <numeric>
 #include <stdexcept>
 
 #include "inference/distributions.hpp"
+#include "inference/mcmc_diagnostics.hpp"
 #include "inference/planning/planner.hpp"
 #include "report/run_reader.hpp"
 #include "runtime/diagnostic.hpp"
@@ -21,8 +21,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-/// The exact value of the controller in `path` in `pomdp`; empty when the file does not exist.
-std::optional<double> controller_value(const fs::path& path, const Pomdp& pomdp) {
+/// The finite-state controller in `path`; empty when the file does not exist.
+std::optional<LoadedPolicy> read_controller(const fs::path& path) {
   const std::optional<std::string> text = read_file(path);
   if (!text) return std::nullopt;
   nlohmann::json doc;
@@ -31,43 +31,30 @@ std::optional<double> controller_value(const fs::path& path, const Pomdp& pomdp)
   } catch (const nlohmann::json::parse_error& e) {
     throw UsageError(fmt::format("{}: malformed JSON at byte {}", path.string(), e.byte));
   }
-  const LoadedPolicy policy = load_policy(doc, path.string());
+  LoadedPolicy policy = load_policy(doc, path.string());
   if (!policy.exact_value) throw UsageError(fmt::format("{}: holds {}, not a finite-state controller", path.string(), policy.kind));
-  policy.check_fits(pomdp);
-  return policy.exact_value(pomdp);
+  return policy;
 }
 
-std::vector<double> mean_ranks(const std::vector<double>& v) {
-  std::vector<std::size_t> order(v.size());
-  std::iota(order.begin(), order.end(), std::size_t{0});
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return v[a] < v[b]; });
-  std::vector<double> rank(v.size());
-  for (std::size_t i = 0; i < order.size();) {
-    std::size_t j = i;
-    while (j + 1 < order.size() && v[order[j + 1]] == v[order[i]]) ++j;
-    const double mean = 0.5 * static_cast<double>(i + j);  // ties share the mean of their positions
-    for (std::size_t k = i; k <= j; ++k) rank[order[k]] = mean;
-    i = j + 1;
-  }
-  return rank;
+double exact_value(const LoadedPolicy& controller, const Pomdp& pomdp) {
+  controller.check_fits(pomdp);
+  return controller.exact_value(pomdp);
 }
 
 }  // namespace
 
 double spearman_correlation(const std::vector<double>& x, const std::vector<double>& y) {
   if (x.size() != y.size()) throw std::invalid_argument("spearman_correlation: the two sides differ in size");
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  if (x.size() < 3) return nan;
-  const std::vector<double> rx = mean_ranks(x), ry = mean_ranks(y);
-  const double n = static_cast<double>(x.size());
-  const double mx = std::accumulate(rx.begin(), rx.end(), 0.0) / n, my = std::accumulate(ry.begin(), ry.end(), 0.0) / n;
+  if (x.size() < 3) return std::numeric_limits<double>::quiet_NaN();
+  const std::vector<double> rx = average_ranks(x), ry = average_ranks(y);
+  const double mean = (static_cast<double>(x.size()) + 1) / 2;  // of the ranks 1..n, ties or not
   double sxy = 0, sxx = 0, syy = 0;
   for (std::size_t i = 0; i < rx.size(); ++i) {
-    sxy += (rx[i] - mx) * (ry[i] - my);
-    sxx += (rx[i] - mx) * (rx[i] - mx);
-    syy += (ry[i] - my) * (ry[i] - my);
+    sxy += (rx[i] - mean) * (ry[i] - mean);
+    sxx += (rx[i] - mean) * (rx[i] - mean);
+    syy += (ry[i] - mean) * (ry[i] - mean);
   }
-  if (sxx == 0 || syy == 0) return nan;
+  if (sxx == 0 || syy == 0) return std::numeric_limits<double>::quiet_NaN();
   return sxy / std::sqrt(sxx * syy);
 }
 
@@ -99,11 +86,12 @@ SampleEvaluation evaluate_samples(const fs::path& dir, const Pomdp& problem) {
     const std::string stem = fmt::format("{:03}", s.sample);
     const fs::path model_path = dir / fmt::format("model-{}.POMDP", stem);
     if (fs::exists(model_path)) {
-      const Pomdp model = read_cassandra_file(model_path.string());
-      s.plan_in_model = controller_value(dir / fmt::format("model-{}.fsc.json", stem), model);
-      s.plan_in_problem = controller_value(dir / fmt::format("model-{}.fsc.json", stem), problem);
+      if (const auto plan = read_controller(dir / fmt::format("model-{}.fsc.json", stem))) {
+        s.plan_in_model = exact_value(*plan, read_cassandra_file(model_path.string()));
+        s.plan_in_problem = exact_value(*plan, problem);
+      }
     }
-    s.policy_in_problem = controller_value(dir / fmt::format("policy-{}.fsc.json", stem), problem);
+    if (const auto policy = read_controller(dir / fmt::format("policy-{}.fsc.json", stem))) s.policy_in_problem = exact_value(*policy, problem);
   }
   if (out.samples.empty()) throw UsageError(fmt::format("{}: no samples", weights_path.string()));
 
