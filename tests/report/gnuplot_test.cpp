@@ -4,6 +4,7 @@
 #include <png.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -87,6 +88,36 @@ TEST_CASE("learning curves render as a PNG and an SVG of the documented sizes", 
   for (const auto& e : fs::directory_iterator(d)) files += e.is_regular_file() || e.is_directory() ? 1 : 0;
   CHECK(files == 2);
   fs::remove_all(d);
+}
+
+TEST_CASE("learning curves: the y range is padded in the scale of the curves and references", "[report]") {
+  const auto yrange = [](const PlotJob& job) {
+    const auto at = job.commands.find("set yrange [");
+    REQUIRE(at != std::string::npos);
+    double lo = 0, hi = 0;
+    REQUIRE(std::sscanf(job.commands.c_str() + at, "set yrange [%lf:%lf]", &lo, &hi) == 2);
+    return std::pair{lo, hi};
+  };
+  CurveSeries small;  // rewards per step of a hundredth, as on hallway
+  small.approach = "ipomdp";
+  small.x = {100, 200, 300};
+  small.mean = {0.006, 0.02, 0.03};
+  small.low = small.mean;
+  small.high = small.mean;
+  small.trials = {10, 10, 10};
+  CurveReferences refs;
+  refs.measure = CurveMeasure::per_step;
+  refs.finals = {{"random", 0.0115}, {"true_model", 0.0898}};
+  const auto [lo, hi] = yrange(curves_plot("hallway", {small}, refs));
+  CHECK(lo < 0.006);
+  CHECK(hi > 0.0898);
+  CHECK(hi - lo < 0.2);  // the curves fill the frame: padding is a third of their span each side
+  CHECK_THAT(hi - lo, Catch::Matchers::WithinRel(1.7 * (0.0898 - 0.006), 1e-6));
+  CurveSeries flat = small;  // one value throughout: a band around it, not a zero-height range
+  flat.mean = {5, 5, 5};
+  const auto [flat_lo, flat_hi] = yrange(curves_plot("flat", {flat}, {}));
+  CHECK(flat_lo < 5);
+  CHECK(flat_hi > 5);
 }
 
 TEST_CASE("a missing gnuplot is an error that says what to install", "[report]") {
