@@ -63,9 +63,10 @@ PlotJob curves_plot(const std::string& problem, const std::vector<CurveSeries>& 
       for (std::size_t k = 0; k < c.mean.size(); ++k) take(c.mean[k]);
     for (const auto& [key, value] : refs.finals) take(value);
     if (std::isfinite(lo)) {
-      // Padding in the data's own scale (hallway's rewards per step are hundredths); a flat set of
-      // values gets a band around it.
-      const double pad = hi > lo ? 0.35 * (hi - lo) : std::max(0.35 * std::abs(hi), 1.0);
+      // Padding in the data's own scale (hallway's rewards per step are hundredths): a third of the
+      // span, at least a twentieth of the largest magnitude so that nearly flat values keep a band.
+      const double pad = std::max(0.35 * (hi - lo), 0.05 * std::max(std::abs(lo), std::abs(hi)));
+      if (pad == 0) lo -= 1, hi += 1;  // every value 0
       cmd += fmt::format("set yrange [{}:{}]\n", lo - pad, hi + pad);
     }
   }

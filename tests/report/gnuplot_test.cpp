@@ -118,6 +118,10 @@ TEST_CASE("learning curves: the y range is padded in the scale of the curves and
   const auto [flat_lo, flat_hi] = yrange(curves_plot("flat", {flat}, {}));
   CHECK(flat_lo < 5);
   CHECK(flat_hi > 5);
+  flat.mean = {0, 0, 0};
+  const auto [zero_lo, zero_hi] = yrange(curves_plot("zero", {flat}, {}));
+  CHECK(zero_lo < 0);
+  CHECK(zero_hi > 0);
 }
 
 TEST_CASE("a missing gnuplot is an error that says what to install", "[report]") {
