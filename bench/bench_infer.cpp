@@ -18,12 +18,13 @@
 // 25 updates and multiplied by 10 trials. The estimate leaves out what is not an update: the
 // expert's plan (once per trial) and the interactions themselves.
 //
-// Usage: bench_infer [--quick] [--steps N[,N...]] [--whole-chain] [--approach NAME ...] [PROBLEM ...]
+// Usage: bench_infer [--quick] [--steps N[,N...]] [--whole-chain] [--approach NAME ...] [PROBLEM ...] (--help lists them)
 //   --quick: 50 burn-in, 10 samples × 5, PBVI 100 × 10 — a smoke run, not the paper's settings
 //   --whole-chain: solve every sample with the whole plan chain, BPI included, as --save-samples
 //     does (by default the samples are solved up to the planner the agent acts with)
 //   --approach: only these approaches (repeatable; default all five)
 //   PROBLEM: built-in problem names (default the ten of Table 1)
+#include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -119,21 +120,16 @@ int main(int argc, char** argv) {
   bool quick = false, whole_chain = false;
   std::vector<long long> sizes;
   std::vector<std::string> problems, approaches;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--quick") quick = true;
-    else if (a == "--whole-chain") whole_chain = true;
-    else if (a == "--steps" && i + 1 < argc) {
-      std::string list = argv[++i];
-      for (std::size_t p = 0; p <= list.size();) {
-        const std::size_t q = std::min(list.find(',', p), list.size());
-        sizes.push_back(std::stoll(list.substr(p, q - p)));
-        p = q + 1;
-      }
-    }
-    else if (a == "--approach" && i + 1 < argc) approaches.push_back(argv[++i]);
-    else problems.push_back(a);
-  }
+  CLI::App app{"One update of ppi infer at the paper's settings, per problem and approach, against the iPOMDP's update measured in the same run"};
+  app.add_flag("--quick", quick, "50 burn-in sweeps, 10 samples 5 apart, PBVI 100 x 10: a smoke run, not the paper's settings");
+  app.add_flag("--whole-chain", whole_chain, "solve every sample with the whole plan chain, BPI included, as --save-samples does");
+  app.add_option("--steps", sizes, "interactions of data (comma-separated; several sizes also estimate a Table 1 cell)")
+      ->delimiter(',')
+      ->check(CLI::Range(1LL, 1000000000LL))
+      ->type_name("N[,N...]");
+  app.add_option("--approach", approaches, "only this approach (repeatable; default all five)")->allow_extra_args(false);
+  app.add_option("problems", problems, "built-in problem names (default the ten of Table 1)");
+  CLI11_PARSE(app, argc, argv);
   if (sizes.empty()) sizes = {1000};
   std::sort(sizes.begin(), sizes.end());
   if (problems.empty())
