@@ -126,7 +126,8 @@ int main(int argc, char** argv) {
   app.add_option("--steps", sizes, "interactions of data (comma-separated; several sizes also estimate a Table 1 cell)")
       ->delimiter(',')
       ->check(CLI::Range(1LL, 1000000000LL))
-      ->type_name("N[,N...]");
+      ->type_name("N[,N...]")
+      ->allow_extra_args(false);
   app.add_option("--approach", approaches, "only this approach (repeatable; default all five)")->allow_extra_args(false);
   app.add_option("problems", problems, "built-in problem names (default the ten of Table 1)");
   CLI11_PARSE(app, argc, argv);
