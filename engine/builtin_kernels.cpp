@@ -138,7 +138,7 @@ class GibbsPolicy : public Kernel {
       if (!improved) improved = std::make_shared<const ImprovedPolicy>(improve_in_model(state.policy()->fsc, world->pomdp, bpi_));
       chain_->set_pseudo_counts(ifsc_pseudo_counts(improved->fsc, K, state.temperature));
       state.note("policy_value", improved->value_before);
-      state.note("improved_value", improved->value_after);
+      state.note("improved_value", improved->value_after(world->pomdp));
     }
     for (int r = 0; r < sweeps_; ++r) chain_->sweep(rng);
     IterationStats st = chain_->stats();

@@ -25,8 +25,23 @@ CouplingForm coupling_form(const std::string& name) {
 ImprovedPolicy improve_in_model(const Fsc& policy, const Pomdp& model, BpiOptions options) {
   options.max_nodes = 0;  // no escape step: new nodes would break the alignment with π's labels
   options.reselect_start = false;
+  options.evaluate_last_sweep = false;
   BpiResult r = bounded_policy_iteration(model, policy, options);
-  return {std::move(r.fsc), r.initial_value, r.value_trace().back()};
+  ImprovedPolicy out;
+  out.value_before = r.initial_value;
+  out.evaluated = r.evaluated;
+  if (r.evaluated) out.value_known = r.value_trace().back();
+  else out.warm_start = std::move(r.V);
+  out.evaluation = options.evaluation;
+  out.fsc = std::move(r.fsc);
+  return out;
+}
+
+double ImprovedPolicy::value_after(const Pomdp& model) const {
+  if (evaluated) return value_known;
+  FscEvaluationOptions e = evaluation;
+  e.warm_start = warm_start;
+  return fsc_start_value(fsc, model, evaluate_fsc(fsc, model, e).V);
 }
 
 double coupling_log_factor(CouplingForm form, double scale, const Fsc& policy, int instantiated, const Pomdp& model,

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "inference/planning/bpi.hpp"
+#include "inference/planning/fsc_evaluation.hpp"
 #include "runtime/fsc.hpp"
 #include "runtime/pomdp.hpp"
 
@@ -22,10 +23,19 @@ enum class CouplingForm { exp_value, smoothed, counts };
 /// "exp_value", "smoothed", "counts" (the registry's coupling names); std::invalid_argument otherwise.
 CouplingForm coupling_form(const std::string& name);
 
-/// π improved in M by BPI, and its exact value before and after.
+/// π improved in M by BPI, with π's exact value. The improved controller's value is evaluated only
+/// when asked for: the MH step needs the controller alone, in two models a sweep.
 struct ImprovedPolicy {
-  Fsc fsc;
-  double value_before = 0, value_after = 0;
+  Fsc fsc;                  ///< π_M
+  double value_before = 0;  ///< V(π | M)
+  /// V(π_M | M), for the model `model` the improvement ran in: BPI's evaluation of its last sweep,
+  /// made here (the same solve from the same warm start, so the same number).
+  double value_after(const Pomdp& model) const;
+
+  bool evaluated = true;             ///< value_known is V(π_M | M) (the last sweep changed nothing)
+  double value_known = 0;            ///< when evaluated
+  Eigen::MatrixXd warm_start;        ///< otherwise: the values before the last sweep
+  FscEvaluationOptions evaluation;   ///< and BPI's evaluation options
 };
 
 /// π improved in M by BPI with `options`, node addition and start reselection disabled, so the

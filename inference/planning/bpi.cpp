@@ -422,8 +422,14 @@ BpiResult bounded_policy_iteration(const Pomdp& pomdp, Fsc initial, const BpiOpt
     bool changed = rec.improved_nodes > 0;
     if (changed) {
       out.fsc = std::move(next);
-      eval.warm_start = out.V;
-      out.V = evaluate_fsc(out.fsc, pomdp, eval).V;
+      const bool needs_values = options.evaluate_last_sweep || iter < options.iterations || options.reselect_start ||
+                                out.fsc.num_nodes() < options.max_nodes;
+      if (needs_values) {
+        eval.warm_start = out.V;
+        out.V = evaluate_fsc(out.fsc, pomdp, eval).V;
+      } else {
+        out.evaluated = false;
+      }
     }
 
     if (rec.max_improvement <= escape_tol && out.fsc.num_nodes() < options.max_nodes) {
@@ -456,7 +462,7 @@ BpiResult bounded_policy_iteration(const Pomdp& pomdp, Fsc initial, const BpiOpt
 
     rec.lp_columns = pool ? static_cast<int>(pool->columns().size()) : static_cast<int>(full_cols.size());
     rec.nodes = out.fsc.num_nodes();
-    rec.value = fsc_start_value(out.fsc, pomdp, out.V);
+    rec.value = out.evaluated ? fsc_start_value(out.fsc, pomdp, out.V) : std::numeric_limits<double>::quiet_NaN();
     rec.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     out.trace.push_back(rec);
     if (!changed && rec.lp_failures == 0) {

@@ -49,6 +49,11 @@ struct BpiOptions {
   /// its own pool. A shared pool grows with N, and every simplex iteration prices all of it: one
   /// sweep over hallway's 150-node policy graph takes about 4× longer shared than per node.
   int shared_pool_max_nodes = 64;
+  /// Evaluate the controller the last sweep produced. false: where the last sweep changed the
+  /// controller, the result's V stay those of the controller before it and `evaluated` is false (for
+  /// callers that need only the controller; its value is evaluate_fsc with those V as warm start).
+  /// The escape step and start reselection need the new values: with either enabled it is ignored.
+  bool evaluate_last_sweep = true;
   FscEvaluationOptions evaluation;
 };
 
@@ -72,6 +77,9 @@ struct BpiResult {
   double initial_value = 0;         ///< V(π|M) of the controller passed in
   std::vector<BpiIteration> trace;  ///< one entry per sweep run
   bool converged = false;           ///< the last sweep changed nothing and added nothing
+  /// V and the last trace value belong to fsc; false only under evaluate_last_sweep = false, when V
+  /// are the values of the controller before the last sweep and that sweep's value is NaN.
+  bool evaluated = true;
   /// initial_value followed by every sweep's value.
   std::vector<double> value_trace() const;
 };

@@ -178,6 +178,36 @@ TEST_CASE("coupling: improve_in_model keeps the node count and does not lower th
   }
 }
 
+TEST_CASE("coupling: the improved controller's value on demand is BPI's own evaluation of it", "[coupling]") {
+  // improve_in_model leaves π_M unevaluated (the MH step needs only the controller); value_after
+  // must give exactly what a BPI run that evaluates its last sweep reports.
+  Rng rng = make_rng(15, {0xc4});
+  const Pomdp tiger = domains::tiger();
+  for (int sweeps : {1, 3}) {
+    BpiOptions bpi;
+    bpi.iterations = sweeps;
+    bpi.reselect_start = false;
+    for (int trial = 0; trial < 5; ++trial) {
+      const Fsc pi = random_fsc(rng, 3, 3, 2);
+      const ImprovedPolicy improved = improve_in_model(pi, tiger, bpi);
+      const BpiResult reference = bounded_policy_iteration(tiger, pi, bpi);
+      INFO("sweeps " << sweeps << " trial " << trial);
+      CHECK(improved.value_before == reference.initial_value);
+      CHECK(improved.value_after(tiger) == reference.value_trace().back());
+      CHECK(improved.value_after(tiger) >= improved.value_before - 1e-9);
+    }
+  }
+  // A controller BPI cannot improve: its value is the one BPI evaluated before its sweep.
+  BpiOptions converge;
+  converge.iterations = 500;
+  converge.reselect_start = false;
+  const BpiResult fixed_point = bounded_policy_iteration(tiger, random_fsc(rng, 3, 3, 2), converge);
+  REQUIRE(fixed_point.converged);
+  const ImprovedPolicy again = improve_in_model(fixed_point.fsc, tiger, BpiOptions{});
+  CHECK(again.evaluated);
+  CHECK(again.value_after(tiger) == again.value_before);
+}
+
 TEST_CASE("coupling: counts is maximised by the improved controller itself (Gibbs' inequality)", "[coupling]") {
   Rng rng = make_rng(14, {0xc3});
   const Pomdp tiger = domains::tiger();

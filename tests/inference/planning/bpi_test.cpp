@@ -207,6 +207,28 @@ TEST_CASE("BPI: zero iterations, the paper's one iteration, and averaging over a
   CHECK_THROWS_AS(bounded_policy_iteration(p, Fsc(2, 2, 2)), std::invalid_argument);
 }
 
+TEST_CASE("BPI: the last sweep's controller left unevaluated keeps the values it was improved against", "[bpi]") {
+  const Pomdp p = domains::tiger();
+  const Fsc f = random_fsc(5, 3, 3, 2);
+  BpiOptions lazy;
+  lazy.reselect_start = false;
+  lazy.evaluate_last_sweep = false;
+  BpiOptions eager = lazy;
+  eager.evaluate_last_sweep = true;
+  const BpiResult r = bounded_policy_iteration(p, f, lazy), full = bounded_policy_iteration(p, f, eager);
+  REQUIRE(full.trace.at(0).improved_nodes > 0);
+  CHECK_FALSE(r.evaluated);
+  CHECK(r.fsc == full.fsc);                        // the same controller
+  CHECK(r.V == evaluate_fsc(f, p).V);              // the values of the controller passed in
+  CHECK(std::isnan(r.value_trace().back()));
+  CHECK(full.evaluated);
+  CHECK(full.value_trace().back() > full.initial_value);
+  // Start reselection needs the new values: the option is then ignored.
+  BpiOptions reselect = lazy;
+  reselect.reselect_start = true;
+  CHECK(bounded_policy_iteration(p, f, reselect).evaluated);
+}
+
 namespace {
 
 /// Clp, except that every `every`-th warm solve reports "unbounded" — what Clp's dual simplex
