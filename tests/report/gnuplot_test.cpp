@@ -124,6 +124,37 @@ TEST_CASE("learning curves: the y range is padded in the scale of the curves and
   CHECK(zero_hi > 0);
 }
 
+TEST_CASE("learning curves: the key goes to the corner where it hides the least", "[report]") {
+  const auto key = [](const PlotJob& job) {
+    const auto at = job.commands.find("set key ");
+    REQUIRE(at != std::string::npos);
+    return job.commands.substr(at, job.commands.find('\n', at) - at);
+  };
+  CurveSeries rising;  // from the bottom left to the top right: the bottom right is empty
+  rising.approach = "ipomdp";
+  for (int u = 1; u <= 25; ++u) {
+    rising.x.push_back(100.0 * u);
+    rising.mean.push_back(u);
+  }
+  rising.low = rising.high = rising.mean;
+  rising.trials.assign(rising.x.size(), 10);
+  CurveReferences refs;
+  refs.iterations = 2500;
+  CHECK(key(curves_plot("rising", {rising}, refs)) == "set key bottom right opaque box");
+  // Flat low curves under a high reference line, as on hallway: the key goes to the top left,
+  // below the line, where nothing is drawn.
+  CurveSeries low = rising;
+  for (int u = 0; u < 25; ++u) low.mean[static_cast<std::size_t>(u)] = 0.01 + 0.001 * u;
+  low.low = low.high = low.mean;
+  refs.finals = {{"random", 0.0115}, {"true_model", 0.09}, {"expert", 0.09}};
+  refs.expert_until = 1875;
+  CurveSeries a1 = low, a2 = low, em = low;
+  a1.approach = "weighted_plan", a2.approach = "weighted_policy", em.approach = "em";
+  const std::string hallway = key(curves_plot("hallway", {low, a1, a2, em}, refs));  // a key of 7 entries
+  CHECK(hallway != "set key bottom right opaque box");
+  CHECK(hallway != "set key bottom left opaque box");
+}
+
 TEST_CASE("a missing gnuplot is an error that says what to install", "[report]") {
   const fs::path d = fs::temp_directory_path() / ("ppi_plot_missing_" + std::to_string(::getpid()));
   ::setenv("PPI_GNUPLOT", "/nonexistent/gnuplot", 1);
