@@ -7,7 +7,8 @@
 //     naive O(|N|²|S|²|A||O|) loop.
 //   * BPI: sweeps with column generation over a warm-started Clp model shared by the sweep, against
 //     the full LP warm-started (dual simplex per node) and the full LP solved cold for every node;
-//     and the same sweeps with Clp's automatic scaling on (ppi's LPs are solved unscaled).
+//     the same sweeps with Clp's automatic scaling on (ppi's LPs are solved unscaled), and with a
+//     column pool per node instead of one shared by the sweep.
 // Usage: bench_fsc [problem.POMDP]  (default PPI_PROBLEMS_DIR "/hallway.POMDP"; tiger if unreadable)
 #include <fmt/format.h>
 
@@ -178,6 +179,16 @@ void bench_bpi(const Pomdp& p, const std::string& name, int nodes, int sweeps) {
   fmt::print("  {} sweeps: unscaled LPs (default) {:.1f} ms, V(b0) {:.5f}, {}; Clp's scaling {:.1f} ms ({:.2f}x), V(b0) {:.5f}, {}\n",
              sweeps, t_unscaled * 1e3, unscaled_result.value_trace().back(), retries(unscaled_result), t_scaled * 1e3,
              t_scaled / t_unscaled, scaled_result.value_trace().back(), retries(scaled_result));
+  // One column pool per node against the default (BpiOptions::shared_pool_max_nodes).
+  BpiOptions per_node = opt;
+  per_node.shared_pool_max_nodes = 0;
+  BpiResult per_node_result;
+  const double t_per_node = best_of(3, [&] {
+    ClpLpSolver lp;
+    per_node_result = bounded_policy_iteration(p, f, per_node, &lp);
+  });
+  fmt::print("  {} sweeps: a column pool per node {:.1f} ms ({:.2f}x of the shared pool), V(b0) {:.5f}, {}\n", sweeps,
+             t_per_node * 1e3, t_per_node / t_unscaled, per_node_result.value_trace().back(), retries(per_node_result));
   BpiOptions one = opt;
   one.iterations = 1;
   BpiOptions full = one;
@@ -190,6 +201,26 @@ void bench_bpi(const Pomdp& p, const std::string& name, int nodes, int sweeps) {
       "  first sweep: column generation {:.1f} ms; full LP warm-started {:.1f} ms ({:.1f}x slower); "
       "full LP cold {:.1f} ms ({:.1f}x slower)\n",
       t_cg * 1e3, t_full * 1e3, t_full / t_cg, t_cold * 1e3, t_cold / t_cg);
+}
+
+// Where a column pool per node overtakes the shared one: one BPI sweep from random controllers of
+// several sizes, both ways, by the full LP's c_{a,o,n'} column count A·Z·N.
+void bench_pool_crossover(const Pomdp& p, const std::string& name) {
+  fmt::print("\n== BPI column pools on {}: shared by the sweep against one per node (2 sweeps) ==\n", name);
+  fmt::print("{:>6} {:>10} {:>11} {:>12} {:>9}\n", "nodes", "A*Z*N", "shared ms", "per node ms", "ratio");
+  for (int nodes : {10, 25, 50, 100}) {
+    const Fsc f = random_controller(7, nodes, p.num_actions(), p.num_observations(), 1, 1);
+    BpiOptions shared;
+    shared.iterations = 2;
+    shared.stop_when_converged = false;
+    shared.shared_pool_max_nodes = nodes;
+    BpiOptions own = shared;
+    own.shared_pool_max_nodes = 0;
+    const double t_shared = best_of(2, [&] { bounded_policy_iteration(p, f, shared); });
+    const double t_own = best_of(2, [&] { bounded_policy_iteration(p, f, own); });
+    fmt::print("{:>6} {:>10} {:>11.1f} {:>12.1f} {:>9.2f}\n", nodes, p.num_actions() * p.num_observations() * nodes,
+               t_shared * 1e3, t_own * 1e3, t_own / t_shared);
+  }
 }
 
 void bench_bpi_tiger() {
@@ -230,6 +261,7 @@ int main(int argc, char** argv) {
              p.num_observations(), p.discount);
   bench_evaluation(p, name);
   bench_bpi(p, name, 50, 3);
+  bench_pool_crossover(p, name);
   bench_bpi_tiger();
   return 0;
 }
