@@ -7,8 +7,8 @@
 //     naive O(|N|²|S|²|A||O|) loop.
 //   * BPI: sweeps with column generation over a warm-started Clp model shared by the sweep, against
 //     the full LP warm-started (dual simplex per node) and the full LP solved cold for every node;
-//     the same sweeps with Clp's automatic scaling on (ppi's LPs are solved unscaled), and with a
-//     column pool per node instead of one shared by the sweep.
+//     the same sweeps with Clp's automatic scaling on (ppi's LPs are solved unscaled); and, by
+//     controller size, a column pool per node against one shared by the sweep.
 // Usage: bench_fsc [problem.POMDP]  (default PPI_PROBLEMS_DIR "/hallway.POMDP"; tiger if unreadable)
 #include <fmt/format.h>
 
@@ -179,16 +179,6 @@ void bench_bpi(const Pomdp& p, const std::string& name, int nodes, int sweeps) {
   fmt::print("  {} sweeps: unscaled LPs (default) {:.1f} ms, V(b0) {:.5f}, {}; Clp's scaling {:.1f} ms ({:.2f}x), V(b0) {:.5f}, {}\n",
              sweeps, t_unscaled * 1e3, unscaled_result.value_trace().back(), retries(unscaled_result), t_scaled * 1e3,
              t_scaled / t_unscaled, scaled_result.value_trace().back(), retries(scaled_result));
-  // One column pool per node against the default (BpiOptions::shared_pool_max_nodes).
-  BpiOptions per_node = opt;
-  per_node.shared_pool_max_nodes = 0;
-  BpiResult per_node_result;
-  const double t_per_node = best_of(3, [&] {
-    ClpLpSolver lp;
-    per_node_result = bounded_policy_iteration(p, f, per_node, &lp);
-  });
-  fmt::print("  {} sweeps: a column pool per node {:.1f} ms ({:.2f}x of the shared pool), V(b0) {:.5f}, {}\n", sweeps,
-             t_per_node * 1e3, t_per_node / t_unscaled, per_node_result.value_trace().back(), retries(per_node_result));
   BpiOptions one = opt;
   one.iterations = 1;
   BpiOptions full = one;

@@ -29,8 +29,7 @@ ImprovedPolicy improve_in_model(const Fsc& policy, const Pomdp& model, BpiOption
   BpiResult r = bounded_policy_iteration(model, policy, options);
   ImprovedPolicy out;
   out.value_before = r.initial_value;
-  out.evaluated = r.evaluated;
-  if (r.evaluated) out.value_known = r.value_trace().back();
+  if (r.evaluated) out.known_value = r.value_trace().back();
   else out.warm_start = std::move(r.V);
   out.evaluation = options.evaluation;
   out.fsc = std::move(r.fsc);
@@ -38,7 +37,7 @@ ImprovedPolicy improve_in_model(const Fsc& policy, const Pomdp& model, BpiOption
 }
 
 double ImprovedPolicy::value_after(const Pomdp& model) const {
-  if (evaluated) return value_known;
+  if (known_value) return *known_value;
   FscEvaluationOptions e = evaluation;
   e.warm_start = warm_start;
   return fsc_start_value(fsc, model, evaluate_fsc(fsc, model, e).V);

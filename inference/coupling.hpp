@@ -9,6 +9,7 @@
 // where π_M is π improved by BPI in M without adding nodes, so it stays node-aligned with π,
 // and η̃ averages BPI's action-dependent η_M(n'|n,a,o) over ψ_M(a|n). V is the exact controller
 // value at the model's b0 and the controller's start distribution.
+#include <optional>
 #include <string>
 
 #include "inference/planning/bpi.hpp"
@@ -32,10 +33,9 @@ struct ImprovedPolicy {
   /// made here (the same solve from the same warm start, so the same number).
   double value_after(const Pomdp& model) const;
 
-  bool evaluated = true;             ///< value_known is V(π_M | M) (the last sweep changed nothing)
-  double value_known = 0;            ///< when evaluated
-  Eigen::MatrixXd warm_start;        ///< otherwise: the values before the last sweep
-  FscEvaluationOptions evaluation;   ///< and BPI's evaluation options
+  std::optional<double> known_value;  ///< V(π_M | M) when BPI evaluated it (its last sweep changed nothing)
+  Eigen::MatrixXd warm_start;         ///< otherwise: the values before the last sweep
+  FscEvaluationOptions evaluation;    ///< and BPI's evaluation options
 };
 
 /// π improved in M by BPI with `options`, node addition and start reselection disabled, so the

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 
 #include "engine/experiment.hpp"
@@ -43,15 +44,22 @@ std::string title_name(const std::string& problem) {
 
 namespace {
 
+// The dashed line and label where the expert's demonstrations stop, drawn when inside the x range.
+bool marks_expert_cutoff(const CurveReferences& refs) {
+  return refs.expert_until >= 0 && (refs.iterations <= 0 || refs.expert_until < static_cast<double>(refs.iterations));
+}
+
 // The corner of the frame where the key hides the least: the one whose key-sized box holds the
 // fewest points of the mean curves (their segments sampled), reference lines and the expert label,
 // in the frame's own coordinates. Ties go in the order listed, bottom right first.
 std::string key_corner(const std::vector<CurveSeries>& series, const CurveReferences& refs, double lo, double hi) {
-  double x_lo = INFINITY, x_hi = -INFINITY;
-  for (const CurveSeries& c : series)
-    for (double x : c.x)
-      if (std::isfinite(x)) x_lo = std::min(x_lo, x), x_hi = std::max(x_hi, x);
-  if (refs.iterations > 0) x_lo = 0, x_hi = static_cast<double>(refs.iterations);
+  double x_lo = 0, x_hi = static_cast<double>(refs.iterations);
+  if (refs.iterations <= 0) {
+    x_lo = INFINITY, x_hi = -INFINITY;
+    for (const CurveSeries& c : series)
+      for (double x : c.x)
+        if (std::isfinite(x)) x_lo = std::min(x_lo, x), x_hi = std::max(x_hi, x);
+  }
   if (!std::isfinite(lo) || !std::isfinite(x_lo) || !(x_hi > x_lo) || !(hi > lo)) return "bottom right";
   std::vector<std::pair<double, double>> points;  // (x, y) in [0, 1]²
   const auto at = [&](double x, double y) { points.emplace_back((x - x_lo) / (x_hi - x_lo), (y - lo) / (hi - lo)); };
@@ -69,7 +77,7 @@ std::string key_corner(const std::vector<CurveSeries>& series, const CurveRefere
   constexpr int kAcross = 40;  // a horizontal line or label counts as this many points across the frame
   for (const auto& [key, value] : refs.finals)
     for (int j = 0; j <= kAcross; ++j) points.emplace_back(static_cast<double>(j) / kAcross, (value - lo) / (hi - lo));
-  if (refs.expert_until >= 0) {
+  if (marks_expert_cutoff(refs)) {
     const double right = (refs.expert_until - x_lo) / (x_hi - x_lo);
     for (int j = 0; j <= kAcross; ++j) points.emplace_back(right - 0.35 * j / kAcross, 0.96);
   }
@@ -81,7 +89,7 @@ std::string key_corner(const std::vector<CurveSeries>& series, const CurveRefere
   };
   constexpr Corner kCorners[] = {{"bottom right", true, false}, {"top left", false, true}, {"top right", true, true}, {"bottom left", false, false}};
   std::string best = kCorners[0].name;
-  long best_count = -1;
+  long best_count = std::numeric_limits<long>::max();
   for (const Corner& c : kCorners) {
     long count = 0;
     for (const auto& [x, y] : points) {
@@ -89,7 +97,7 @@ std::string key_corner(const std::vector<CurveSeries>& series, const CurveRefere
       const bool in_y = c.top ? y >= 1 - height : y <= height;
       count += in_x && in_y;
     }
-    if (best_count < 0 || count < best_count) best = c.name, best_count = count;
+    if (count < best_count) best = c.name, best_count = count;
   }
   return best;
 }
@@ -127,7 +135,7 @@ PlotJob curves_plot(const std::string& problem, const std::vector<CurveSeries>& 
     }
   }
   cmd += fmt::format("set key {} opaque box\n", key_corner(series, refs, lo, hi));
-  if (refs.expert_until >= 0 && (refs.iterations <= 0 || refs.expert_until < static_cast<double>(refs.iterations))) {
+  if (marks_expert_cutoff(refs)) {
     cmd += fmt::format("set arrow 1 from {0}, graph 0 to {0}, graph 1 nohead dt 2 lc rgb '#555555'\n", refs.expert_until);
     cmd += fmt::format("set label 1 'expert demonstrations stop' at {}, graph 0.96 offset -0.5,0 right tc rgb '#555555'\n",
                        refs.expert_until);

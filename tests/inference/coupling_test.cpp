@@ -204,7 +204,7 @@ TEST_CASE("coupling: the improved controller's value on demand is BPI's own eval
   const BpiResult fixed_point = bounded_policy_iteration(tiger, random_fsc(rng, 3, 3, 2), converge);
   REQUIRE(fixed_point.converged);
   const ImprovedPolicy again = improve_in_model(fixed_point.fsc, tiger, BpiOptions{});
-  CHECK(again.evaluated);
+  CHECK(again.known_value.has_value());
   CHECK(again.value_after(tiger) == again.value_before);
 }
 

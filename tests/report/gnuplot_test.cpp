@@ -141,8 +141,8 @@ TEST_CASE("learning curves: the key goes to the corner where it hides the least"
   CurveReferences refs;
   refs.iterations = 2500;
   CHECK(key(curves_plot("rising", {rising}, refs)) == "set key bottom right opaque box");
-  // Flat low curves under a high reference line, as on hallway: the key goes to the top left,
-  // below the line, where nothing is drawn.
+  // Flat low curves under high reference lines, as on hallway: the key goes to a top corner, over
+  // the reference lines rather than the curves.
   CurveSeries low = rising;
   for (int u = 0; u < 25; ++u) low.mean[static_cast<std::size_t>(u)] = 0.01 + 0.001 * u;
   low.low = low.high = low.mean;
