@@ -597,11 +597,7 @@ class Trial {
 /// The true model's agent, the ceiling: its alpha-vector plan (the chain's PBVI or QMDP); BPI on
 /// the policy graph of a large true model would cost minutes and does not change how it acts.
 SampleAgent true_model_agent(const Pomdp& pomdp, const IpomdpProblem& problem, const PlanChain& planners, std::uint64_t seed) {
-  auto truth = std::make_shared<IpomdpSample>();
-  truth->pomdp = pomdp;
-  truth->reward_probs = deterministic_reward_probs(pomdp, problem.rewards);
-  truth->rvals = problem.rewards.values();
-  truth->num_instantiated = pomdp.num_states();
+  auto truth = std::make_shared<const IpomdpSample>(known_model_sample(pomdp, problem.rewards));
   const auto plan = std::make_shared<const SolvedModel>(solve_plan_chain(pomdp, acting_planners(planners), derive_seed(seed, {kReferenceStream})));
   return SampleAgent::of_models({ModelTracker(truth, plan)}, {}, problem.rewards);
 }

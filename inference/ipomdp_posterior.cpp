@@ -175,6 +175,15 @@ std::vector<Eigen::MatrixXd> deterministic_reward_probs(const Pomdp& pomdp, cons
   return out;
 }
 
+IpomdpSample known_model_sample(const Pomdp& pomdp, const RewardSymbolTable& rewards) {
+  IpomdpSample s;
+  s.pomdp = pomdp;
+  s.reward_probs = deterministic_reward_probs(pomdp, rewards);
+  s.rvals = rewards.values();
+  s.num_instantiated = pomdp.num_states();
+  return s;
+}
+
 double filter_step(const Pomdp& pomdp, const std::vector<Eigen::MatrixXd>& reward_probs, Eigen::VectorXd& belief,
                    int action, int observation, int reward_symbol) {
   const auto a = static_cast<std::size_t>(action);

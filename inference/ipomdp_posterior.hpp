@@ -105,6 +105,10 @@ IpomdpPosterior sample_ipomdp_posterior(const Dataset& data, const IpomdpProblem
 /// Deterministic reward distributions of a known model: P(r | s, a) = 1[r = symbol(R(s, a))].
 std::vector<Eigen::MatrixXd> deterministic_reward_probs(const Pomdp& pomdp, const RewardSymbolTable& rewards);
 
+/// A known model as a world-model sample: its POMDP, deterministic reward distributions over
+/// `rewards`, every state instantiated (the true model's agent, and tests of acting).
+IpomdpSample known_model_sample(const Pomdp& pomdp, const RewardSymbolTable& rewards);
+
 /// One step of the exact filter of a finite model with reward distributions (the reward is
 /// evidence too): p = P(o, r | b, a) = Σ_s b(s) R(r | s, a) Σ_s' T[a](s, s') Ω[a](s', o), and,
 /// when p > 0, b ← the posterior over the next state. Returns p; leaves b unchanged when p = 0

@@ -23,8 +23,10 @@
 #include "runtime/rng.hpp"
 #include "runtime/simulator.hpp"
 #include "stdlib/domains/tiger.hpp"
+#include "tests/engine/engine_fixtures.hpp"
 
 using namespace ppi;
+using namespace ppi::testing;
 
 namespace {
 
@@ -35,25 +37,12 @@ constexpr int kListen = 0, kOpenLeft = 1, kOpenRight = 2;
 constexpr int kHearLeft = 0, kHearRight = 1;
 constexpr double kChi2Dof2 = 18.42;  // P(χ²₂ > 18.42) = 1e-4
 
-std::shared_ptr<const IpomdpSample> as_sample(const Pomdp& p, const RewardSymbolTable& rewards) {
-  auto s = std::make_shared<IpomdpSample>();
-  s->pomdp = p;
-  s->reward_probs = deterministic_reward_probs(p, rewards);
-  s->rvals = rewards.values();
-  s->num_instantiated = p.num_states();
-  return s;
-}
-
 std::shared_ptr<const SolvedModel> solved(const Pomdp& p, const std::string& planner = "pbvi") {
   PbviOptions pbvi;
   pbvi.beliefs = 100;
   pbvi.backups = 20;
   BpiOptions bpi = default_bpi_options();
-  std::shared_ptr<const Planner> chosen;
-  if (planner == "pbvi") chosen = std::make_shared<const PbviPlanner>(pbvi);
-  else if (planner == "bpi") chosen = std::make_shared<const BpiPlanner>(bpi);
-  else chosen = std::make_shared<const QmdpPlanner>(QmdpOptions{});
-  return std::make_shared<const SolvedModel>(solve_plan_chain(p, {chosen}, 9));
+  return solved_by(p, planner, pbvi, bpi, 9);
 }
 
 Pomdp tiger_with(double accuracy, double start_left = 0.5, double listen_reward = -1) {
@@ -128,10 +117,6 @@ std::vector<double> normalised(std::vector<double> log_w) {
   for (double& l : log_w) z += (l = std::exp(l - top));
   for (double& l : log_w) l /= z;
   return log_w;
-}
-
-Fsc listen_twice() {
-  return Fsc::deterministic(3, {kListen, kListen, kListen, kOpenRight, kOpenLeft}, {{1, 2}, {3, 0}, {0, 4}, {0, 0}, {0, 0}});
 }
 
 }  // namespace

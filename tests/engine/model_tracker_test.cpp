@@ -16,8 +16,11 @@
 #include "runtime/rng.hpp"
 #include "runtime/simulator.hpp"
 #include "stdlib/domains/tiger.hpp"
+#include "tests/engine/engine_fixtures.hpp"
+#include "tests/runtime/random_fsc.hpp"
 
 using namespace ppi;
+using namespace ppi::testing;
 
 namespace {
 
@@ -27,17 +30,6 @@ Rng tie_rng = make_rng(7, {0x7e});
 constexpr int kListen = 0, kOpenLeft = 1, kOpenRight = 2;
 constexpr int kHearLeft = 0, kHearRight = 1;
 
-/// A known model as a world-model sample: deterministic reward distributions (P(r|s,a) = 1 for
-/// the symbol of R(s,a)) over `rewards`.
-std::shared_ptr<const IpomdpSample> as_sample(const Pomdp& p, const RewardSymbolTable& rewards) {
-  auto s = std::make_shared<IpomdpSample>();
-  s->pomdp = p;
-  s->reward_probs = deterministic_reward_probs(p, rewards);
-  s->rvals = rewards.values();
-  s->num_instantiated = p.num_states();
-  return s;
-}
-
 std::shared_ptr<const SolvedModel> solved(const Pomdp& p, const std::string& planner = "pbvi") {
   PbviOptions pbvi;
   pbvi.beliefs = 100;
@@ -45,11 +37,7 @@ std::shared_ptr<const SolvedModel> solved(const Pomdp& p, const std::string& pla
   BpiOptions bpi = default_bpi_options();
   bpi.iterations = 2;
   bpi.max_nodes = 5;
-  std::shared_ptr<const Planner> chosen;
-  if (planner == "pbvi") chosen = std::make_shared<const PbviPlanner>(pbvi);
-  else if (planner == "bpi") chosen = std::make_shared<const BpiPlanner>(bpi);
-  else chosen = std::make_shared<const QmdpPlanner>(QmdpOptions{});
-  return std::make_shared<const SolvedModel>(solve_plan_chain(p, {chosen}, 5));
+  return solved_by(p, planner, pbvi, bpi, 5);
 }
 
 bool is_distribution(const Eigen::VectorXd& b, double tol = 1e-12) {
@@ -57,28 +45,6 @@ bool is_distribution(const Eigen::VectorXd& b, double tol = 1e-12) {
 }
 
 int uniform_action(Rng& rng, int A) { return std::min(static_cast<int>(uniform01(rng) * A), A - 1); }
-
-/// The "listen until two growls agree" controller for tiger: 5 deterministic nodes.
-/// 0 listen (L→1, R→2); 1 listen (L→3, R→0); 2 listen (R→4, L→0); 3 open-right → 0; 4 open-left → 0.
-Fsc listen_twice() {
-  return Fsc::deterministic(3, {kListen, kListen, kListen, kOpenRight, kOpenLeft}, {{1, 2}, {3, 0}, {0, 4}, {0, 0}, {0, 0}});
-}
-
-Eigen::VectorXd random_distribution(Rng& rng, int n) {
-  Eigen::VectorXd v(n);
-  for (int i = 0; i < n; ++i) v[i] = 0.05 + uniform01(rng);
-  return v / v.sum();
-}
-
-Fsc random_fsc(Rng& rng, int N, int A, int Z) {
-  Fsc f(N, A, Z);
-  for (int n = 0; n < N; ++n) f.psi().row(n) = random_distribution(rng, A).transpose();
-  for (int a = 0; a < A; ++a)
-    for (int o = 0; o < Z; ++o)
-      for (int n = 0; n < N; ++n) f.eta(a, o).row(n) = random_distribution(rng, N).transpose();
-  f.start() = random_distribution(rng, N);
-  return f;
-}
 
 }  // namespace
 

@@ -30,45 +30,18 @@ using namespace ppi::testing;
 
 namespace {
 
+constexpr std::uint64_t kInputStream = 99;  // the Geweke tests' fixed inputs (two_episode_inputs)
+
 std::vector<double> statistics(const BeamState& st, const IohmmData& d, bool fixed_start) {
   const auto& p = st.params;
   const auto& S = st.states;
   std::vector<double> g;
   g.push_back(p.K);
-  auto eq = [&](int e1, int t1, int e2, int t2) {
-    return S[static_cast<std::size_t>(e1)][static_cast<std::size_t>(t1)] == S[static_cast<std::size_t>(e2)][static_cast<std::size_t>(t2)] ? 1.0 : 0.0;
-  };
   const int last0 = static_cast<int>(S[0].size()) - 1;
-  g.push_back(eq(0, 0, 0, 1));
-  g.push_back(eq(0, 0, 0, last0));
-  g.push_back(eq(0, 1, 0, 2));
-  g.push_back(eq(0, 0, 1, 0));
-  int self = 0, trans = 0;
-  for (const auto& s : S)
-    for (std::size_t t = 1; t < s.size(); ++t) {
-      self += s[t] == s[t - 1];
-      ++trans;
-    }
-  g.push_back(trans ? static_cast<double>(self) / trans : 0.0);
+  for (double x : co_occupancy_statistics(S)) g.push_back(x);
   g.push_back(p.alpha0);
   g.push_back(p.gamma);
-  for (std::size_t c = 0; c < d.spec.channels.size(); ++c) {
-    const auto& ch = d.spec.channels[c];
-    double ll = 0.0;
-    int zeros = 0;
-    for (std::size_t e = 0; e < d.episodes.size(); ++e) {
-      const auto& ep = d.episodes[e];
-      for (int t = 0; t < ep.size(); ++t) {
-        const int pos = t + (ch.attach == Attach::next ? 1 : 0);
-        const int row = ch.depends_on_input ? ep.inputs[static_cast<std::size_t>(t)] : 0;
-        const int y = ep.outputs[c][static_cast<std::size_t>(t)];
-        ll += std::log(p.emissions[c][static_cast<std::size_t>(row)](S[e][static_cast<std::size_t>(pos)], y));
-        zeros += y == 0;
-      }
-    }
-    g.push_back(ll);
-    g.push_back(zeros);
-  }
+  for (double x : emission_statistics(d, S, p.emissions)) g.push_back(x);
   // Probe: P(symbol 0 of channel 0 | one more step from the last state of episode 0 with input 0).
   {
     const int j = S[0][static_cast<std::size_t>(last0)];
@@ -133,27 +106,9 @@ Geweke run_geweke(IohmmData inputs, const BeamSamplerOptions& model, const BeamS
       for (std::size_t k = 0; k < g.size(); ++k) bm[k][static_cast<std::size_t>(b)] += g[k] / bsize;
     }
   Geweke out;
-  for (std::size_t k = 0; k < sum.size(); ++k) {
-    const double m1 = sum[k] / n_forward;
-    const double v1 = (sum2[k] - n_forward * m1 * m1) / (n_forward - 1);
-    double m2 = 0, v2 = 0;
-    for (double v : bm[k]) m2 += v / batches;
-    for (double v : bm[k]) v2 += (v - m2) * (v - m2) / (batches - 1);
-    const double se2 = std::max(v1, 0.0) / n_forward + v2 / batches;
-    const double z = se2 > 0 ? (m1 - m2) / std::sqrt(se2) : 0.0;
-    out.z.push_back(z);
-    out.max_abs_z = std::max(out.max_abs_z, std::abs(z));
-  }
+  out.z = geweke_z_scores(sum, sum2, n_forward, bm);
+  for (double z : out.z) out.max_abs_z = std::max(out.max_abs_z, std::abs(z));
   return out;
-}
-
-// 2 episodes × 4 steps, 2 inputs; inputs drawn once uniformly and kept.
-IohmmData geweke_inputs(const IohmmSpec& spec) {
-  Rng rng = make_rng(99);
-  std::vector<std::vector<int>> in(2, std::vector<int>(4));
-  for (auto& ep : in)
-    for (int& x : ep) x = uniform01(rng) < 0.5 ? 0 : 1;
-  return make_data(spec, in);
 }
 
 BeamSamplerOptions geweke_options(std::size_t channels) {
@@ -173,7 +128,7 @@ std::string describe(const Geweke& g) {
 }  // namespace
 
 TEST_CASE("Geweke joint-distribution test of the world-model kernel", "[beam][slow]") {
-  const IohmmData inputs = geweke_inputs(world_spec(2, 2, 2));
+  const IohmmData inputs = two_episode_inputs(world_spec(2, 2, 2), kInputStream);
   const auto opts = geweke_options(2);
   const Geweke g = run_geweke(inputs, opts, opts, 100000, 200000, 2010);
   INFO("z: " << describe(g));
@@ -181,7 +136,7 @@ TEST_CASE("Geweke joint-distribution test of the world-model kernel", "[beam][sl
 }
 
 TEST_CASE("Geweke joint-distribution test of the world-model kernel with a fixed start", "[beam][slow]") {
-  const IohmmData inputs = geweke_inputs(world_spec(2, 2, 2));
+  const IohmmData inputs = two_episode_inputs(world_spec(2, 2, 2), kInputStream);
   auto opts = geweke_options(2);
   opts.fixed_start = true;
   const Geweke g = run_geweke(inputs, opts, opts, 100000, 200000, 2011);
@@ -190,7 +145,7 @@ TEST_CASE("Geweke joint-distribution test of the world-model kernel with a fixed
 }
 
 TEST_CASE("Geweke joint-distribution test of the policy (iFSC) kernel", "[beam][slow]") {
-  const IohmmData inputs = geweke_inputs(policy_spec(2, 2));
+  const IohmmData inputs = two_episode_inputs(policy_spec(2, 2), kInputStream);
   const auto opts = geweke_options(1);
   const Geweke g = run_geweke(inputs, opts, opts, 100000, 200000, 2012);
   INFO("z: " << describe(g));
@@ -198,7 +153,7 @@ TEST_CASE("Geweke joint-distribution test of the policy (iFSC) kernel", "[beam][
 }
 
 TEST_CASE("Geweke test catches seeded bugs (fast variant)", "[beam][slow]") {
-  const IohmmData inputs = geweke_inputs(world_spec(2, 2, 2));
+  const IohmmData inputs = two_episode_inputs(world_spec(2, 2, 2), kInputStream);
   const auto opts = geweke_options(2);
   {
     const Geweke g = run_geweke(inputs, opts, opts, 20000, 20000, 3000);

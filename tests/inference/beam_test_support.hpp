@@ -3,7 +3,9 @@
 // p(S) and collapsed likelihood p(Y | S) of the exact-enumeration test, χ² and total-variation
 // comparisons, and small synthetic models.
 #include <boost/math/distributions/chi_squared.hpp>
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <numeric>
@@ -12,6 +14,7 @@
 
 #include "inference/beam_sampler.hpp"
 #include "inference/iohmm_data.hpp"
+#include "runtime/rng.hpp"
 
 namespace ppi::testing {
 
@@ -214,6 +217,69 @@ inline double max_batch_z(const std::vector<std::size_t>& cells, const std::vect
   return worst;
 }
 
+/// Label-invariant statistics of state sequences for the Geweke tests: whether episode 0's
+/// positions (0, 1), (0, last), (1, 2) and the two episodes' starts share a state, then the
+/// fraction of transitions that stay in their state.
+inline std::vector<double> co_occupancy_statistics(const std::vector<std::vector<int>>& S) {
+  auto eq = [&](int e1, int t1, int e2, int t2) {
+    return S[static_cast<std::size_t>(e1)][static_cast<std::size_t>(t1)] == S[static_cast<std::size_t>(e2)][static_cast<std::size_t>(t2)] ? 1.0 : 0.0;
+  };
+  const int last0 = static_cast<int>(S[0].size()) - 1;
+  std::vector<double> g{eq(0, 0, 0, 1), eq(0, 0, 0, last0), eq(0, 1, 0, 2), eq(0, 0, 1, 0)};
+  int self = 0, trans = 0;
+  for (const auto& s : S)
+    for (std::size_t t = 1; t < s.size(); ++t) {
+      self += s[t] == s[t - 1];
+      ++trans;
+    }
+  g.push_back(trans ? static_cast<double>(self) / trans : 0.0);
+  return g;
+}
+
+/// Per channel, for the Geweke tests: the log-likelihood of the outputs under the emission rows
+/// ([channel][row], K × symbols) given the states, and how many outputs are symbol 0.
+inline std::vector<double> emission_statistics(const IohmmData& d, const std::vector<std::vector<int>>& S,
+                                               const std::vector<std::vector<RowMatrix>>& emissions) {
+  std::vector<double> g;
+  for (std::size_t c = 0; c < d.spec.channels.size(); ++c) {
+    const auto& ch = d.spec.channels[c];
+    double ll = 0.0;
+    int zeros = 0;
+    for (std::size_t e = 0; e < d.episodes.size(); ++e) {
+      const auto& ep = d.episodes[e];
+      for (int t = 0; t < ep.size(); ++t) {
+        const int pos = t + (ch.attach == Attach::next ? 1 : 0);
+        const int row = ch.depends_on_input ? ep.inputs[static_cast<std::size_t>(t)] : 0;
+        const int y = ep.outputs[c][static_cast<std::size_t>(t)];
+        ll += std::log(emissions[c][static_cast<std::size_t>(row)](S[e][static_cast<std::size_t>(pos)], y));
+        zeros += y == 0;
+      }
+    }
+    g.push_back(ll);
+    g.push_back(zeros);
+  }
+  return g;
+}
+
+/// Geweke's (2004) z-scores, one a statistic: the marginal-conditional draws by their sums and
+/// sums of squares over `n_forward` independent draws, the successive-conditional chain by its
+/// batch means ([statistic][batch]; its draws are correlated). A statistic with no spread scores 0.
+inline std::vector<double> geweke_z_scores(const std::vector<double>& sum, const std::vector<double>& sum2, int n_forward,
+                                           const std::vector<std::vector<double>>& batch_means) {
+  std::vector<double> z;
+  for (std::size_t k = 0; k < sum.size(); ++k) {
+    const double batches = static_cast<double>(batch_means[k].size());
+    const double m1 = sum[k] / n_forward;
+    const double v1 = (sum2[k] - n_forward * m1 * m1) / (n_forward - 1);
+    double m2 = 0, v2 = 0;
+    for (double v : batch_means[k]) m2 += v / batches;
+    for (double v : batch_means[k]) v2 += (v - m2) * (v - m2) / (batches - 1);
+    const double se2 = std::max(v1, 0.0) / n_forward + v2 / batches;
+    z.push_back(se2 > 0 ? (m1 - m2) / std::sqrt(se2) : 0.0);
+  }
+  return z;
+}
+
 /// An IohmmData with the given input sequences and channel layout, outputs zero (to be filled).
 inline IohmmData make_data(const IohmmSpec& spec, const std::vector<std::vector<int>>& inputs) {
   IohmmData d;
@@ -225,6 +291,16 @@ inline IohmmData make_data(const IohmmSpec& spec, const std::vector<std::vector<
     d.episodes.push_back(std::move(ep));
   }
   return d;
+}
+
+/// Two episodes of four steps with two inputs drawn uniformly once from stream `seed`, outputs
+/// zero: the Geweke tests' fixed inputs.
+inline IohmmData two_episode_inputs(const IohmmSpec& spec, std::uint64_t seed) {
+  Rng rng = make_rng(seed);
+  std::vector<std::vector<int>> in(2, std::vector<int>(4));
+  for (auto& ep : in)
+    for (int& x : ep) x = uniform01(rng) < 0.5 ? 0 : 1;
+  return make_data(spec, in);
 }
 
 /// World-model layout (observation from the next state, reward from the current state).

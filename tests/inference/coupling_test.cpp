@@ -13,8 +13,10 @@
 #include "runtime/fsc.hpp"
 #include "runtime/rng.hpp"
 #include "stdlib/domains/tiger.hpp"
+#include "tests/runtime/random_fsc.hpp"
 
 using namespace ppi;
+using namespace ppi::testing;
 
 namespace {
 
@@ -29,24 +31,6 @@ Pomdp tiger_starting(double left) {
   p.start = Eigen::Vector2d(left, 1 - left);
   p.validate();
   return p;
-}
-
-Eigen::VectorXd random_distribution(Rng& rng, int n) {
-  Eigen::VectorXd v(n);
-  for (int i = 0; i < n; ++i) v[i] = 0.02 + uniform01(rng);
-  return v / v.sum();
-}
-
-/// A random controller with action-dependent η (BPI form), every entry positive.
-Fsc random_fsc(Rng& rng, int N, int A, int Z) {
-  Fsc f(N, A, Z);
-  for (int n = 0; n < N; ++n) f.psi().row(n) = random_distribution(rng, A).transpose();
-  for (int a = 0; a < A; ++a)
-    for (int o = 0; o < Z; ++o)
-      for (int n = 0; n < N; ++n) f.eta(a, o).row(n) = random_distribution(rng, N).transpose();
-  f.start() = random_distribution(rng, N);
-  f.validate();
-  return f;
 }
 
 }  // namespace
@@ -77,7 +61,7 @@ TEST_CASE("coupling: exp_value is exactly scale times the exact controller value
   Rng rng = make_rng(11, {0xc0});
   const Pomdp tiger = domains::tiger();
   for (int trial = 0; trial < 5; ++trial) {
-    const Fsc pi = random_fsc(rng, 3, 3, 2);
+    const Fsc pi = random_fsc(rng, 3, 3, 2, 0.02);
     for (double scale : {1.0, 0.1, 2.5}) {
       INFO("trial " << trial << " scale " << scale);
       CHECK(coupling_log_factor(CouplingForm::exp_value, scale, pi, 3, tiger, BpiOptions{}) == scale * fsc_value(pi, tiger));
@@ -147,7 +131,7 @@ TEST_CASE("coupling: smoothed is a negative squared value gap, zero at a BPI-opt
   SECTION("random controllers: always ≤ 0") {
     Rng rng = make_rng(12, {0xc1});
     for (int trial = 0; trial < 10; ++trial) {
-      const Fsc pi = random_fsc(rng, 2, 3, 2);
+      const Fsc pi = random_fsc(rng, 2, 3, 2, 0.02);
       const double f = coupling_log_factor(CouplingForm::smoothed, 0.7, pi, 2, tiger, bpi);
       INFO("trial " << trial);
       CHECK(f <= 0.0);
@@ -168,7 +152,7 @@ TEST_CASE("coupling: improve_in_model keeps the node count and does not lower th
   bpi.max_nodes = 10;  // improve_in_model must ignore this: no node may be added
   bpi.iterations = 3;
   for (int trial = 0; trial < 5; ++trial) {
-    const Fsc pi = random_fsc(rng, 3, 3, 2);
+    const Fsc pi = random_fsc(rng, 3, 3, 2, 0.02);
     const Fsc improved = improve_in_model(pi, tiger, bpi).fsc;
     INFO("trial " << trial);
     CHECK(improved.num_nodes() == pi.num_nodes());
@@ -188,7 +172,7 @@ TEST_CASE("coupling: the improved controller's value on demand is BPI's own eval
     bpi.iterations = sweeps;
     bpi.reselect_start = false;
     for (int trial = 0; trial < 5; ++trial) {
-      const Fsc pi = random_fsc(rng, 3, 3, 2);
+      const Fsc pi = random_fsc(rng, 3, 3, 2, 0.02);
       const ImprovedPolicy improved = improve_in_model(pi, tiger, bpi);
       const BpiResult reference = bounded_policy_iteration(tiger, pi, bpi);
       INFO("sweeps " << sweeps << " trial " << trial);
@@ -201,7 +185,7 @@ TEST_CASE("coupling: the improved controller's value on demand is BPI's own eval
   BpiOptions converge;
   converge.iterations = 500;
   converge.reselect_start = false;
-  const BpiResult fixed_point = bounded_policy_iteration(tiger, random_fsc(rng, 3, 3, 2), converge);
+  const BpiResult fixed_point = bounded_policy_iteration(tiger, random_fsc(rng, 3, 3, 2, 0.02), converge);
   REQUIRE(fixed_point.converged);
   const ImprovedPolicy again = improve_in_model(fixed_point.fsc, tiger, BpiOptions{});
   CHECK(again.known_value.has_value());
@@ -214,12 +198,12 @@ TEST_CASE("coupling: counts is maximised by the improved controller itself (Gibb
   const BpiOptions bpi;
   const int N = 3, K = 3;
   for (int target_trial = 0; target_trial < 3; ++target_trial) {
-    const Fsc improved = random_fsc(rng, N, 3, 2);
+    const Fsc improved = random_fsc(rng, N, 3, 2, 0.02);
     const double best = coupling_log_factor(CouplingForm::counts, 1.0, improved, K, tiger, bpi, &improved);
     REQUIRE(std::isfinite(best));
     REQUIRE(best < 0);
     for (int trial = 0; trial < 100; ++trial) {
-      const Fsc other = random_fsc(rng, N, 3, 2);
+      const Fsc other = random_fsc(rng, N, 3, 2, 0.02);
       const double f = coupling_log_factor(CouplingForm::counts, 1.0, other, K, tiger, bpi, &improved);
       INFO("target " << target_trial << " trial " << trial);
       CHECK(f <= best + 1e-12);

@@ -31,6 +31,8 @@ using namespace ppi::testing;
 
 namespace {
 
+constexpr std::uint64_t kInputStream = 4242;  // the Geweke tests' fixed inputs (two_episode_inputs)
+
 using Sequences = std::vector<std::vector<int>>;
 
 // ---- an independent log p(S, Y) -----------------------------------------------------------------
@@ -320,38 +322,9 @@ std::vector<double> statistics(const BeamState& st, const IohmmData& d, const Fi
       for (int k : s) used[static_cast<std::size_t>(k)] = 1;
     g.push_back(std::accumulate(used.begin(), used.end(), 0.0));
   }
-  auto eq = [&](int e1, int t1, int e2, int t2) {
-    return S[static_cast<std::size_t>(e1)][static_cast<std::size_t>(t1)] == S[static_cast<std::size_t>(e2)][static_cast<std::size_t>(t2)] ? 1.0 : 0.0;
-  };
   const int last0 = static_cast<int>(S[0].size()) - 1;
-  g.push_back(eq(0, 0, 0, 1));
-  g.push_back(eq(0, 0, 0, last0));
-  g.push_back(eq(0, 1, 0, 2));
-  g.push_back(eq(0, 0, 1, 0));
-  int self = 0, trans = 0;
-  for (const auto& s : S)
-    for (std::size_t t = 1; t < s.size(); ++t) {
-      self += s[t] == s[t - 1];
-      ++trans;
-    }
-  g.push_back(trans ? static_cast<double>(self) / trans : 0.0);
-  for (std::size_t c = 0; c < d.spec.channels.size(); ++c) {
-    const auto& ch = d.spec.channels[c];
-    double ll = 0.0;
-    int zeros = 0;
-    for (std::size_t e = 0; e < d.episodes.size(); ++e) {
-      const auto& ep = d.episodes[e];
-      for (int t = 0; t < ep.size(); ++t) {
-        const int pos = t + (ch.attach == Attach::next ? 1 : 0);
-        const int row = ch.depends_on_input ? ep.inputs[static_cast<std::size_t>(t)] : 0;
-        const int y = ep.outputs[c][static_cast<std::size_t>(t)];
-        ll += std::log(p.emissions[c][static_cast<std::size_t>(row)](S[e][static_cast<std::size_t>(pos)], y));
-        zeros += y == 0;
-      }
-    }
-    g.push_back(ll);
-    g.push_back(zeros);
-  }
+  for (double x : co_occupancy_statistics(S)) g.push_back(x);
+  for (double x : emission_statistics(d, S, p.emissions)) g.push_back(x);
   // Probe: P(symbol 0 of channel 0 at one more step from the last state of episode 0, input 0).
   {
     const int j = S[0][static_cast<std::size_t>(last0)];
@@ -423,28 +396,10 @@ Geweke run_geweke(const IohmmData& inputs, const FiniteGibbsOptions& model, cons
       for (std::size_t k = 0; k < g.size(); ++k) bm[k][static_cast<std::size_t>(b)] += g[k] / bsize;
     }
   Geweke out;
-  for (std::size_t k = 0; k < sum.size(); ++k) {
-    const double m1 = sum[k] / n_forward;
-    const double v1 = (sum2[k] - n_forward * m1 * m1) / (n_forward - 1);
-    double m2 = 0, v2 = 0;
-    for (double v : bm[k]) m2 += v / batches;
-    for (double v : bm[k]) v2 += (v - m2) * (v - m2) / (batches - 1);
-    const double se2 = std::max(v1, 0.0) / n_forward + v2 / batches;
-    const double z = se2 > 0 ? (m1 - m2) / std::sqrt(se2) : 0.0;
-    out.z.push_back(z);
-    out.max_abs_z = std::max(out.max_abs_z, std::abs(z));
-  }
+  out.z = geweke_z_scores(sum, sum2, n_forward, bm);
+  for (double z : out.z) out.max_abs_z = std::max(out.max_abs_z, std::abs(z));
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
-}
-
-// 2 episodes × 4 steps, 2 inputs drawn once uniformly and kept.
-IohmmData geweke_inputs(const IohmmSpec& spec) {
-  Rng rng = make_rng(4242);
-  std::vector<std::vector<int>> in(2, std::vector<int>(4));
-  for (auto& ep : in)
-    for (int& x : ep) x = uniform01(rng) < 0.5 ? 0 : 1;
-  return make_data(spec, in);
 }
 
 FiniteGibbsOptions geweke_options(std::vector<double> H, int K) {
@@ -492,7 +447,7 @@ TEST_CASE("finite Gibbs matches exact enumeration (fast variant)", "[finite_gibb
 // ---- Geweke -------------------------------------------------------------------------------------
 
 TEST_CASE("Geweke joint-distribution test of the finite Gibbs kernel, world-model layout", "[finite_gibbs][slow]") {
-  const IohmmData inputs = geweke_inputs(world_spec(2, 2, 2));
+  const IohmmData inputs = two_episode_inputs(world_spec(2, 2, 2), kInputStream);
   const auto opts = geweke_options({1.0, 0.5}, 3);
   const Geweke g = run_geweke(inputs, opts, opts, 100000, 200000, 2010);
   INFO("z: " << describe(g));
@@ -500,7 +455,7 @@ TEST_CASE("Geweke joint-distribution test of the finite Gibbs kernel, world-mode
 }
 
 TEST_CASE("Geweke joint-distribution test of the finite Gibbs kernel, policy layout", "[finite_gibbs][slow]") {
-  const IohmmData inputs = geweke_inputs(policy_spec(2, 2));
+  const IohmmData inputs = two_episode_inputs(policy_spec(2, 2), kInputStream);
   const auto opts = geweke_options({0.5}, 2);
   const Geweke g = run_geweke(inputs, opts, opts, 100000, 200000, 2012);
   INFO("z: " << describe(g));
@@ -512,7 +467,7 @@ TEST_CASE("Geweke joint-distribution test of the finite Gibbs kernel, policy lay
 // P0(s_1); at full size it stayed below 1.7 over 8 seeds). The wrong emission prior gives
 // max |z| ≈ 80 at 2·10^4 steps (the Σ log E(y | s) statistics), so its control runs at 5·10^3.
 TEST_CASE("finite Gibbs Geweke test passes the right kernel and catches a wrong emission prior", "[finite_gibbs]") {
-  const IohmmData inputs = geweke_inputs(world_spec(2, 2, 2));
+  const IohmmData inputs = two_episode_inputs(world_spec(2, 2, 2), kInputStream);
   const auto opts = geweke_options({1.0, 0.5}, 3);
   {
     const Geweke g = run_geweke(inputs, opts, opts, 20000, 20000, 2990);
@@ -766,7 +721,7 @@ FiniteGibbsOptions weak_limit_geweke_options(std::vector<double> H, int K) {
 // draws each way: max |z| 2.1 (this seed); the control below (the kernel believes γ ~ Ga(6, 1)
 // while the model draws Ga(3, 1)) gives |z| ≈ 69 on log γ at 5·10^3.
 TEST_CASE("Geweke joint-distribution test of the weak-limit HDP mode", "[finite_gibbs]") {
-  const IohmmData inputs = geweke_inputs(world_spec(2, 2, 2));
+  const IohmmData inputs = two_episode_inputs(world_spec(2, 2, 2), kInputStream);
   const auto opts = weak_limit_geweke_options({1.0, 0.5}, 3);
   {
     const Geweke g = run_geweke(inputs, opts, opts, 20000, 20000, 5150);
@@ -783,7 +738,7 @@ TEST_CASE("Geweke joint-distribution test of the weak-limit HDP mode", "[finite_
 }
 
 TEST_CASE("Geweke joint-distribution test of the weak-limit HDP mode, policy layout, long", "[finite_gibbs][slow]") {
-  const IohmmData inputs = geweke_inputs(policy_spec(2, 2));
+  const IohmmData inputs = two_episode_inputs(policy_spec(2, 2), kInputStream);
   const auto opts = weak_limit_geweke_options({0.5}, 4);
   const Geweke g = run_geweke(inputs, opts, opts, 100000, 200000, 5152);
   INFO("z: " << describe(g));
@@ -791,7 +746,7 @@ TEST_CASE("Geweke joint-distribution test of the weak-limit HDP mode, policy lay
 }
 
 TEST_CASE("weak-limit mode: draws keep the visited states and fold the rest into the remainder", "[finite_gibbs]") {
-  const IohmmData inputs = geweke_inputs(world_spec(2, 2, 2));
+  const IohmmData inputs = two_episode_inputs(world_spec(2, 2, 2), kInputStream);
   Rng rng = make_rng(77);
   IohmmData d = inputs;
   const auto opts = weak_limit_geweke_options({1.0, 0.5}, 12);  // far more states than 8 positions can visit
@@ -817,7 +772,7 @@ TEST_CASE("weak-limit mode: draws keep the visited states and fold the rest into
 }
 
 TEST_CASE("weak-limit mode: the random start labels every position with one of the first K0 states", "[finite_gibbs]") {
-  const IohmmData inputs = geweke_inputs(world_spec(2, 2, 2));
+  const IohmmData inputs = two_episode_inputs(world_spec(2, 2, 2), kInputStream);
   Rng rng = make_rng(78);
   IohmmData d = inputs;
   auto opts = weak_limit_geweke_options({1.0, 0.5}, 12);
@@ -953,7 +908,7 @@ TEST_CASE("split-merge moves keep the weak-limit posterior: exact enumeration, s
 }
 
 TEST_CASE("split-merge moves keep the weak-limit joint distribution: Geweke", "[finite_gibbs]") {
-  const IohmmData inputs = geweke_inputs(world_spec(2, 2, 2));
+  const IohmmData inputs = two_episode_inputs(world_spec(2, 2, 2), kInputStream);
   {  // split–merge alone, K = 4: up to three free labels to choose from
     const auto opts = weak_limit_geweke_options({1.0, 0.5}, 4);
     const Geweke g = run_geweke(inputs, opts, opts, 20000, 20000, 5160, split_merge_only);

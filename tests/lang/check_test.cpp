@@ -48,16 +48,6 @@ Checked check_file(const fs::path& file, const std::string& display) {
   return c;
 }
 
-void compare_with_golden(const fs::path& expected, const std::string& actual) {
-  if (updating_golden()) {
-    write_file(expected, actual);
-    return;
-  }
-  INFO("expected file " << expected.string() << " (PPI_UPDATE_GOLDEN=1 regenerates it)");
-  REQUIRE(fs::exists(expected));
-  CHECK(read_file(expected) == actual);
-}
-
 }  // namespace
 
 TEST_CASE("golden: every malformed spec gives its exact checker diagnostics", "[check][golden]") {

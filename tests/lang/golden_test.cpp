@@ -23,16 +23,6 @@ ParseResult parse_named(SourceManager& sm, const fs::path& file, const std::stri
   return parse(sm, *id, options);
 }
 
-void compare_with_golden(const fs::path& expected, const std::string& actual) {
-  if (updating_golden()) {
-    write_file(expected, actual);
-    return;
-  }
-  INFO("expected file " << expected.string() << " (PPI_UPDATE_GOLDEN=1 regenerates it)");
-  REQUIRE(fs::exists(expected));
-  CHECK(read_file(expected) == actual);
-}
-
 /// The valid specs: their tree matches, their spans are sound, and printing them back as .ppl
 /// gives the same tree (and printing is idempotent).
 void check_good(const fs::path& file, const std::string& display, const fs::path& expected) {

@@ -1,6 +1,7 @@
 #pragma once
 // Shared by the lang tests: golden-file plumbing, a compact s-expression of expressions, and a
 // walker that checks the span invariants of a whole tree.
+#include <catch2/catch.hpp>
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
@@ -40,6 +41,17 @@ inline std::string read_file(const fs::path& p) {
 inline void write_file(const fs::path& p, const std::string& s) {
   std::ofstream out(p, std::ios::binary);
   out << s;
+}
+
+/// Checks `actual` against the golden file `expected`, or rewrites it under PPI_UPDATE_GOLDEN=1.
+inline void compare_with_golden(const fs::path& expected, const std::string& actual) {
+  if (updating_golden()) {
+    write_file(expected, actual);
+    return;
+  }
+  INFO("expected file " << expected.string() << " (PPI_UPDATE_GOLDEN=1 regenerates it)");
+  REQUIRE(fs::exists(expected));
+  CHECK(read_file(expected) == actual);
 }
 
 /// The *.ppl files directly in `dir`, sorted by name.

@@ -18,16 +18,6 @@ ppi::lang::CompileOptions problems_options() {
   return o;
 }
 
-void compare_with_golden(const fs::path& expected, const std::string& actual) {
-  if (updating_golden()) {
-    write_file(expected, actual);
-    return;
-  }
-  INFO("expected file " << expected.string() << " (PPI_UPDATE_GOLDEN=1 regenerates it)");
-  REQUIRE(fs::exists(expected));
-  CHECK(read_file(expected) == actual);
-}
-
 ppi::lang::Compilation compile(const std::string& text) {
   auto c = ppi::lang::compile_text("spec.ppl", text, ppi::default_registry(), problems_options());
   INFO(render(c.sources, c.diagnostics));

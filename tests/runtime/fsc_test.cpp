@@ -7,30 +7,12 @@
 
 #include "runtime/diagnostic.hpp"
 #include "runtime/rng.hpp"
+#include "tests/runtime/random_fsc.hpp"
 
 using namespace ppi;
+using namespace ppi::testing;
 
 namespace {
-
-Eigen::VectorXd random_distribution(Rng& rng, int n, double zero_probability = 0.0) {
-  Eigen::VectorXd v(n);
-  for (int i = 0; i < n; ++i) v[i] = uniform01(rng) < zero_probability ? 0.0 : 0.05 + uniform01(rng);
-  if (v.sum() == 0) v[0] = 1;
-  return v / v.sum();
-}
-
-// A random FSC whose η depends on the action (BPI form).
-Fsc random_fsc(std::uint64_t seed, int N, int A, int Z, double zero_probability = 0.0) {
-  Rng rng = make_rng(seed);
-  Fsc f(N, A, Z);
-  for (int n = 0; n < N; ++n) f.psi().row(n) = random_distribution(rng, A, zero_probability).transpose();
-  for (int a = 0; a < A; ++a)
-    for (int o = 0; o < Z; ++o)
-      for (int n = 0; n < N; ++n) f.eta(a, o).row(n) = random_distribution(rng, N, zero_probability).transpose();
-  f.start() = random_distribution(rng, N);
-  f.validate();
-  return f;
-}
 
 bool throws_with(const std::function<void()>& fn, const std::string& fragment) {
   try {
@@ -113,7 +95,7 @@ TEST_CASE("deterministic and action-independent constructors", "[fsc]") {
 }
 
 TEST_CASE("action averaging collapses η(n'|n,a,o) to η(n'|n,o)", "[fsc]") {
-  const Fsc f = random_fsc(3, 3, 2, 2);
+  const Fsc f = random_fsc_with_zeros(3, 3, 2, 2, 0.0);
   CHECK_FALSE(f.action_independent(1e-12));
   const auto avg = f.action_averaged_eta();
   REQUIRE(avg.size() == 2);
@@ -132,7 +114,7 @@ TEST_CASE("action averaging collapses η(n'|n,a,o) to η(n'|n,o)", "[fsc]") {
 }
 
 TEST_CASE("add_node appends a node nobody points to", "[fsc]") {
-  Fsc f = random_fsc(4, 2, 2, 3);
+  Fsc f = random_fsc_with_zeros(4, 2, 2, 3, 0.0);
   const Fsc before = f;
   Eigen::MatrixXd rows = Eigen::MatrixXd::Zero(6, 3);
   rows.col(0).setOnes();
@@ -149,7 +131,7 @@ TEST_CASE("add_node appends a node nobody points to", "[fsc]") {
 
 TEST_CASE("FSC JSON round trip in both η forms", "[fsc]") {
   SECTION("action-dependent η is written as beta_by_action") {
-    const Fsc f = random_fsc(5, 3, 2, 2, 0.3);
+    const Fsc f = random_fsc_with_zeros(5, 3, 2, 2, 0.3);
     const nlohmann::json j = f.to_json();
     CHECK(j.contains("beta_by_action"));
     CHECK_FALSE(j.contains("beta"));
@@ -158,7 +140,7 @@ TEST_CASE("FSC JSON round trip in both η forms", "[fsc]") {
     CHECK(Fsc::read_json(f.to_json_text(), "f.json") == f);  // %.17g round trip is exact
   }
   SECTION("action-independent η is written as the paper's beta(n'|n,o)") {
-    const Fsc f = random_fsc(6, 3, 2, 2).action_averaged();
+    const Fsc f = random_fsc_with_zeros(6, 3, 2, 2, 0.0).action_averaged();
     const nlohmann::json j = f.to_json();
     CHECK(j.contains("beta"));
     CHECK(j["beta"][0].size() == 2);  // [n][o][n']
@@ -208,7 +190,7 @@ TEST_CASE("malformed FSC JSON is reported with a position or the offending key",
 
 TEST_CASE("action log-likelihood equals brute-force enumeration over node paths", "[fsc]") {
   const int N = 3, A = 2, Z = 2;
-  const Fsc f = random_fsc(11, N, A, Z, 0.2);
+  const Fsc f = random_fsc_with_zeros(11, N, A, Z, 0.2);
   const std::vector<int> actions{0, 1, 1, 0, 1}, observations{1, 0, 1, 1, 0};
   const int L = static_cast<int>(actions.size());
   // Σ over n_1..n_L of p0(n_1) Π_t ψ(a_t|n_t) Π_{t<L} η(n_{t+1}|n_t, a_t, o_t).

@@ -6,26 +6,16 @@
 #include "inference/planning/fsc_evaluation.hpp"
 #include "runtime/evaluation.hpp"
 #include "stdlib/domains/tiger.hpp"
+#include "tests/runtime/random_fsc.hpp"
 
 using namespace ppi;
+using ppi::testing::random_distribution;
 
 namespace {
 
-Eigen::VectorXd random_distribution(Rng& rng, int n) {
-  Eigen::VectorXd v(n);
-  for (int i = 0; i < n; ++i) v[i] = 0.05 + uniform01(rng);
-  return v / v.sum();
-}
-
 Fsc random_fsc(std::uint64_t seed, int N, int A, int Z) {
   Rng rng = make_rng(seed);
-  Fsc f(N, A, Z);
-  for (int n = 0; n < N; ++n) f.psi().row(n) = random_distribution(rng, A).transpose();
-  for (int a = 0; a < A; ++a)
-    for (int o = 0; o < Z; ++o)
-      for (int n = 0; n < N; ++n) f.eta(a, o).row(n) = random_distribution(rng, N).transpose();
-  f.start() = random_distribution(rng, N);
-  return f;
+  return testing::random_fsc(rng, N, A, Z);
 }
 
 Pomdp random_pomdp(std::uint64_t seed, int S, int A, int Z) {

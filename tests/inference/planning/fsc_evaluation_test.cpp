@@ -7,28 +7,12 @@
 #include "runtime/fsc.hpp"
 #include "stdlib/cassandra.hpp"
 #include "stdlib/domains/tiger.hpp"
+#include "tests/runtime/random_fsc.hpp"
 
 using namespace ppi;
+using namespace ppi::testing;
 
 namespace {
-
-Eigen::VectorXd random_distribution(Rng& rng, int n, double zero_probability = 0.0) {
-  Eigen::VectorXd v(n);
-  for (int i = 0; i < n; ++i) v[i] = uniform01(rng) < zero_probability ? 0.0 : 0.05 + uniform01(rng);
-  if (v.sum() == 0) v[static_cast<Eigen::Index>(uniform01(rng) * n)] = 1;
-  return v / v.sum();
-}
-
-Fsc random_fsc(std::uint64_t seed, int N, int A, int Z, double zero_probability = 0.0) {
-  Rng rng = make_rng(seed);
-  Fsc f(N, A, Z);
-  for (int n = 0; n < N; ++n) f.psi().row(n) = random_distribution(rng, A, zero_probability).transpose();
-  for (int a = 0; a < A; ++a)
-    for (int o = 0; o < Z; ++o)
-      for (int n = 0; n < N; ++n) f.eta(a, o).row(n) = random_distribution(rng, N, zero_probability).transpose();
-  f.start() = random_distribution(rng, N);
-  return f;
-}
 
 // A random POMDP: `succ` successor states per (s, a), `obs` possible observations per state.
 Pomdp random_pomdp(std::uint64_t seed, int S, int A, int Z, int succ, int obs, double discount = 0.9) {
@@ -50,7 +34,7 @@ Pomdp random_pomdp(std::uint64_t seed, int S, int A, int Z, int succ, int obs, d
     p.O.push_back(sparse_cols(O));
   }
   p.R = Eigen::MatrixXd::NullaryExpr(S, A, [&] { return std::round(10 * (uniform01(rng) - 0.5)); });
-  p.start = random_distribution(rng, S);
+  p.start = random_distribution_with_zeros(rng, S, 0.0);
   p.validate();
   return p;
 }
@@ -121,13 +105,13 @@ TEST_CASE("FSC evaluation: the listen-until-two tiger controller matches Monte C
 
 TEST_CASE("FSC evaluation: a random FSC on a random POMDP matches Monte Carlo", "[fsc]") {
   const Pomdp p = random_pomdp(3, 6, 3, 3, 2, 2, 0.9);
-  const Fsc f = random_fsc(4, 4, 3, 3, 0.3);
+  const Fsc f = random_fsc_with_zeros(4, 4, 3, 3, 0.3);
   check_against_monte_carlo(p, f, 20000, 200, 8);
 }
 
 TEST_CASE("FSC evaluation: P is stochastic and every solver agrees", "[fsc]") {
   const Pomdp p = random_pomdp(5, 12, 3, 4, 3, 2, 0.95);
-  const Fsc f = random_fsc(6, 9, 3, 4, 0.5);
+  const Fsc f = random_fsc_with_zeros(6, 9, 3, 4, 0.5);
   const FscLinearSystem sys = fsc_linear_system(f, p);
   REQUIRE(sys.P.rows() == 9 * 12);
   const Eigen::VectorXd sums = sys.P * Eigen::VectorXd::Ones(sys.P.cols());
@@ -167,7 +151,7 @@ TEST_CASE("FSC evaluation: errors for mismatched shapes and an undiscounted mode
 TEST_CASE("FSC evaluation: 50 nodes on a hallway-sized problem (3000 unknowns)", "[fsc]") {
   // Hallway's shape: 60 states, 5 actions, 21 observations, a few successors and observations each.
   const Pomdp p = random_pomdp(9, 60, 5, 21, 3, 2, 0.95);
-  const Fsc f = random_fsc(10, 50, 5, 21, 0.9);  // sparse η, as BPI and the iFSC sampler produce
+  const Fsc f = random_fsc_with_zeros(10, 50, 5, 21, 0.9);  // sparse η, as BPI and the iFSC sampler produce
   const FscEvaluation ev = evaluate_fsc(f, p);
   INFO("solver " << to_string(ev.solver) << ", nnz(factors of P) " << ev.nonzeros);
   FscEvaluationOptions gs;
@@ -179,7 +163,7 @@ TEST_CASE("FSC evaluation: a 50-node controller on hallway.POMDP", "[fsc]") {
   const Pomdp p = read_cassandra_file(std::string(PPI_PROBLEMS_DIR) + "/hallway.POMDP");
   REQUIRE(p.num_states() * 50 == 3000);
   for (double zero_probability : {0.95, 0.0}) {  // sparse and dense η
-    const Fsc f = random_fsc(12, 50, p.num_actions(), p.num_observations(), zero_probability);
+    const Fsc f = random_fsc_with_zeros(12, 50, p.num_actions(), p.num_observations(), zero_probability);
     const FscEvaluation ev = evaluate_fsc(f, p);
     INFO("η zero probability " << zero_probability << ": " << to_string(ev.solver) << ", " << ev.iterations
                                << " iterations");
@@ -192,5 +176,5 @@ TEST_CASE("FSC evaluation: a 50-node controller on hallway.POMDP", "[fsc]") {
 
 TEST_CASE("FSC evaluation agrees with 10^5 Monte Carlo episodes", "[fsc][slow]") {
   check_against_monte_carlo(domains::tiger(), tiger_count_to_two(), 100000, 300, 31);
-  check_against_monte_carlo(random_pomdp(13, 8, 3, 4, 3, 2, 0.95), random_fsc(14, 6, 3, 4, 0.4), 100000, 400, 32);
+  check_against_monte_carlo(random_pomdp(13, 8, 3, 4, 3, 2, 0.95), random_fsc_with_zeros(14, 6, 3, 4, 0.4), 100000, 400, 32);
 }
