@@ -18,33 +18,12 @@ const char* kind_name(ArgKind k) {
   return "?";
 }
 
-/// A string for display in the tree: like quote_string, but control bytes as \xNN.
-std::string display_string(std::string_view v) {
-  std::string out = "\"";
-  for (char c : v) {
-    const auto u = static_cast<unsigned char>(c);
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      case '\r': out += "\\r"; break;
-      default:
-        if (u < 0x20 || u == 0x7f)
-          out += fmt::format("\\x{:02x}", u);
-        else
-          out += c;
-    }
-  }
-  return out + "\"";
-}
-
 class TreePrinter {
  public:
   TreePrinter(const SourceManager& sources, const TreeOptions& options) : sources_(sources), options_(options) {}
 
   std::string print(const Spec& spec) {
-    line(0, fmt::format("spec {}", display_string(spec.file < sources_.size() ? sources_.name(spec.file) : "")));
+    line(0, fmt::format("spec {}", text::quoted(spec.file < sources_.size() ? sources_.name(spec.file) : "", text::ControlBytes::hex)));
     for (const Statement& s : spec.statements) statement(1, s);
     return std::move(out_);
   }
@@ -71,7 +50,7 @@ class TreePrinter {
                             const std::string v = fmt::format("{}", n.value);
                             line(depth, fmt::format("number {}{}{}", n.text, v == n.text ? "" : " = " + v, at(n.span)));
                           },
-                          [&](const String& s) { line(depth, fmt::format("string {}{}", display_string(s.value), at(s.span))); },
+                          [&](const String& s) { line(depth, fmt::format("string {}{}", text::quoted(s.value, text::ControlBytes::hex), at(s.span))); },
                           [&](const Call& c) { call(depth, c); },
                           [&](const Negate& n) {
                             line(depth, fmt::format("negate{}", at(n.span)));
@@ -161,12 +140,12 @@ class TreePrinter {
                           },
                           [&](const IncludeDecl& s) {
                             line(depth, fmt::format("include{}", at(s.span)));
-                            line(d, fmt::format("string {}{}", display_string(s.path.value), at(s.path.span)));
+                            line(d, fmt::format("string {}{}", text::quoted(s.path.value, text::ControlBytes::hex), at(s.path.span)));
                             if (s.file == kNoFile || s.file >= sources_.size()) {
                               line(d, "file none");
                               return;
                             }
-                            line(d, fmt::format("file {}", display_string(sources_.name(s.file))));
+                            line(d, fmt::format("file {}", text::quoted(sources_.name(s.file), text::ControlBytes::hex)));
                             for (const Statement& inner : s.statements) statement(d + 1, inner);
                           }},
                st.node);

@@ -1,17 +1,24 @@
 #include "runtime/text.hpp"
 
+#include <fmt/format.h>
+
 namespace ppi::text {
 
-std::string quoted(std::string_view value) {
+std::string quoted(std::string_view value, ControlBytes control) {
   std::string out = "\"";
   for (char c : value) {
+    const auto u = static_cast<unsigned char>(c);
     switch (c) {
       case '"': out += "\\\""; break;
       case '\\': out += "\\\\"; break;
       case '\n': out += "\\n"; break;
       case '\t': out += "\\t"; break;
       case '\r': out += "\\r"; break;
-      default: out += c;
+      default:
+        if (control == ControlBytes::hex && (u < 0x20 || u == 0x7f))
+          out += fmt::format("\\x{:02x}", u);
+        else
+          out += c;
     }
   }
   return out + "\"";

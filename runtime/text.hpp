@@ -5,8 +5,15 @@
 
 namespace ppi::text {
 
-/// `value` as a double-quoted string literal with \" \\ \n \t \r escaped (the spec language's form).
-std::string quoted(std::string_view value);
+/// What quoted() does with the other control bytes (below 0x20, and 0x7f).
+enum class ControlBytes {
+  keep,  ///< as they are (the spec language's form)
+  hex,   ///< as \xNN, for display (the syntax tree printer)
+};
+
+/// `value` as a double-quoted string literal with \" \\ \n \t \r escaped (the spec language's
+/// form), the other control bytes as `control` says.
+std::string quoted(std::string_view value, ControlBytes control = ControlBytes::keep);
 
 /// `value` with & < > " written as HTML character references.
 std::string html_escaped(std::string_view value);
