@@ -25,8 +25,11 @@ namespace {
 std::string value_text(const std::optional<double>& v) { return v ? fmt::format("{:.2f}", *v) : "–"; }
 nlohmann::json value_json(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
 
+nlohmann::json number_json(double v) { return std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v); }
+
 void print_sample_evaluation(const GlobalOptions& g, const std::string& dir, const std::string& problem,
-                             const report::SampleEvaluation& e) {
+                             const report::SampleEvaluation& e, const std::vector<report::ValueReweighting>& reweighted,
+                             int policy_samples) {
   const report::SampleScore& h = e.samples[static_cast<std::size_t>(e.heaviest)];
   std::vector<double> policies;
   for (const auto& s : e.samples)
@@ -41,7 +44,18 @@ void print_sample_evaluation(const GlobalOptions& g, const std::string& dir, con
     nlohmann::json j = {{"samples_dir", dir}, {"problem", problem}, {"samples", rows}, {"ess", e.ess},
                         {"heaviest", h.sample}, {"plans", e.plans}};
     if (e.heaviest_plan_rank > 0) j["heaviest_plan_rank"] = e.heaviest_plan_rank;
-    j["weight_value_correlation"] = std::isnan(e.weight_value_correlation) ? nlohmann::json(nullptr) : nlohmann::json(e.weight_value_correlation);
+    j["weight_value_correlation"] = number_json(e.weight_value_correlation);
+    if (!reweighted.empty()) {
+      nlohmann::json r = nlohmann::json::array();
+      for (const auto& x : reweighted)
+        r.push_back({{"scale", x.scale}, {"log_weights", x.log_weights}, {"ess", x.ess},
+                     {"heaviest", e.samples[static_cast<std::size_t>(x.heaviest)].sample},
+                     {"heaviest_plan_rank", x.heaviest_plan_rank > 0 ? nlohmann::json(x.heaviest_plan_rank) : nlohmann::json(nullptr)},
+                     {"weighted_plan_value", number_json(x.weighted_plan_value)},
+                     {"weight_value_correlation", number_json(x.weight_value_correlation)}});
+      j["policy_samples"] = policy_samples;
+      j["reweighted"] = r;
+    }
     emit_json(j);
     return;
   }
@@ -67,6 +81,19 @@ void print_sample_evaluation(const GlobalOptions& g, const std::string& dir, con
   if (!policies.empty())
     say(g, fmt::format("The {} sampled controllers in the problem: median {:.2f}, from {:.2f} to {:.2f}.\n", policies.size(),
                        pooled_quantile({policies}, 0.5), policies.front(), policies.back()));
+  if (reweighted.empty()) return;
+  say(g, fmt::format("\nThe {} world models weighed again by the {} policy samples' values, log w(M) = log Σ_j exp(a·V(π_j | M)) "
+                     "(Eq. 8 at scale a; the run's own weights are those at its scale times the temperature):\n\n",
+                     reweighted.front().log_weights.size(), policy_samples));
+  say(g, fmt::format("{:>8}  {:>8}  {:>8}  {:>26}  {:>20}  {:>8}\n", "scale a", "ESS", "heaviest", "its plan in problem (rank)",
+                     "weighted plan value", "Spearman"));
+  for (const auto& x : reweighted) {
+    const auto& h = e.samples[static_cast<std::size_t>(x.heaviest)];
+    const std::string plan = h.plan_in_problem ? fmt::format("{:.2f} ({})", *h.plan_in_problem, x.heaviest_plan_rank) : "–";
+    say(g, fmt::format("{:>8.4g}  {:>8.2f}  {:>8}  {:>26}  {:>20}  {:>8}\n", x.scale, x.ess, h.sample, plan,
+                       std::isnan(x.weighted_plan_value) ? "–" : fmt::format("{:.2f}", x.weighted_plan_value),
+                       std::isnan(x.weight_value_correlation) ? "–" : fmt::format("{:.2f}", x.weight_value_correlation)));
+  }
 }
 
 }  // namespace
@@ -77,6 +104,7 @@ Action add_evaluate_command(CLI::App& app, const GlobalOptions& g) {
     bool exact = false;
     int episodes = 1000, steps = 100;
     int start_node = 0;
+    std::vector<double> value_scales;
   };
   auto o = std::make_shared<Options>();
   app.add_option("policy", o->policy,
@@ -90,11 +118,29 @@ Action add_evaluate_command(CLI::App& app, const GlobalOptions& g) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   add_simulation_flags(app, o->episodes, o->steps);
+  app.add_option("--value-scales", o->value_scales,
+                 "A samples directory of approach #2 or #3: also weigh its world models again by its policy samples' "
+                 "values at each of these scales a, log w(M) = log Σ_j exp(a·V(π_j | M)) (Eq. 8; 0 weighs them "
+                 "equally), and show what each weighting prefers")
+      ->delimiter(',')
+      ->check(CLI::Range(0.0, 1e6));
   return [o, &g] {
+    for (double a : o->value_scales)
+      if (!std::isfinite(a)) throw UsageError(fmt::format("--value-scales: {} is not a finite scale", a));
     if (std::filesystem::is_directory(o->policy)) {
-      print_sample_evaluation(g, o->policy, o->problem, report::evaluate_samples(o->policy, load_problem(o->problem)));
+      const report::SampleEvaluation e = report::evaluate_samples(o->policy, load_problem(o->problem));
+      std::vector<report::ValueReweighting> reweighted;
+      int policy_samples = 0;
+      if (!o->value_scales.empty()) {
+        const report::PolicyValues values = report::policy_values_in_models(o->policy, e);
+        policy_samples = static_cast<int>(values.V.front().size());
+        reweighted = report::reweigh_by_policy_values(e, values, o->value_scales);
+      }
+      print_sample_evaluation(g, o->policy, o->problem, e, reweighted, policy_samples);
       return 0;
     }
+    if (!o->value_scales.empty())
+      throw UsageError("--value-scales weighs the world models of a samples directory (ppi infer --save-samples), not a policy file");
     const bool pg = std::filesystem::path(o->policy).extension() == ".pg";
     std::optional<LoadedPolicy> loaded;
     std::optional<Pomdp> model;

@@ -41,6 +41,37 @@ double exact_value(const LoadedPolicy& controller, const Pomdp& pomdp) {
   return controller.exact_value(pomdp);
 }
 
+fs::path sample_file(const fs::path& dir, const char* kind, int sample, const char* extension) {
+  return dir / fmt::format("{}-{:03}{}", kind, sample, extension);
+}
+
+/// What a weighting of `samples` (those at `members`, with these log-weights and weights)
+/// prefers: the heaviest, its plan's rank, and the rank correlation of log-weight and plan value.
+struct Preference {
+  int heaviest = -1, heaviest_plan_rank = 0, plans = 0;
+  double correlation = 0;
+};
+
+Preference preference(const std::vector<SampleScore>& samples, const std::vector<int>& members,
+                      const std::vector<double>& log_weights, const std::vector<double>& weights) {
+  Preference p;
+  std::size_t top = 0;
+  for (std::size_t k = 1; k < members.size(); ++k)
+    if (weights[k] > weights[top]) top = k;
+  p.heaviest = members[top];
+  std::vector<double> lw, values;
+  for (std::size_t k = 0; k < members.size(); ++k)
+    if (const auto& v = samples[static_cast<std::size_t>(members[k])].plan_in_problem) {
+      lw.push_back(log_weights[k]);
+      values.push_back(*v);
+    }
+  p.plans = static_cast<int>(values.size());
+  p.correlation = spearman_correlation(lw, values);
+  if (const auto& h = samples[static_cast<std::size_t>(p.heaviest)].plan_in_problem)
+    p.heaviest_plan_rank = 1 + static_cast<int>(std::count_if(values.begin(), values.end(), [&](double v) { return v > *h; }));
+  return p;
+}
+
 }  // namespace
 
 double spearman_correlation(const std::vector<double>& x, const std::vector<double>& y) {
@@ -83,36 +114,87 @@ SampleEvaluation evaluate_samples(const fs::path& dir, const Pomdp& problem) {
     throw UsageError(e.what());
   }
   for (SampleScore& s : out.samples) {
-    const std::string stem = fmt::format("{:03}", s.sample);
-    const fs::path model_path = dir / fmt::format("model-{}.POMDP", stem);
+    const fs::path model_path = sample_file(dir, "model", s.sample, ".POMDP");
     if (fs::exists(model_path)) {
-      if (const auto plan = read_controller(dir / fmt::format("model-{}.fsc.json", stem))) {
+      if (const auto plan = read_controller(sample_file(dir, "model", s.sample, ".fsc.json"))) {
         s.plan_in_model = exact_value(*plan, read_cassandra_file(model_path.string()));
         s.plan_in_problem = exact_value(*plan, problem);
       }
     }
-    if (const auto policy = read_controller(dir / fmt::format("policy-{}.fsc.json", stem))) s.policy_in_problem = exact_value(*policy, problem);
+    if (const auto policy = read_controller(sample_file(dir, "policy", s.sample, ".fsc.json")))
+      s.policy_in_problem = exact_value(*policy, problem);
   }
   if (out.samples.empty()) throw UsageError(fmt::format("{}: no samples", weights_path.string()));
 
-  std::vector<double> weights;
-  for (const SampleScore& s : out.samples) weights.push_back(s.weight);
+  std::vector<double> weights, log_weights;
+  std::vector<int> all(out.samples.size());
+  for (std::size_t i = 0; i < out.samples.size(); ++i) {
+    weights.push_back(out.samples[i].weight);
+    log_weights.push_back(out.samples[i].log_weight);
+    all[i] = static_cast<int>(i);
+  }
   out.ess = dist::effective_sample_size(weights);
-  out.heaviest = static_cast<int>(std::max_element(out.samples.begin(), out.samples.end(),
-                                                   [](const SampleScore& a, const SampleScore& b) { return a.weight < b.weight; }) -
-                                  out.samples.begin());
-  std::vector<double> log_weights, values;
-  for (const SampleScore& s : out.samples)
-    if (s.plan_in_problem) {
-      log_weights.push_back(s.log_weight);
-      values.push_back(*s.plan_in_problem);
+  const Preference p = preference(out.samples, all, log_weights, weights);
+  out.heaviest = p.heaviest;
+  out.heaviest_plan_rank = p.heaviest_plan_rank;
+  out.plans = p.plans;
+  out.weight_value_correlation = p.correlation;
+  return out;
+}
+
+PolicyValues policy_values_in_models(const fs::path& dir, const SampleEvaluation& e) {
+  std::vector<LoadedPolicy> policies;
+  for (const SampleScore& s : e.samples)
+    if (auto policy = read_controller(sample_file(dir, "policy", s.sample, ".fsc.json"))) policies.push_back(std::move(*policy));
+  if (policies.empty())
+    throw UsageError(fmt::format("'{}' holds no policy samples (policy-III.fsc.json): weighing world models by the policy "
+                                 "samples' values needs an approach that samples controllers (weighted_policy, joint)",
+                                 dir.string()));
+  PolicyValues out;
+  for (std::size_t i = 0; i < e.samples.size(); ++i) {
+    const fs::path model_path = sample_file(dir, "model", e.samples[i].sample, ".POMDP");
+    if (!fs::exists(model_path)) continue;
+    const Pomdp model = read_cassandra_file(model_path.string());
+    std::vector<double> row;
+    for (const LoadedPolicy& policy : policies) row.push_back(exact_value(policy, model));
+    out.models.push_back(static_cast<int>(i));
+    out.V.push_back(std::move(row));
+  }
+  if (out.models.empty()) throw UsageError(fmt::format("'{}' holds no world models (model-III.POMDP)", dir.string()));
+  return out;
+}
+
+std::vector<ValueReweighting> reweigh_by_policy_values(const SampleEvaluation& e, const PolicyValues& values,
+                                                       const std::vector<double>& scales) {
+  std::vector<ValueReweighting> out;
+  for (double a : scales) {
+    if (!std::isfinite(a)) throw std::invalid_argument(fmt::format("a value scale must be a finite number, not {}", a));
+    ValueReweighting r;
+    r.scale = a;
+    for (const std::vector<double>& row : values.V) {
+      std::vector<double> terms;
+      for (double v : row) terms.push_back(a * v);
+      r.log_weights.push_back(dist::log_sum_exp(terms));
     }
-  out.plans = static_cast<int>(values.size());
-  out.weight_value_correlation = spearman_correlation(log_weights, values);
-  const SampleScore& h = out.samples[static_cast<std::size_t>(out.heaviest)];
-  if (h.plan_in_problem)
-    out.heaviest_plan_rank =
-        1 + static_cast<int>(std::count_if(values.begin(), values.end(), [&](double v) { return v > *h.plan_in_problem; }));
+    const double top = *std::max_element(r.log_weights.begin(), r.log_weights.end());
+    std::vector<double> w;
+    double total = 0;
+    for (double l : r.log_weights) total += w.emplace_back(std::exp(l - top));
+    for (double& x : w) x /= total;
+    r.ess = dist::effective_sample_size(w);
+    const Preference p = preference(e.samples, values.models, r.log_weights, w);
+    r.heaviest = p.heaviest;
+    r.heaviest_plan_rank = p.heaviest_plan_rank;
+    r.weight_value_correlation = p.correlation;
+    double mass = 0, sum = 0;
+    for (std::size_t k = 0; k < w.size(); ++k)
+      if (const auto& v = e.samples[static_cast<std::size_t>(values.models[k])].plan_in_problem) {
+        mass += w[k];
+        sum += w[k] * *v;
+      }
+    r.weighted_plan_value = mass > 0 ? sum / mass : std::numeric_limits<double>::quiet_NaN();
+    out.push_back(std::move(r));
+  }
   return out;
 }
 

@@ -196,6 +196,28 @@ TEST_CASE("ppi infer: --save-samples writes models and plans that ppi evaluate r
   const auto shuttle = run_ppi("evaluate " + u.string() + " builtin:shuttle");
   CHECK(shuttle.status == 2);
   CHECK_THAT(shuttle.err, Catch::Contains("model-001.fsc.json"));
+  // Weighed again by the policy samples' values: at the run's own scale (1, no schedule) the
+  // log-weights are the run's; at 0 every model weighs the same.
+  const auto again = run_ppi("evaluate " + u.string() + " builtin:tiger --value-scales 1,0 --json");
+  INFO(again.err);
+  REQUIRE(again.status == 0);
+  const auto r = nlohmann::json::parse(again.out);
+  CHECK(r["policy_samples"] == 4);
+  REQUIRE(r["reweighted"].size() == 2);
+  for (std::size_t i = 0; i < 4; ++i)
+    CHECK(r["reweighted"][0]["log_weights"][i].get<double>() == Approx(r["samples"][i]["log_weight"].get<double>()).margin(1e-9));
+  CHECK(r["reweighted"][0]["ess"].get<double>() == Approx(r["ess"].get<double>()));
+  CHECK(r["reweighted"][1]["ess"].get<double>() == Approx(4.0));
+  CHECK(r["reweighted"][1]["weight_value_correlation"].is_null());
+  CHECK_THAT(run_ppi("evaluate " + u.string() + " builtin:tiger --value-scales 0.1").out, Catch::Contains("weighed again"));
+  for (const char* bad : {"nan", "-1", "x"}) {
+    const auto refused = run_ppi("evaluate " + u.string() + " builtin:tiger --value-scales " + bad);
+    CHECK(refused.status == 2);
+    CHECK_THAT(refused.err, Catch::Contains("--value-scales"));
+  }
+  const auto file = run_ppi("evaluate " + (u / "model-001.fsc.json").string() + " builtin:tiger --value-scales 1");
+  CHECK(file.status == 2);
+  CHECK_THAT(file.err, Catch::Contains("samples directory"));
   fs::remove_all(dir);
 }
 

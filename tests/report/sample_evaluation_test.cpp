@@ -95,3 +95,48 @@ TEST_CASE("a directory that is not one update's samples is a usage error naming 
   CHECK_THROWS_WITH(evaluate_samples(d, tiger), Catch::Contains("malformed JSON"));
   fs::remove_all(d);
 }
+
+TEST_CASE("world models weighed again by the policy samples' values: Eq. 8 by hand on two tiger models", "[report]") {
+  const Pomdp tiger = load_problem("builtin:tiger");
+  Pomdp loud = tiger;  // listening costs 2: the listener is worth −40 there
+  loud.R(0, 0) = loud.R(1, 0) = -2;
+  std::ostringstream a, b;
+  write_cassandra(a, tiger);
+  write_cassandra(b, loud);
+  const fs::path d = scratch("reweigh");
+  put(d / "weights.csv", "sample,log_weight,weight,world_states,policy_nodes\n1,0,0.5,2,1\n2,0,0.5,2,1\n");
+  put(d / "model-001.POMDP", a.str());
+  put(d / "model-002.POMDP", b.str());
+  put(d / "model-001.fsc.json", repeat(0));  // listens: −20 in tiger
+  put(d / "model-002.fsc.json", repeat(1));  // opens the left door: −900 in tiger
+  put(d / "policy-001.fsc.json", repeat(0));
+  put(d / "policy-002.fsc.json", repeat(1));
+  const SampleEvaluation e = evaluate_samples(d, tiger);
+  const PolicyValues values = policy_values_in_models(d, e);
+  REQUIRE(values.models == std::vector<int>{0, 1});
+  REQUIRE(values.V.size() == 2);
+  CHECK(values.V[0][0] == Approx(-20.0));
+  CHECK(values.V[1][0] == Approx(-40.0));
+  CHECK(values.V[0][1] == Approx(-900.0));  // opening pays the same in both
+  CHECK(values.V[1][1] == Approx(-900.0));
+
+  const auto r = reweigh_by_policy_values(e, values, {0.1, 0.0});
+  REQUIRE(r.size() == 2);
+  // log w(M) = log(exp(0.1·V1) + exp(0.1·V2)): −2 + log(1 + e^−88) and −4 + log(1 + e^−86).
+  CHECK(r[0].log_weights[0] == Approx(-2.0 + std::log1p(std::exp(-88.0))));
+  CHECK(r[0].log_weights[1] == Approx(-4.0 + std::log1p(std::exp(-86.0))));
+  const double w1 = 1 / (1 + std::exp(-2.0));
+  CHECK(r[0].ess == Approx(1 / (w1 * w1 + (1 - w1) * (1 - w1))));
+  CHECK(r[0].heaviest == 0);
+  CHECK(r[0].heaviest_plan_rank == 1);  // model 1's plan, the listener, is the better in the problem
+  CHECK(r[0].weighted_plan_value == Approx(w1 * -20.0 + (1 - w1) * -900.0));
+  CHECK(std::isnan(r[0].weight_value_correlation));  // two plans: too few for a rank correlation
+  CHECK(r[1].ess == Approx(2.0));
+  CHECK(r[1].weighted_plan_value == Approx(-460.0));
+  CHECK_THROWS_AS(reweigh_by_policy_values(e, values, {std::nan("")}), std::invalid_argument);
+
+  fs::remove(d / "policy-001.fsc.json");
+  fs::remove(d / "policy-002.fsc.json");
+  CHECK_THROWS_WITH(policy_values_in_models(d, evaluate_samples(d, tiger)), Catch::Contains("no policy samples"));
+  fs::remove_all(d);
+}
