@@ -33,8 +33,6 @@ namespace {
 // Ties are broken at random; these scores have none, so the stream only needs to exist.
 Rng tie_rng = make_rng(7, {0x7e});
 
-constexpr int kListen = 0, kOpenLeft = 1, kOpenRight = 2;
-constexpr int kHearLeft = 0, kHearRight = 1;
 constexpr double kChi2Dof2 = 18.42;  // P(χ²₂ > 18.42) = 1e-4
 
 std::shared_ptr<const SolvedModel> solved(const Pomdp& p, const std::string& planner = "pbvi") {

@@ -12,6 +12,10 @@
 
 namespace ppi::testing {
 
+/// Tiger's actions and observations (domains::tiger, the order of tiger.95.POMDP).
+inline constexpr int kListen = 0, kOpenLeft = 1, kOpenRight = 2;
+inline constexpr int kHearLeft = 0, kHearRight = 1;
+
 /// A known model as a world-model sample (deterministic rewards over `rewards`).
 inline std::shared_ptr<const IpomdpSample> as_sample(const Pomdp& p, const RewardSymbolTable& rewards) {
   return std::make_shared<const IpomdpSample>(known_model_sample(p, rewards));
@@ -30,8 +34,7 @@ inline std::shared_ptr<const SolvedModel> solved_by(const Pomdp& p, const std::s
 /// Tiger's "listen until two growls agree" controller: 5 deterministic nodes.
 /// 0 listen (L→1, R→2); 1 listen (L→3, R→0); 2 listen (R→4, L→0); 3 open-right → 0; 4 open-left → 0.
 inline Fsc listen_twice() {
-  constexpr int listen = 0, open_left = 1, open_right = 2;
-  return Fsc::deterministic(3, {listen, listen, listen, open_right, open_left}, {{1, 2}, {3, 0}, {0, 4}, {0, 0}, {0, 0}});
+  return Fsc::deterministic(3, {kListen, kListen, kListen, kOpenRight, kOpenLeft}, {{1, 2}, {3, 0}, {0, 4}, {0, 0}, {0, 0}});
 }
 
 }  // namespace ppi::testing

@@ -27,8 +27,6 @@ namespace {
 // Ties are broken at random; these scores have none, so the stream only needs to exist.
 Rng tie_rng = make_rng(7, {0x7e});
 
-constexpr int kListen = 0, kOpenLeft = 1, kOpenRight = 2;
-constexpr int kHearLeft = 0, kHearRight = 1;
 
 std::shared_ptr<const SolvedModel> solved(const Pomdp& p, const std::string& planner = "pbvi") {
   PbviOptions pbvi;
