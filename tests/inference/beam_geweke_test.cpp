@@ -73,20 +73,12 @@ struct Geweke {
 Geweke run_geweke(IohmmData inputs, const BeamSamplerOptions& model, const BeamSamplerOptions& kernel, int n_forward,
                   int n_successive, std::uint64_t seed) {
   Rng rng = make_rng(seed, {1});
-  // Marginal-conditional.
-  std::vector<double> sum, sum2;
-  for (int i = 0; i < n_forward; ++i) {
+  const auto forward = [&] {
     IohmmData d = inputs;
     const BeamState st = sample_prior(d, model, rng);
-    const auto g = statistics(st, d, model.fixed_start);
-    if (sum.empty()) sum.assign(g.size(), 0.0), sum2.assign(g.size(), 0.0);
-    for (std::size_t k = 0; k < g.size(); ++k) {
-      sum[k] += g[k];
-      sum2[k] += g[k] * g[k];
-    }
-  }
-  // Successive-conditional.
-  Rng rng2 = make_rng(seed, {2});
+    return statistics(st, d, model.fixed_start);
+  };
+  Rng rng2 = make_rng(seed, {2});  // the chain's own stream: it starts from a prior draw
   IohmmData d = inputs;
   BeamSampler sampler(d, kernel);
   {
@@ -94,19 +86,15 @@ Geweke run_geweke(IohmmData inputs, const BeamSamplerOptions& model, const BeamS
     sampler.set_outputs(d);
     sampler.set_state(st0);
   }
-  const int batches = 50, bsize = n_successive / batches;
-  std::vector<std::vector<double>> bm(sum.size(), std::vector<double>(batches, 0.0));
-  for (int b = 0; b < batches; ++b)
-    for (int i = 0; i < bsize; ++i) {
-      sampler.iterate(rng2);
-      const BeamState st = sampler.state();
-      sample_outputs(st, d, rng2);
-      sampler.set_outputs(d);
-      const auto g = statistics(st, d, model.fixed_start);
-      for (std::size_t k = 0; k < g.size(); ++k) bm[k][static_cast<std::size_t>(b)] += g[k] / bsize;
-    }
+  const auto successive = [&] {
+    sampler.iterate(rng2);
+    const BeamState st = sampler.state();
+    sample_outputs(st, d, rng2);
+    sampler.set_outputs(d);
+    return statistics(st, d, model.fixed_start);
+  };
   Geweke out;
-  out.z = geweke_z_scores(sum, sum2, n_forward, bm);
+  out.z = geweke_z_scores(n_forward, forward, n_successive, successive);
   for (double z : out.z) out.max_abs_z = std::max(out.max_abs_z, std::abs(z));
   return out;
 }

@@ -261,19 +261,36 @@ inline std::vector<double> emission_statistics(const IohmmData& d, const std::ve
   return g;
 }
 
-/// Geweke's (2004) z-scores, one a statistic: the marginal-conditional draws by their sums and
-/// sums of squares over `n_forward` independent draws, the successive-conditional chain by its
-/// batch means ([statistic][batch]; its draws are correlated). A statistic with no spread scores 0.
-inline std::vector<double> geweke_z_scores(const std::vector<double>& sum, const std::vector<double>& sum2, int n_forward,
-                                           const std::vector<std::vector<double>>& batch_means) {
+/// Geweke's (2004) joint-distribution test, one z-score a statistic: `forward()` returns the
+/// statistics of one independent marginal-conditional draw (called n_forward times, first), then
+/// `successive()` advances the successive-conditional chain one step and returns its statistics
+/// (n_successive steps, scored by the means of 50 batches: its draws are correlated). A statistic
+/// with no spread scores 0.
+inline std::vector<double> geweke_z_scores(int n_forward, const std::function<std::vector<double>()>& forward,
+                                           int n_successive, const std::function<std::vector<double>()>& successive) {
+  std::vector<double> sum, sum2;
+  for (int i = 0; i < n_forward; ++i) {
+    const std::vector<double> g = forward();
+    if (sum.empty()) sum.assign(g.size(), 0.0), sum2.assign(g.size(), 0.0);
+    for (std::size_t k = 0; k < g.size(); ++k) {
+      sum[k] += g[k];
+      sum2[k] += g[k] * g[k];
+    }
+  }
+  const int batches = 50, bsize = n_successive / batches;
+  std::vector<std::vector<double>> bm(sum.size(), std::vector<double>(batches, 0.0));
+  for (int b = 0; b < batches; ++b)
+    for (int i = 0; i < bsize; ++i) {
+      const std::vector<double> g = successive();
+      for (std::size_t k = 0; k < g.size(); ++k) bm[k][static_cast<std::size_t>(b)] += g[k] / bsize;
+    }
   std::vector<double> z;
   for (std::size_t k = 0; k < sum.size(); ++k) {
-    const double batches = static_cast<double>(batch_means[k].size());
     const double m1 = sum[k] / n_forward;
     const double v1 = (sum2[k] - n_forward * m1 * m1) / (n_forward - 1);
     double m2 = 0, v2 = 0;
-    for (double v : batch_means[k]) m2 += v / batches;
-    for (double v : batch_means[k]) v2 += (v - m2) * (v - m2) / (batches - 1);
+    for (double v : bm[k]) m2 += v / batches;
+    for (double v : bm[k]) v2 += (v - m2) * (v - m2) / (batches - 1);
     const double se2 = std::max(v1, 0.0) / n_forward + v2 / batches;
     z.push_back(se2 > 0 ? (m1 - m2) / std::sqrt(se2) : 0.0);
   }

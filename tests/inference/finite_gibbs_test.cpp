@@ -364,39 +364,29 @@ Geweke run_geweke(const IohmmData& inputs, const FiniteGibbsOptions& model, cons
                   int n_successive, std::uint64_t seed, const SweepFn& sweep = {}) {
   const auto t0 = std::chrono::steady_clock::now();
   Rng rng = make_rng(seed, {1});
-  std::vector<double> sum, sum2;
-  for (int i = 0; i < n_forward; ++i) {
+  const auto forward = [&] {
     IohmmData d = inputs;
     const BeamState st = forward_sample(d, model, rng);
-    const auto g = statistics(st, d, model);
-    if (sum.empty()) sum.assign(g.size(), 0.0), sum2.assign(g.size(), 0.0);
-    for (std::size_t k = 0; k < g.size(); ++k) {
-      sum[k] += g[k];
-      sum2[k] += g[k] * g[k];
-    }
-  }
-  Rng rng2 = make_rng(seed, {2});
+    return statistics(st, d, model);
+  };
+  Rng rng2 = make_rng(seed, {2});  // the chain's own stream: it starts from a prior draw
   IohmmData d = inputs;
   const BeamState st0 = forward_sample(d, model, rng2);
   FiniteGibbsChain chain(d, kernel, rng2);
   chain.set_state(st0);
   if (kernel.weak_limit) chain.set_hyper(st0.params.beta.head(st0.params.K), st0.params.alpha0, st0.params.gamma);
-  const int batches = 50, bsize = n_successive / batches;
-  std::vector<std::vector<double>> bm(sum.size(), std::vector<double>(batches, 0.0));
-  for (int b = 0; b < batches; ++b)
-    for (int i = 0; i < bsize; ++i) {
-      if (sweep)
-        sweep(chain, rng2);
-      else
-        chain.sweep(rng2);
-      const BeamState st{chain.full_parameters(), chain.states()};
-      sample_outputs(st, d, rng2);
-      chain.set_outputs(d);
-      const auto g = statistics(st, d, model);
-      for (std::size_t k = 0; k < g.size(); ++k) bm[k][static_cast<std::size_t>(b)] += g[k] / bsize;
-    }
+  const auto successive = [&] {
+    if (sweep)
+      sweep(chain, rng2);
+    else
+      chain.sweep(rng2);
+    const BeamState st{chain.full_parameters(), chain.states()};
+    sample_outputs(st, d, rng2);
+    chain.set_outputs(d);
+    return statistics(st, d, model);
+  };
   Geweke out;
-  out.z = geweke_z_scores(sum, sum2, n_forward, bm);
+  out.z = geweke_z_scores(n_forward, forward, n_successive, successive);
   for (double z : out.z) out.max_abs_z = std::max(out.max_abs_z, std::abs(z));
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
