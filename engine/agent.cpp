@@ -51,14 +51,11 @@ void SampleAgent::set_log_weights(std::vector<double> log_weights) {
     if (std::isnan(l)) throw std::invalid_argument("SampleAgent: a log-weight is NaN");
     top = std::max(top, l);
   }
-  weights_.assign(log_weights.size(), 0.0);
   if (!std::isfinite(top)) {  // nothing to tell them apart: equal weights
     std::fill(log_weights.begin(), log_weights.end(), 0.0);
     top = 0;
   }
-  double total = 0;
-  for (std::size_t i = 0; i < log_weights.size(); ++i) total += weights_[i] = std::exp(log_weights[i] - top);
-  for (double& w : weights_) w /= total;
+  weights_ = dist::normalised_weights(log_weights);
   // Keep log-weights relative to the best, so they never drift towards overflow.
   for (double& l : log_weights) l -= top;
   log_weights_ = std::move(log_weights);

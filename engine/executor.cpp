@@ -90,18 +90,9 @@ KernelFailure::KernelFailure(std::string kernel, std::string where, const std::s
       reason_(what) {}
 
 std::vector<double> InferenceResult::weights() const {
-  std::vector<double> w(samples.size(), 0.0);
-  if (samples.empty()) return w;
-  double top = -std::numeric_limits<double>::infinity();
-  for (const RecordedSample& s : samples) top = std::max(top, s.log_weight);
-  if (!std::isfinite(top)) {  // every log-weight −∞ (or +∞): no information, equal weights
-    std::fill(w.begin(), w.end(), 1.0 / static_cast<double>(w.size()));
-    return w;
-  }
-  double total = 0;
-  for (std::size_t i = 0; i < w.size(); ++i) total += w[i] = std::exp(samples[i].log_weight - top);
-  for (double& x : w) x /= total;
-  return w;
+  std::vector<double> log_w;
+  for (const RecordedSample& s : samples) log_w.push_back(s.log_weight);
+  return dist::normalised_weights(log_w);  // every log-weight −∞ (or +∞): no information, equal weights
 }
 
 double InferenceResult::effective_sample_size() const { return dist::effective_sample_size(weights()); }

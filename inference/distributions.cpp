@@ -1,6 +1,7 @@
 #include "inference/distributions.hpp"
 
 #include <boost/random/normal_distribution.hpp>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -94,6 +95,21 @@ double crt_mean(int n, double concentration) {
   double s = 0.0;
   for (int l = 1; l <= n; ++l) s += concentration / (concentration + l - 1);
   return s;
+}
+
+std::vector<double> normalised_weights(std::span<const double> log_w) {
+  std::vector<double> w(log_w.size(), 0.0);
+  if (w.empty()) return w;
+  double top = -std::numeric_limits<double>::infinity();
+  for (double l : log_w) top = std::max(top, l);
+  if (!std::isfinite(top)) {
+    std::fill(w.begin(), w.end(), 1.0 / static_cast<double>(w.size()));
+    return w;
+  }
+  double total = 0;
+  for (std::size_t i = 0; i < w.size(); ++i) total += w[i] = std::exp(log_w[i] - top);
+  for (double& x : w) x /= total;
+  return w;
 }
 
 double effective_sample_size(std::span<const double> weights) {

@@ -8,6 +8,7 @@
 // code is never used. Gamma distributions are (shape, RATE): the mean is shape/rate.
 #include <Eigen/Core>
 #include <span>
+#include <vector>
 
 #include "runtime/rng.hpp"
 
@@ -81,6 +82,10 @@ double crt_mean(int n, double concentration);
 /// log Σ exp(x_i), stable; −∞ for an empty input or when every x_i is −∞.
 double log_sum_exp(std::span<const double> x);
 double log_sum_exp(double a, double b);
+
+/// Weights ∝ exp(log_w[i]), normalised to sum 1 (computed relative to the largest, so they never
+/// overflow); equal weights when the largest is not finite (every entry −∞, or one +∞).
+std::vector<double> normalised_weights(std::span<const double> log_w);
 
 /// Kish's effective sample size of normalised weights (Σ w_i = 1): 1 / Σ w_i²; 0 when every
 /// weight is 0 or there are none.

@@ -176,11 +176,7 @@ std::vector<ValueReweighting> reweigh_by_policy_values(const SampleEvaluation& e
       for (double v : row) terms.push_back(a * v);
       r.log_weights.push_back(dist::log_sum_exp(terms));
     }
-    const double top = *std::max_element(r.log_weights.begin(), r.log_weights.end());
-    std::vector<double> w;
-    double total = 0;
-    for (double l : r.log_weights) total += w.emplace_back(std::exp(l - top));
-    for (double& x : w) x /= total;
+    const std::vector<double> w = dist::normalised_weights(r.log_weights);
     r.ess = dist::effective_sample_size(w);
     const Preference p = preference(e.samples, values.models, r.log_weights, w);
     r.heaviest = p.heaviest;
