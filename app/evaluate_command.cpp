@@ -122,11 +122,10 @@ Action add_evaluate_command(CLI::App& app, const GlobalOptions& g) {
                  "A samples directory of approach #2 or #3: also weigh its world models again by its policy samples' "
                  "values at each of these scales a, log w(M) = log Σ_j exp(a·V(π_j | M)) (Eq. 8; 0 weighs them "
                  "equally), and show what each weighting prefers")
-      ->delimiter(',')
-      ->check(CLI::Range(0.0, 1e6));
+      ->delimiter(',');
   return [o, &g] {
     for (double a : o->value_scales)
-      if (!std::isfinite(a)) throw UsageError(fmt::format("--value-scales: {} is not a finite scale", a));
+      if (!(std::isfinite(a) && a >= 0)) throw UsageError(fmt::format("--value-scales: {} is not a finite scale ≥ 0", a));
     if (std::filesystem::is_directory(o->policy)) {
       const report::SampleEvaluation e = report::evaluate_samples(o->policy, load_problem(o->problem));
       std::vector<report::ValueReweighting> reweighted;
