@@ -107,6 +107,8 @@ class OpenRun {
     else
       run_.emplace(rq.dir, info, rq.mode == RunRequest::Mode::force);
     progress_ = !g.quiet && !g.json;
+    if (rq.mode == RunRequest::Mode::resume && !g.json)
+      for (const std::string& why : run_->not_rebuilt()) std::cerr << fmt::format("{}: {}: {}\n", who_, rq.dir.string(), why);
     if (!progress_) return;
     std::cerr << fmt::format("{}: {} on {}, {} trial{} × {} interactions; writing {}\n", who_, info.approach, info.environment,
                              protocol_.trials, protocol_.trials == 1 ? "" : "s", protocol_.iterations, rq.dir.string());
@@ -118,8 +120,12 @@ class OpenRun {
       done += cp.complete ? 1 : 0;
       shown_->restore(t, cp.n, cp.complete);
     }
-    shown_->note(fmt::format("{}: resuming {}: {} of {} trials complete, {} with updates done", who_, rq.dir.string(), done,
-                             protocol_.trials, run_->checkpoints().size() - static_cast<std::size_t>(done)));
+    const std::size_t rebuilt = run_->rebuilt_trials().size();
+    shown_->note(fmt::format("{}: resuming {}: {} of {} trials complete{}, {} with updates done", who_, rq.dir.string(), done,
+                             protocol_.trials,
+                             rebuilt == 0 ? std::string()
+                                          : fmt::format(" ({} rebuilt from summary.json and curves.csv: no checkpoint)", rebuilt),
+                             run_->checkpoints().size() - static_cast<std::size_t>(done)));
   }
 
   const std::map<int, TrialCheckpoint>& checkpoints() const {

@@ -9,7 +9,10 @@ namespace {
 
 using nlohmann::json;
 
-MeanCi mean_ci_from(const json& j) { return {j.at("mean").get<double>(), j.at("ci95").get<double>(), j.at("n").get<int>()}; }
+/// NaN is written as null (a rebuilt trial's reference spreads are not known).
+double number_from(const json& j) { return j.is_null() ? std::numeric_limits<double>::quiet_NaN() : j.get<double>(); }
+
+MeanCi mean_ci_from(const json& j) { return {number_from(j.at("mean")), number_from(j.at("ci95")), j.at("n").get<int>()}; }
 
 /// A statistic a checkpoint may lack (written before ppi recorded it) or hold as null (NaN): NaN then.
 MeanCi optional_mean_ci(const json& j, const char* key) {

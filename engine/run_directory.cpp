@@ -13,6 +13,7 @@
 #include "engine/registry.hpp"
 #include "runtime/timing.hpp"
 #include "runtime/build_info.hpp"
+#include "runtime/csv.hpp"
 #include "runtime/diagnostic.hpp"
 #include "runtime/output.hpp"
 #include "stdlib/cassandra.hpp"
@@ -196,13 +197,33 @@ RunDirectory::RunDirectory(fs::path dir, RunInfo info, Resume) : dir_(std::move(
       throw UsageError(fmt::format("cannot resume '{}': {}: {}", dir_.string(), entry.path().string(), e.what()));
     }
   }
+  // Complete trials whose checkpoints are gone (a run directory kept as its small files) are
+  // rebuilt from summary.json and curves.csv, read before they are rewritten below.
+  {
+    std::set<int> with_checkpoint;
+    for (const auto& [t, c] : checkpoints_) with_checkpoint.insert(t);
+    const auto summary = read_file(dir_ / "summary.json");
+    const auto curves = read_file(dir_ / "curves.csv");
+    if (summary && curves) {
+      const nlohmann::json s = nlohmann::json::parse(*summary, nullptr, false);
+      RecoveredTrials found = recover_complete_trials(info_, s, *curves, (dir_ / "curves.csv").string(), old, with_checkpoint);
+      for (auto& [t, c] : found.trials) {
+        rebuilt_.insert(t);
+        checkpoints_.emplace(t, std::move(c));
+      }
+      rebuilt_seconds_ = std::move(found.seconds);
+      not_rebuilt_ = std::move(found.refused);
+    }
+  }
   // The traces hold exactly what the checkpoints saw: later appends (an update that did not reach
-  // its checkpoint) are cut, trials without a checkpoint start their traces afresh.
+  // its checkpoint) are cut, trials without a checkpoint start their traces afresh (a rebuilt
+  // trial's trace, if one is left, is kept as it is).
   for (const auto& entry : fs::directory_iterator(dir_ / "trace", ec)) {
     const std::string name = entry.path().filename().string();
     int trial = 0;
     bool weights = false;
     if (std::sscanf(name.c_str(), "trial-%d", &trial) != 1) continue;
+    if (rebuilt_.count(trial)) continue;
     weights = name.find("-weights") != std::string::npos;
     const auto it = checkpoints_.find(trial);
     if (it == checkpoints_.end()) {
@@ -220,6 +241,11 @@ RunDirectory::RunDirectory(fs::path dir, RunInfo info, Resume) : dir_(std::move(
       seconds_test_ += u.seconds_test;
     }
     if (c.complete) trials_[trial] = c.record;
+  }
+  for (const auto& [trial, s] : rebuilt_seconds_) {
+    seconds_inference_ += s.inference;
+    seconds_planning_ += s.planning;
+    seconds_test_ += s.test_episodes;
   }
   std::vector<UpdateRecord> rows;
   for (const auto& [k, r] : rows_) rows.push_back(r);
@@ -282,12 +308,40 @@ void RunDirectory::write_run_json(const std::string& status, const std::string& 
                                    {"inference", seconds_inference_},
                                    {"planning", seconds_planning_},
                                    {"test_episodes", seconds_test_}}},
+                      {"trial_seconds", trial_seconds_json()},
                       {"program", info_.program},
                       {"graph", info_.graph}};
   if (!info_.variant.empty()) j["variant"] = info_.variant;
+  if (!rebuilt_.empty()) {
+    j["rebuilt_trials"] = rebuilt_;
+    std::vector<int> unknown;
+    for (int t : rebuilt_)
+      if (!rebuilt_seconds_.count(t)) unknown.push_back(t);
+    if (!unknown.empty()) j["trials_without_seconds"] = unknown;
+  }
   if (!finished_.empty()) j["finished"] = finished_;
   if (!message.empty()) j["message"] = message;
   write_file_atomic(dir_ / "run.json", j.dump(2) + "\n", Durability::machine);
+}
+
+nlohmann::json RunDirectory::trial_seconds_json() const {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [t, record] : trials_) {
+    PhaseSeconds s;
+    if (rebuilt_.count(t)) {
+      const auto it = rebuilt_seconds_.find(t);
+      if (it == rebuilt_seconds_.end()) continue;  // rebuilt from a run.json that did not record them
+      s = it->second;
+    } else {
+      for (const UpdateRecord& u : record.updates) {
+        s.inference += u.seconds_inference;
+        s.planning += u.seconds_planning;
+        s.test_episodes += u.seconds_test;
+      }
+    }
+    j[std::to_string(t)] = {{"inference", s.inference}, {"planning", s.planning}, {"test_episodes", s.test_episodes}};
+  }
+  return j;
 }
 
 std::string RunDirectory::curves_csv(const std::vector<UpdateRecord>& rows) {
@@ -303,6 +357,34 @@ std::string RunDirectory::curves_csv(const std::vector<UpdateRecord>& rows) {
                        r.mh_acceptance < 0 ? std::string() : num(r.mh_acceptance),
                        r.world_states < 0 ? std::string() : num(r.world_states),
                        r.policy_nodes < 0 ? std::string() : num(r.policy_nodes), r.fallbacks);
+  return out;
+}
+
+std::vector<UpdateRecord> RunDirectory::read_curves_csv(const std::string& text, const std::string& name) {
+  std::vector<UpdateRecord> out;
+  int line = 1;
+  for (const auto& row : read_csv_rows(text, name)) {
+    const std::string where = fmt::format("{}:{}", name, ++line);
+    UpdateRecord r;
+    r.trial = static_cast<int>(csv_number(row, "trial", where, 0));
+    r.update = static_cast<int>(csv_number(row, "update", where, 0));
+    r.n = static_cast<long long>(csv_number(row, "n", where, 0));
+    r.expert_steps = static_cast<long long>(csv_number(row, "expert_steps", where, 0));
+    r.expert_episodes = static_cast<int>(csv_number(row, "expert_episodes", where, 0));
+    const int episodes = static_cast<int>(csv_number(row, "test_episodes", where, 0));
+    r.test_return = {csv_number(row, "test_return_mean", where), csv_number(row, "test_return_ci95", where), episodes};
+    r.test_discounted = {csv_number(row, "test_discounted_mean", where), csv_number(row, "test_discounted_ci95", where), episodes};
+    r.test_per_step = {csv_number(row, "test_per_step_mean", where), csv_number(row, "test_per_step_ci95", where), episodes};
+    // Run directories whose summary.json is version 1 call the column cumulative_reward.
+    r.cumulative_reward = csv_number(row, row.count("training_reward") ? "training_reward" : "cumulative_reward", where);
+    r.samples = static_cast<int>(csv_number(row, "samples", where, 0));
+    r.ess = csv_number(row, "ess", where);
+    r.mh_acceptance = csv_number(row, "mh_acceptance", where, -1);
+    r.world_states = csv_number(row, "world_states", where, -1);
+    r.policy_nodes = csv_number(row, "policy_nodes", where, -1);
+    r.fallbacks = static_cast<int>(csv_number(row, "fallbacks", where, 0));
+    out.push_back(r);
+  }
   return out;
 }
 

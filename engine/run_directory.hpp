@@ -20,6 +20,7 @@
 #include <filesystem>
 #include <map>
 #include <mutex>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <utility>
@@ -27,6 +28,7 @@
 
 #include "engine/checkpoint.hpp"
 #include "engine/experiment.hpp"
+#include "engine/trial_recovery.hpp"
 
 namespace ppi {
 
@@ -76,8 +78,13 @@ class RunDirectory {
   /// to what the checkpoints saw, and curves.csv and summary.json are rebuilt from them.
   struct Resume {};
   RunDirectory(std::filesystem::path dir, RunInfo info, Resume);
-  /// The last checkpoint of every trial that had one when the resume constructor read them.
+  /// The last checkpoint of every trial that had one when the resume constructor read them, and
+  /// the complete trials rebuilt from summary.json and curves.csv whose checkpoints were gone
+  /// (engine/trial_recovery.hpp).
   const std::map<int, TrialCheckpoint>& checkpoints() const { return checkpoints_; }
+  /// The trials of checkpoints() rebuilt from the results, and sentences on those that could not be.
+  const std::set<int>& rebuilt_trials() const { return rebuilt_; }
+  const std::vector<std::string>& not_rebuilt() const { return not_rebuilt_; }
   /// After every update and every trial: checkpoint/trial-T.json (with the traces' sizes).
   void checkpoint(TrialCheckpoint c);
 
@@ -112,11 +119,17 @@ class RunDirectory {
 
   /// curves.csv's text for rows sorted by (trial, update) (exposed for tests).
   static std::string curves_csv(const std::vector<UpdateRecord>& rows);
+  /// curves.csv's rows read back, in file order (`name:line` in messages): the inverse of
+  /// curves_csv on what the file holds (its timings and `histories` are not in it).
+  static std::vector<UpdateRecord> read_curves_csv(const std::string& text, const std::string& name);
   /// summary.json's document for complete trials (in trial order).
   static nlohmann::json summary_json(const RunInfo& info, const std::vector<TrialRecord>& trials);
 
  private:
   void write_run_json(const std::string& status, const std::string& message);
+  /// run.json's "trial_seconds": each complete trial's CPU seconds by phase (a rebuilt trial's when
+  /// its earlier run.json recorded them).
+  nlohmann::json trial_seconds_json() const;
 
   std::filesystem::path dir_;
   RunInfo info_;
@@ -125,6 +138,9 @@ class RunDirectory {
   std::map<std::pair<int, int>, UpdateRecord> rows_;
   std::map<int, TrialRecord> trials_;
   std::map<int, TrialCheckpoint> checkpoints_;
+  std::set<int> rebuilt_;
+  std::map<int, PhaseSeconds> rebuilt_seconds_;
+  std::vector<std::string> not_rebuilt_;
   int resumes_ = 0;
   double seconds_inference_ = 0, seconds_planning_ = 0, seconds_test_ = 0;
   std::string finished_;

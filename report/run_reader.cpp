@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 
+#include "engine/run_directory.hpp"
 #include "runtime/diagnostic.hpp"
 #include "runtime/output.hpp"
 
@@ -22,56 +23,6 @@ double optional_number(const nlohmann::json& j, const char* key) {
 }
 
 }  // namespace
-
-double csv_number(const std::map<std::string, std::string>& row, const std::string& key, const std::string& where, double missing) {
-  const auto it = row.find(key);
-  if (it == row.end() || it->second.empty()) return missing;
-  try {
-    std::size_t used = 0;
-    const double v = std::stod(it->second, &used);
-    if (used != it->second.size()) throw std::invalid_argument("trailing text");
-    return v;
-  } catch (const std::exception&) {
-    throw std::runtime_error(fmt::format("{}: column {} holds '{}', not a number", where, key, it->second));
-  }
-}
-
-std::vector<std::map<std::string, std::string>> read_csv_rows(const std::string& text, const std::string& name) {
-  std::vector<std::map<std::string, std::string>> rows;
-  std::vector<std::string> header;
-  std::size_t pos = 0;
-  int line_no = 0;
-  const auto split = [](const std::string& line) {
-    std::vector<std::string> f;
-    std::size_t a = 0;
-    while (true) {
-      const std::size_t b = line.find(',', a);
-      f.push_back(line.substr(a, b == std::string::npos ? std::string::npos : b - a));
-      if (b == std::string::npos) break;
-      a = b + 1;
-    }
-    return f;
-  };
-  while (pos < text.size()) {
-    const std::size_t end = text.find('\n', pos);
-    if (end == std::string::npos) break;  // torn last line
-    const std::string line = text.substr(pos, end - pos);
-    pos = end + 1;
-    ++line_no;
-    if (line.empty()) continue;
-    std::vector<std::string> f = split(line);
-    if (header.empty()) {
-      header = std::move(f);
-      continue;
-    }
-    if (f.size() != header.size())
-      throw std::runtime_error(fmt::format("{}:{}: {} fields where the header has {}", name, line_no, f.size(), header.size()));
-    std::map<std::string, std::string> row;
-    for (std::size_t i = 0; i < f.size(); ++i) row[header[i]] = std::move(f[i]);
-    rows.push_back(std::move(row));
-  }
-  return rows;
-}
 
 std::string RunRecord::problem() const {
   if (!problem_name.empty()) return problem_name;
@@ -151,24 +102,20 @@ RunRecord read_run(const fs::path& dir) {
   }
   if (const auto curves = read_file(dir / "curves.csv")) {
     const std::string name = (dir / "curves.csv").string();
-    int line = 1;
-    for (const auto& row : read_csv_rows(*curves, name)) {
-      const std::string where = fmt::format("{}:{}", name, ++line);
+    for (const UpdateRecord& u : RunDirectory::read_curves_csv(*curves, name)) {
       CurvePoint c;
-      c.trial = static_cast<int>(csv_number(row, "trial", where, 0));
-      c.update = static_cast<int>(csv_number(row, "update", where, 0));
-      c.n = static_cast<long long>(csv_number(row, "n", where, 0));
-      c.expert_steps = static_cast<long long>(csv_number(row, "expert_steps", where, 0));
-      c.test_return = csv_number(row, "test_return_mean", where);
-      c.test_return_ci95 = csv_number(row, "test_return_ci95", where, 0);
-      c.test_per_step = csv_number(row, "test_per_step_mean", where);
-      // Run directories whose summary.json is version 1 call the column cumulative_reward.
-      c.training_reward = row.count("training_reward") ? csv_number(row, "training_reward", where)
-                                                        : csv_number(row, "cumulative_reward", where);
-      c.samples = static_cast<int>(csv_number(row, "samples", where, 0));
-      c.ess = csv_number(row, "ess", where);
-      c.world_states = csv_number(row, "world_states", where, -1);
-      c.policy_nodes = csv_number(row, "policy_nodes", where, -1);
+      c.trial = u.trial;
+      c.update = u.update;
+      c.n = u.n;
+      c.expert_steps = u.expert_steps;
+      c.test_return = u.test_return.mean;
+      c.test_return_ci95 = std::isnan(u.test_return.ci95) ? 0.0 : u.test_return.ci95;
+      c.test_per_step = u.test_per_step.mean;
+      c.training_reward = u.cumulative_reward;
+      c.samples = u.samples;
+      c.ess = u.ess;
+      c.world_states = u.world_states;
+      c.policy_nodes = u.policy_nodes;
       r.curves.push_back(c);
     }
     std::sort(r.curves.begin(), r.curves.end(),

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "runtime/csv.hpp"
+
 namespace ppi::report {
 
 /// One row of curves.csv.
@@ -96,14 +98,5 @@ struct SweepPoint {
 
 /// trace/trial-T.csv of `run`; throws ppi::UsageError when the trial has no trace.
 std::vector<SweepPoint> read_trace(const RunRecord& run, int trial);
-
-/// Splits a header-led CSV text into rows of fields keyed by the header's names (our files have
-/// no quoted fields). A last line without its newline is dropped (a torn append).
-std::vector<std::map<std::string, std::string>> read_csv_rows(const std::string& text, const std::string& name);
-
-/// The number in column `key` of a read_csv_rows row; `missing` when the column is absent or
-/// empty. Throws std::runtime_error naming `where` (file:line) when the field is not a number.
-double csv_number(const std::map<std::string, std::string>& row, const std::string& key, const std::string& where,
-                  double missing = std::numeric_limits<double>::quiet_NaN());
 
 }  // namespace ppi::report

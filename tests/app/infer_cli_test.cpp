@@ -394,6 +394,66 @@ TEST_CASE("ppi infer --resume of a warm-started run replays the chains and gives
   fs::remove_all(dir);
 }
 
+TEST_CASE("ppi infer --resume of a run kept as its small files keeps its complete trials and runs the others again", "[cli][infer]") {
+  const fs::path ref = fresh("resume_small_ref"), dir = fresh("resume_small");
+  const std::string spec = example("tiger.ppl");
+  REQUIRE(run_ppi("infer " + spec + " --out " + ref.string() + kResumeRun).status == 0);
+  // What a repository keeps of a run stopped in trial 2: run.json, summary.json with trial 1,
+  // curves.csv with trial 1's rows and a few of trial 2's; no checkpoints, no traces.
+  const auto keep_small_files = [&](bool tamper) {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    nlohmann::json run = nlohmann::json::parse(slurp(ref / "run.json"));
+    run["status"] = "interrupted";
+    write_file_in(dir, "run.json", run.dump(2) + "\n");
+    nlohmann::json summary = nlohmann::json::parse(slurp(ref / "summary.json"));
+    nlohmann::json& per = summary["per_trial"];
+    per.erase(std::remove_if(per.begin(), per.end(), [](const nlohmann::json& t) { return t["trial"] == 2; }), per.end());
+    write_file_in(dir, "summary.json", summary.dump(2) + "\n");
+    std::istringstream in(slurp(ref / "curves.csv"));
+    std::string curves, line;
+    int trial_2_rows = 0;
+    while (std::getline(in, line)) {
+      if (line.starts_with("2,") && ++trial_2_rows > 3) continue;
+      if (tamper && line.starts_with("1,5,")) line.insert(4, "1");  // n of trial 1's update 5: 10 times larger
+      curves += line + "\n";
+    }
+    write_file_in(dir, "curves.csv", curves);
+  };
+  SECTION("trial 1 is rebuilt") {
+    keep_small_files(false);
+    const auto r = run_ppi("infer --resume " + dir.string() + " --threads 2");
+    INFO(r.err);
+    REQUIRE(r.status == 0);
+    CHECK_THAT(r.err, Catch::Contains("1 of 2 trials complete") && Catch::Contains("rebuilt from summary.json and curves.csv"));
+    for (const char* f : {"curves.csv", "summary.json", "table.md", "table.csv", "trace/trial-2.csv", "trace/trial-2-weights.csv"}) {
+      INFO(f);
+      CHECK(slurp(dir / f) == slurp(ref / f));
+    }
+    CHECK_FALSE(fs::exists(dir / "trace/trial-1.csv"));
+    const auto run = nlohmann::json::parse(slurp(dir / "run.json")), run_ref = nlohmann::json::parse(slurp(ref / "run.json"));
+    CHECK(run["status"] == "complete");
+    CHECK(run["rebuilt_trials"] == nlohmann::json::array({1}));
+    CHECK_FALSE(run.contains("trials_without_seconds"));
+    CHECK(run["trial_seconds"]["1"] == run_ref["trial_seconds"]["1"]);
+    REQUIRE(run["trial_seconds"].contains("2"));
+  }
+  SECTION("a trial whose rows were changed runs again") {
+    keep_small_files(true);
+    const auto r = run_ppi("infer --resume " + dir.string() + " --threads 2");
+    INFO(r.err);
+    REQUIRE(r.status == 0);
+    CHECK_THAT(r.err, Catch::Contains("trial 1 runs again") && Catch::Contains("0 of 2 trials complete"));
+    for (const char* f : {"curves.csv", "summary.json", "table.md", "trace/trial-1.csv", "trace/trial-2.csv"}) {
+      INFO(f);
+      CHECK(slurp(dir / f) == slurp(ref / f));
+    }
+    CHECK_FALSE(nlohmann::json::parse(slurp(dir / "run.json")).contains("rebuilt_trials"));
+  }
+  fs::remove_all(ref);
+  fs::remove_all(dir);
+}
+
 TEST_CASE("ppi infer --resume refuses another spec, seed or a complete run's second pass is only its report", "[cli][infer]") {
   const fs::path dir = fresh("resume_refuse");
   const std::string spec = example("tiger.ppl");

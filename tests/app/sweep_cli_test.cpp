@@ -129,13 +129,24 @@ TEST_CASE("ppi sweep --resume after SIGKILLs gives the files of a sweep never st
 TEST_CASE("ppi sweep --time-limit leaves later cells not started, and --resume finishes them", "[cli][sweep]") {
   const fs::path d = fresh_dir("ppi_sweep_time_limit");
   const fs::path spec = write_file_in(d, "grid.ppl", kSweep);
-  const auto r = run_ppi("sweep " + spec.string() + " --out " + (d / "out").string() + " --time-limit 0.3 -q");
+  // A limit shorter than any cell: the cell running when it passes stops at an update boundary
+  // (whichever cell that is on this machine; none when it passes between two cells), the cells
+  // after it do not start.
+  const auto r = run_ppi("sweep " + spec.string() + " --out " + (d / "out").string() + " --time-limit 0.05 -q");
   INFO(r.err);
   REQUIRE(r.status == 0);
   const auto sweep = nlohmann::json::parse(slurp(d / "out" / "sweep.json"));
   CHECK(sweep["status"] == "time_limit");
-  CHECK(sweep["cells"][3]["status"] == "not started");
-  CHECK_FALSE(fs::exists(d / "out" / "cells" / "network-em"));
+  const auto& cells = sweep["cells"];
+  std::size_t stopped = 0;
+  while (stopped < cells.size() && cells[stopped]["status"] == "complete") ++stopped;
+  REQUIRE(stopped + 1 < cells.size());
+  CHECK((cells[stopped]["status"] == "time_limit" || cells[stopped]["status"] == "not started"));
+  for (std::size_t i = stopped + 1; i < cells.size(); ++i) {
+    INFO(cells[i].dump());
+    CHECK(cells[i]["status"] == "not started");
+    CHECK_FALSE(fs::exists(d / "out" / "cells" / cells[i]["name"].get<std::string>()));
+  }
   const auto done = run_ppi("sweep " + spec.string() + " --resume " + (d / "out").string() + " -q");
   INFO(done.err);
   REQUIRE(done.status == 0);
