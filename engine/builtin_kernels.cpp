@@ -15,6 +15,7 @@
 #include "inference/ifsc_posterior.hpp"
 #include "inference/planning/bpi.hpp"
 #include "inference/planning/fsc_evaluation.hpp"
+#include "runtime/parallel.hpp"
 
 namespace ppi {
 
@@ -175,20 +176,25 @@ class MhWorld : public Kernel {
     if (state.has_policy() && state.temperature > 0) {
       const Fsc& pi = state.policy()->fsc;
       const int K = state.policy()->num_instantiated;
-      // π improved in each model, shared with the next policy step through the state (the same
+      // log f_M(π) in the proposed and the current model, side by side when the chain has a thread
+      // to spare (each a pure function of π and its model: the same numbers either way). π
+      // improved in each model is shared with the next policy step through the state (the same
       // BPI result, so nothing changes but the time).
-      const auto improved = [&](const IpomdpSample* world) -> const Fsc* {
-        if (form_ == CouplingForm::exp_value) return nullptr;
-        std::shared_ptr<const ImprovedPolicy> r = state.improved_policy(world);
-        if (!r) {
-          r = std::make_shared<const ImprovedPolicy>(improve_in_model(pi, world->pomdp, bpi_));
-          state.remember_improved_policy(world, r);
+      const IpomdpSample* worlds[2] = {proposal.get(), state.world().get()};
+      std::shared_ptr<const ImprovedPolicy> improved[2];
+      double log_f[2] = {0, 0};
+      const int distinct = worlds[0] == worlds[1] ? 1 : 2;
+      parallel_for(distinct, state.threads, [&](int i) {
+        const IpomdpSample* world = worlds[i];
+        if (form_ != CouplingForm::exp_value) {
+          improved[i] = state.improved_policy(world);
+          if (!improved[i]) improved[i] = std::make_shared<const ImprovedPolicy>(improve_in_model(pi, world->pomdp, bpi_));
         }
-        return &r->fsc;
-      };
-      const IpomdpSample* here = state.world().get();
-      const double proposed = coupling_log_factor(form_, state.temperature, pi, K, proposal->pomdp, bpi_, improved(proposal.get()));
-      const double current = coupling_log_factor(form_, state.temperature, pi, K, here->pomdp, bpi_, improved(here));
+        log_f[i] = coupling_log_factor(form_, state.temperature, pi, K, world->pomdp, bpi_, improved[i] ? &improved[i]->fsc : nullptr);
+      });
+      for (int i = 0; i < distinct; ++i)
+        if (improved[i]) state.remember_improved_policy(worlds[i], improved[i]);
+      const double proposed = log_f[0], current = log_f[distinct - 1];
       const double log_ratio = proposed - current;
       if (std::isnan(log_ratio)) throw std::runtime_error("the MH log acceptance ratio is NaN");
       accept = std::log(u) < log_ratio;

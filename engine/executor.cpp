@@ -134,6 +134,7 @@ InferenceResult run_inference(const InferenceProgram& program, const FactorGraph
   parallel_for(chains, options.threads, [&](int c) {
     Rng rng = make_rng(options.seed, {static_cast<std::uint64_t>(c)});
     InferenceState st(inputs, c);
+    st.threads = std::max(1, options.threads / chains);
     if (options.warm_start && static_cast<std::size_t>(c) < options.warm_start->size())
       st.warm_from = &(*options.warm_start)[static_cast<std::size_t>(c)];
     ChainOutput& out = outputs[static_cast<std::size_t>(c)];

@@ -60,6 +60,9 @@ class InferenceState {
   const Dataset& data() const { return inputs_->data; }
   const IpomdpProblem& problem() const { return inputs_->problem; }
   int chain() const { return chain_; }
+  /// Threads this chain may use inside a sweep (a kernel's independent pieces of work; the results
+  /// never depend on it).
+  int threads = 1;
   /// The expert's histories only (D_e).
   const Dataset& expert_data() const;
   /// The world-model sequences of every history (world_model_data), built on first use.

@@ -122,6 +122,28 @@ TEST_CASE("ppi infer: the same seed gives byte-identical curves and summary for 
   fs::remove_all(b);
 }
 
+TEST_CASE("ppi infer: one trial of approach #3 on 2 threads, its MH step's two models side by side, gives the files of 1 thread",
+          "[cli][infer]") {
+  const fs::path a = fresh("one_trial_t1"), b = fresh("one_trial_t2");
+  const std::string one = kTiny + " --set experiment.trials=1 --set infer.burnin=40 -q";
+  REQUIRE(run_ppi("infer " + example("tiger.ppl") + " --out " + a.string() + one + " --threads 1").status == 0);
+  REQUIRE(run_ppi("infer " + example("tiger.ppl") + " --out " + b.string() + one + " --threads 2").status == 0);
+  for (const char* f : {"curves.csv", "summary.json", "trace/trial-1.csv", "trace/trial-1-weights.csv"}) {
+    INFO(f);
+    CHECK(slurp(a / f) == slurp(b / f));
+  }
+  // The MH step ran: curves.csv's mh_acceptance (the 16th column) is filled.
+  std::istringstream curves(slurp(a / "curves.csv"));
+  std::string header, row, field;
+  std::getline(curves, header);
+  std::getline(curves, row);
+  std::istringstream fields(row);
+  for (int i = 0; i < 16; ++i) std::getline(fields, field, ',');
+  CHECK_FALSE(field.empty());
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
 TEST_CASE("ppi infer: bad overrides are usage errors, a failure during the run exits 1 with its coordinates", "[cli][infer]") {
   const fs::path dir = fresh("bad");
   const auto key = run_ppi("infer " + example("tiger.ppl") + " --out " + dir.string() + " --set experiment.trails=2");
