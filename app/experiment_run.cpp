@@ -291,6 +291,7 @@ std::vector<RunOutcome> run_in_directories(const std::vector<RunRequest>& reques
     ExperimentOptions options;
     options.seed = g.seed;
     options.threads = g.threads;
+    options.threads_per_trial = rq.threads_per_trial;
     options.keep_samples = rq.save_samples;
     options.resume = root ? &open[i]->checkpoints() : &plan[i].checkpoints;
     options.runs_trial = [&own](int t) { return own.at(t) == Ranks::rank(); };

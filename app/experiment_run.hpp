@@ -49,6 +49,8 @@ struct RunRequest {
   bool save_samples = false;
   /// Seconds after `started` at which every trial stops at its update boundary (0: none).
   double time_limit = 0;
+  /// Threads each trial uses for its own work (0: the threads over the trials, the rest inside them).
+  int threads_per_trial = 0;
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
   std::string cell;          ///< a sweep cell's name ("" for ppi infer): on --json lines and messages
   bool write_report = true;  ///< the run's own report in its directory at the end

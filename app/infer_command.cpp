@@ -26,6 +26,7 @@ struct InferOptions {
   std::string command_line;
   double time_limit = 0;  ///< seconds; 0: none
   std::string resume;     ///< a run directory to continue
+  int threads_per_trial = 0;  ///< 0: --threads over the trials
 };
 
 }  // namespace
@@ -52,6 +53,12 @@ Action add_infer_command(CLI::App& app, const GlobalOptions& g) {
                  "Stop at the first update boundary after this many seconds (run.json status \"time_limit\")")
       ->check(CLI::PositiveNumber)
       ->type_name("SECONDS");
+  app.add_option("--threads-per-trial", o->threads_per_trial,
+                 "Threads each trial uses for its own work (its chains, the solves of its samples, approach #3's MH step), "
+                 "so that --threads / N trials run at once (default: --threads over the trials, the rest inside them); "
+                 "results do not depend on it")
+      ->check(CLI::Range(1, 1024))
+      ->type_name("N");
 
   return [o, &g]() -> int {
     const auto t0 = std::chrono::steady_clock::now();
@@ -93,6 +100,7 @@ Action add_infer_command(CLI::App& app, const GlobalOptions& g) {
     rq.mode = !o->resume.empty() ? RunRequest::Mode::resume : o->force ? RunRequest::Mode::force : RunRequest::Mode::fresh;
     rq.save_samples = o->save_samples;
     rq.time_limit = o->time_limit;
+    rq.threads_per_trial = o->threads_per_trial;
     rq.started = t0;
     return run_in_directory(rq, run_g).exit_code;
   };

@@ -36,6 +36,7 @@ struct SweepOptions {
   int trials = 0;
   std::vector<std::string> sets;
   double time_limit = 0;
+  int threads_per_trial = 0;  ///< 0: --threads over the trials
   std::string resume;
   std::vector<std::string> cells;  ///< name patterns; empty: every cell
 };
@@ -95,6 +96,12 @@ Action add_sweep_command(CLI::App& app, const GlobalOptions& g) {
                  "Stop the whole sweep at the first update boundary after this many seconds (cells not started stay so)")
       ->check(CLI::PositiveNumber)
       ->type_name("SECONDS");
+  app.add_option("--threads-per-trial", o->threads_per_trial,
+                 "Threads each trial uses for its own work (its chains, the solves of its samples, approach #3's MH step), "
+                 "so that --threads / N trials run at once (default: --threads over the trials, the rest inside them); "
+                 "results do not depend on it")
+      ->check(CLI::Range(1, 1024))
+      ->type_name("N");
   app.add_option("--cells", o->cells,
                  "Run only the cells whose names match this pattern (shell wildcards, e.g. 'network-*' or '*-em'; repeatable); "
                  "the others stay not started, for a later run with --resume")
@@ -182,6 +189,7 @@ Action add_sweep_command(CLI::App& app, const GlobalOptions& g) {
       rq.mode = !o->resume.empty() && started ? RunRequest::Mode::resume : o->force ? RunRequest::Mode::force : RunRequest::Mode::fresh;
       rq.save_samples = o->save_samples;
       rq.time_limit = o->time_limit;
+      rq.threads_per_trial = o->threads_per_trial;
       rq.started = t0;
       rq.cell = cell.name;
       rq.print_table = false;

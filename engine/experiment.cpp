@@ -628,7 +628,9 @@ ExperimentResult run_experiment(const RunPlan& plan, const ExperimentOptions& op
   std::vector<int> mine;  // 0-based indices of the trials this process runs
   for (int i = 0; i < protocol.trials; ++i)
     if (!options.runs_trial || options.runs_trial(i + 1)) mine.push_back(i);
-  const int outer = std::max(1, std::min(options.threads, static_cast<int>(mine.size())));
+  const int trials_at_once = options.threads_per_trial > 0 ? options.threads / std::min(options.threads, options.threads_per_trial)
+                                                           : options.threads;
+  const int outer = std::max(1, std::min(trials_at_once, static_cast<int>(mine.size())));
   const TrialSetup setup{graph,
                          program,
                          registry,

@@ -152,6 +152,10 @@ struct ExperimentObserver {
 struct ExperimentOptions {
   std::uint64_t seed = 1;
   int threads = 1;
+  /// Threads each trial uses for its own work (chains, solves, a sweep's independent pieces), so
+  /// that threads / threads_per_trial trials run at once. 0: min(threads, trials) trials at once,
+  /// each with the threads left over. Results never depend on either.
+  int threads_per_trial = 0;
   bool keep_samples = false;  ///< call on_samples
   /// Resume: the last checkpoint of every trial that has one (by trial number). A complete trial is
   /// taken as it is; a partial one continues from its update boundary, its agent rebuilt by

@@ -144,6 +144,23 @@ TEST_CASE("ppi infer: one trial of approach #3 on 2 threads, its MH step's two m
   fs::remove_all(b);
 }
 
+TEST_CASE("ppi infer --threads-per-trial: trials one at a time, each on every thread, give the same files", "[cli][infer]") {
+  const fs::path a = fresh("per_trial_t1"), b = fresh("per_trial_t2");
+  REQUIRE(run_ppi("infer " + example("tiger.ppl") + " --out " + a.string() + kTiny + " -q --threads 1").status == 0);
+  const auto r = run_ppi("infer " + example("tiger.ppl") + " --out " + b.string() + kTiny + " -q --threads 2 --threads-per-trial 2");
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  for (const char* f : {"curves.csv", "summary.json", "trace/trial-1.csv", "trace/trial-2.csv"}) {
+    INFO(f);
+    CHECK(slurp(a / f) == slurp(b / f));
+  }
+  const auto zero = run_ppi("infer " + example("tiger.ppl") + " --out " + b.string() + kTiny + " --force -q --threads-per-trial 0");
+  CHECK(zero.status == 2);
+  CHECK_THAT(zero.err, Catch::Contains("--threads-per-trial"));
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
 TEST_CASE("ppi infer: bad overrides are usage errors, a failure during the run exits 1 with its coordinates", "[cli][infer]") {
   const fs::path dir = fresh("bad");
   const auto key = run_ppi("infer " + example("tiger.ppl") + " --out " + dir.string() + " --set experiment.trails=2");
