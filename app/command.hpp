@@ -42,6 +42,9 @@ void emit_json(const nlohmann::json& j);
 /// Accepts a finite number ≥ 0 (CLI11's own range check prints the whole double range).
 CLI::Validator finite_non_negative();
 
+/// --threads-per-trial N of the commands that run experiments (infer, sweep).
+void add_threads_per_trial_option(CLI::App& app, int& threads_per_trial);
+
 /// --episodes and --steps for commands that simulate a policy.
 void add_simulation_flags(CLI::App& app, int& episodes, int& steps);
 /// The "simulated" object of --json output.

@@ -53,12 +53,7 @@ Action add_infer_command(CLI::App& app, const GlobalOptions& g) {
                  "Stop at the first update boundary after this many seconds (run.json status \"time_limit\")")
       ->check(CLI::PositiveNumber)
       ->type_name("SECONDS");
-  app.add_option("--threads-per-trial", o->threads_per_trial,
-                 "Threads each trial uses for its own work (its chains, the solves of its samples, approach #3's MH step), "
-                 "so that --threads / N trials run at once (default: --threads over the trials, the rest inside them); "
-                 "results do not depend on it")
-      ->check(CLI::Range(1, 1024))
-      ->type_name("N");
+  add_threads_per_trial_option(app, o->threads_per_trial);
 
   return [o, &g]() -> int {
     const auto t0 = std::chrono::steady_clock::now();

@@ -20,6 +20,15 @@ void say(const GlobalOptions& g, const std::string& text) {
 
 void emit_json(const nlohmann::json& j) { std::cout << j.dump(2) << std::endl; }
 
+void add_threads_per_trial_option(CLI::App& app, int& threads_per_trial) {
+  app.add_option("--threads-per-trial", threads_per_trial,
+                 "Threads each trial uses for its own work (its chains, the solves of its samples, approach #3's MH step), "
+                 "so that --threads / N trials run at once (default: --threads over the trials, the rest inside them); "
+                 "results do not depend on it")
+      ->check(CLI::Range(1, 1024))
+      ->type_name("N");
+}
+
 CLI::Validator finite_non_negative() {
   return CLI::Validator(
       [](std::string& text) -> std::string {

@@ -96,12 +96,7 @@ Action add_sweep_command(CLI::App& app, const GlobalOptions& g) {
                  "Stop the whole sweep at the first update boundary after this many seconds (cells not started stay so)")
       ->check(CLI::PositiveNumber)
       ->type_name("SECONDS");
-  app.add_option("--threads-per-trial", o->threads_per_trial,
-                 "Threads each trial uses for its own work (its chains, the solves of its samples, approach #3's MH step), "
-                 "so that --threads / N trials run at once (default: --threads over the trials, the rest inside them); "
-                 "results do not depend on it")
-      ->check(CLI::Range(1, 1024))
-      ->type_name("N");
+  add_threads_per_trial_option(app, o->threads_per_trial);
   app.add_option("--cells", o->cells,
                  "Run only the cells whose names match this pattern (shell wildcards, e.g. 'network-*' or '*-em'; repeatable); "
                  "the others stay not started, for a later run with --resume")
