@@ -69,8 +69,9 @@ RecoveredTrials recover_complete_trials(const RunInfo& info, const json& summary
     const int trial = entry.is_object() && entry.contains("trial") && entry.at("trial").is_number_integer() ? entry.at("trial").get<int>() : 0;
     if (trial <= 0 || skip.count(trial)) continue;
     try {
+      static const std::vector<UpdateRecord> no_rows;
       const auto found = rows.find(trial);
-      const std::vector<UpdateRecord> mine = found == rows.end() ? std::vector<UpdateRecord>{} : found->second;
+      const std::vector<UpdateRecord>& mine = found == rows.end() ? no_rows : found->second;
       for (std::size_t i = 0; i < mine.size(); ++i)
         if (mine[i].update != static_cast<int>(i + 1))
           throw std::runtime_error(fmt::format("curves.csv has no row for its update {}", i + 1));
