@@ -127,8 +127,8 @@ class RunDirectory {
 
  private:
   void write_run_json(const std::string& status, const std::string& message);
-  /// run.json's "trial_seconds": each complete trial's CPU seconds by phase (a rebuilt trial's when
-  /// its earlier run.json recorded them).
+  /// run.json's "trial_seconds": each complete trial's elapsed seconds by phase (a rebuilt trial's
+  /// when its earlier run.json recorded them).
   nlohmann::json trial_seconds_json() const;
 
   std::filesystem::path dir_;

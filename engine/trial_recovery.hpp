@@ -18,7 +18,8 @@ namespace ppi {
 
 struct RunInfo;
 
-/// CPU seconds of one trial by phase (run.json's "trial_seconds").
+/// Elapsed (wall-clock) seconds of one trial by phase, summed over its updates (run.json's
+/// "trial_seconds"): its CPU seconds only while the trial's threads had their cores to themselves.
 struct PhaseSeconds {
   double inference = 0, planning = 0, test_episodes = 0;
 };
