@@ -1,14 +1,17 @@
 #!/usr/bin/env python3
 """Mean test return of each run directory's complete trials over windows of updates.
 
-Usage: tools/curve_windows.py WINDOW [WINDOW ...] -- RUN_DIR [RUN_DIR ...]
+Usage: tools/curve_windows.py [--every V ...] WINDOW [WINDOW ...] -- RUN_DIR [RUN_DIR ...]
 
 A WINDOW is FIRST-LAST (1-based updates, inclusive; cut to a trial's last update) or lastK (each
 trial's own last K updates: trials that end at different updates are compared at their ends).
 For each window and run directory: every complete trial's mean of `test_return_mean` over it, the
 mean and standard deviation of those over trials, and the mean ESS of the weights per window.
 With two run directories, also the difference of the first minus the second with its 95%
-half-width (Welch). Used by docs/results/fig2_right.md and table1.md.
+half-width (Welch). `--every V` (repeatable) adds the share of the window's updates at which
+every test episode returned V (the test mean V with a zero interval): RockSample's learners, for
+instance, test at exactly -100 (one illegal move) or +10 (straight to the exit) at most updates.
+Used by docs/results/fig2_right.md and table1.md.
 """
 import collections
 import csv
@@ -51,7 +54,12 @@ def main(argv):
     if "--" not in argv:
         sys.exit(__doc__)
     split = argv.index("--")
-    windows = argv[:split]
+    everies, windows, head = [], [], iter(argv[:split])
+    for a in head:
+        if a == "--every":
+            everies.append(float(next(head)))
+        else:
+            windows.append(a)
     dirs = argv[split + 1:]
     per_dir = {d: trials(d) for d in dirs}
     for w in windows:
@@ -63,6 +71,11 @@ def main(argv):
             means[d] = m
             print(f"updates {w}  {d}: {len(m)} trials, mean {statistics.mean(m):.1f}, "
                   f"sd {statistics.stdev(m):.1f}, ess {statistics.mean(ess):.2f}")
+            flat = [r for rows in picked for r in rows]
+            for v in everies:
+                share = sum(float(r["test_return_mean"]) == v and float(r["test_return_ci95"]) == 0
+                            for r in flat) / len(flat)
+                print(f"updates {w}  {d}: every test episode {v:g} at {share:.2f} of {len(flat)} updates")
         if len(dirs) == 2:
             a, b = means[dirs[0]], means[dirs[1]]
             va, vb = statistics.variance(a) / len(a), statistics.variance(b) / len(b)
