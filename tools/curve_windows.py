@@ -57,7 +57,10 @@ def main(argv):
     everies, windows, head = [], [], iter(argv[:split])
     for a in head:
         if a == "--every":
-            everies.append(float(next(head)))
+            value = next(head, None)
+            if value is None:
+                sys.exit("curve_windows.py: --every needs a value (a test return, e.g. -100)")
+            everies.append(float(value))
         else:
             windows.append(a)
     dirs = argv[split + 1:]
