@@ -114,6 +114,14 @@ class Checker {
 
   CheckResult run(const Spec& spec);
 
+  /// One setting's value outside a spec, checked as the spec's own value is; see check_setting.
+  std::optional<Value> setting(const Param& p, const Expr& e, const std::string& what, std::vector<Diagnostic>& diagnostics) {
+    auto v = check_expr(p, e, what);
+    diagnostics.insert(diagnostics.end(), diags_.begin(), diags_.end());
+    diags_.clear();
+    return v;
+  }
+
  private:
   void report(Diagnostic d) { diags_.push_back(std::move(d)); }
 
@@ -933,6 +941,13 @@ void Checker::finish() {
 
 CheckResult check(const ast::Spec& spec, const SourceManager& sources, const Registry& registry, const CheckOptions& options) {
   return Checker(sources, registry, options).run(spec);
+}
+
+std::optional<Value> check_setting(const ast::Expr& value, const Param& p, const std::string& what,
+                                   const SourceManager& sources, const Registry& registry,
+                                   std::vector<Diagnostic>& diagnostics) {
+  const CheckOptions options;
+  return Checker(sources, registry, options).setting(p, value, what, diagnostics);
 }
 
 // ---- back to an AST ---------------------------------------------------------------------------

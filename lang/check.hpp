@@ -86,6 +86,13 @@ struct CheckResult {
 CheckResult check(const ast::Spec& spec, const SourceManager& sources, const Registry& registry,
                   const CheckOptions& options = {});
 
+/// The value `value` of parameter `p` alone, outside any spec (a command-line setting), checked as
+/// the spec's own value would be; `what` names it in messages. Names of the spec's declarations are
+/// unknown here. Never throws for bad input: nullopt after adding diagnostics.
+std::optional<Value> check_setting(const ast::Expr& value, const Param& p, const std::string& what,
+                                   const SourceManager& sources, const Registry& registry,
+                                   std::vector<Diagnostic>& diagnostics);
+
 /// The checked spec as an AST with every default written out, for lang::format_spec: the text
 /// parses back and checks to the same CheckedSpec (spans aside). Spans of the result are invalid.
 ast::Spec to_ast(const CheckedSpec& spec);

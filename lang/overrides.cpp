@@ -6,6 +6,7 @@
 #include <charconv>
 #include <cmath>
 
+#include "lang/parser.hpp"
 #include "runtime/diagnostic.hpp"
 
 namespace ppi::lang {
@@ -15,6 +16,27 @@ std::string trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
   while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
   return std::string(s);
+}
+
+/// A formula setting written as an expression (`0.5 * n / N`), parsed and checked by the spec
+/// language's own rules; its errors point into the text with a caret.
+Value formula_setting(const Param& p, const std::string& text, const Registry& registry, const std::string& shown) {
+  SourceManager sources;
+  const FileId file = sources.add_file(shown, text);
+  std::vector<Diagnostic> diagnostics;
+  std::optional<Value> v;
+  if (const auto e = parse_expression(sources, file, diagnostics))
+    v = check_setting(*e, p, shown.substr(shown.find_last_of(". ") + 1), sources, registry, diagnostics);
+  if (v && error_count(diagnostics) == 0) return *v;
+  const auto first = std::find_if(diagnostics.begin(), diagnostics.end(),
+                                  [](const Diagnostic& d) { return d.severity == Severity::error; });
+  std::string message = fmt::format("{}={}: ", shown, text);
+  message += first == diagnostics.end() ? fmt::format("not an expression (expected {})", p.type_text()) : first->message;
+  if (first != diagnostics.end() && first->span.valid()) {
+    const SourcePos pos = sources.position(first->span);
+    message += fmt::format("\n  {}\n  {}^", text, std::string(static_cast<std::size_t>(std::max(pos.col - 1, 0)), ' '));
+  }
+  throw UsageError(message);
 }
 
 }  // namespace
@@ -35,7 +57,9 @@ Value parse_setting(const Param& p, const std::string& text, const Registry& reg
     case ParamType::formula: {
       double v = 0;
       const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
-      if (r.ec != std::errc() || r.ptr != text.data() + text.size() || !std::isfinite(v)) throw bad("not a finite number");
+      const bool whole = r.ec == std::errc() && r.ptr == text.data() + text.size();
+      if (!whole && p.type == ParamType::formula) return formula_setting(p, text, registry, shown);
+      if (!whole || !std::isfinite(v)) throw bad("not a finite number");
       if (!p.in_range(v)) throw bad("out of range");
       return p.type == ParamType::formula ? Value::of_formula(Formula::constant(v)) : Value::of_real(v);
     }

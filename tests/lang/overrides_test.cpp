@@ -159,6 +159,32 @@ TEST_CASE("overrides: words, formulas and action rules are set like the spec set
   CHECK(g.experiment.call("act").number("epsilon") == 0.1);  // its own defaults filled in
 }
 
+TEST_CASE("overrides: a formula setting takes an expression in the protocol's variables", "[overrides]") {
+  CommandLine cl;
+  FactorGraph& g = cl.g;
+  cl.set("experiment.expert_probability=0.5 * n / N");
+  const Value& p = g.experiment.at("expert_probability");
+  REQUIRE(p.type == Value::Type::formula);
+  CHECK(p.formula->evaluate({{"n", 50.0}, {"N", 200.0}}) == 0.125);
+  CHECK(p.formula->evaluate({{"n", 200.0}, {"N", 200.0}}) == 0.5);
+  // The same formula written in the spec gives the same setting.
+  const std::string in_spec = std::string(kSpec).replace(std::string(kSpec).find("update_every = 100;"), 19,
+                                                         "update_every = 100; expert_probability = 0.5 * n / N;");
+  CHECK(compile({}, in_spec).experiment.at("expert_probability") == p);
+  cl.set("experiment.expert_until=0.75*N");
+  CHECK(g.experiment.at("expert_until").formula->evaluate({{"n", 0.0}, {"N", 200.0}}) == 150.0);
+}
+
+TEST_CASE("overrides: a malformed formula setting is a usage error with a caret under the fault", "[overrides]") {
+  check_rejected("experiment.expert_probability=0.5 * m / N",
+                 {"experiment.expert_probability=0.5 * m / N", "'m'", "\n  0.5 * m / N\n        ^"});
+  check_rejected("experiment.expert_probability=0.5 * n /", {"experiment.expert_probability=0.5 * n /"});
+  check_rejected("experiment.expert_probability=n / 0", {"experiment.expert_probability", "zero"});
+  check_rejected("experiment.expert_probability=\"half\"", {"experiment.expert_probability"});
+  check_rejected("experiment.expert_probability=3 * 2", {"experiment.expert_probability", "[0, 1]", "not 6"});
+  check_rejected("experiment.expert_probability=2 * n / N", {"experiment.expert_probability", "probability"});
+}
+
 TEST_CASE("overrides: malformed keys, unknown blocks and names are usage errors naming the key", "[overrides]") {
   check_rejected("experiment.trials", {"experiment.trials"});  // no '='
   check_rejected("=2", {"=2"});
