@@ -25,7 +25,8 @@ struct Override {
 };
 
 /// The value `text` of parameter `p`, checked against its type and range as the spec's own value
-/// would be: numbers, words, and calls NAME(ARG=VALUE, ...) of the entries `p` takes.
+/// would be: numbers, words, calls NAME(ARG=VALUE, ...) of the entries `p` takes, and for a formula
+/// an expression in its variables (`0.5 * n / N`).
 /// ppi::UsageError "SHOWN=TEXT: why (expected ...)" otherwise, `shown` naming where the text came
 /// from ("--set pbvi.beliefs", "--beliefs").
 Value parse_setting(const Param& p, const std::string& text, const Registry& registry, const std::string& shown);
