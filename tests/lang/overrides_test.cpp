@@ -302,3 +302,26 @@ TEST_CASE("overrides: every cell of a sweep takes them after its own axes, and a
   REQUIRE_FALSE(bad.diagnostics.front().notes.empty());
   CHECK_THAT(bad.diagnostics.front().notes.back().message, Catch::Contains("in sweep cell 1 of 4"));
 }
+
+TEST_CASE("overrides: a sweep axis over a formula setting gives each cell its expression", "[overrides][sweep]") {
+  const std::string sweep =
+      std::string(kSpec) + "sweep {\n  experiment.expert_probability = 0.25, 0.5 * n / N;\n}\n";
+  const lang::Compilation c = compile_with({}, sweep, /*sweep=*/true);
+  INFO(lang::render(c.sources, c.diagnostics));
+  REQUIRE(c.sweep_ok());
+  REQUIRE(c.cells.size() == 2);
+  std::multiset<double> at_n_100;  // n = 100 of N = 200
+  for (const lang::CompiledCell& cell : c.cells)
+    at_n_100.insert(cell.graph.experiment.at("expert_probability").formula->evaluate({{"n", 100.0}, {"N", 200.0}}));
+  CHECK(at_n_100 == std::multiset<double>{0.25, 0.25});
+  std::multiset<double> at_n_200;
+  for (const lang::CompiledCell& cell : c.cells)
+    at_n_200.insert(cell.graph.experiment.at("expert_probability").formula->evaluate({{"n", 200.0}, {"N", 200.0}}));
+  CHECK(at_n_200 == std::multiset<double>{0.25, 0.5});
+  // A bad expression on an axis is one error placed at the axis.
+  const lang::Compilation bad =
+      compile_with({}, std::string(kSpec) + "sweep {\n  experiment.expert_probability = 0.25, 2 * n / N;\n}\n", true);
+  CHECK_FALSE(bad.sweep_ok());
+  REQUIRE(error_count(bad.diagnostics) >= 1);
+  CHECK(bad.diagnostics.front().span.valid());
+}
