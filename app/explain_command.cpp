@@ -31,10 +31,14 @@ std::string commented(const std::string& text) {
 
 Action add_explain_command(CLI::App& app, const GlobalOptions& g) {
   auto flags = std::make_shared<SpecFlags>();
+  auto sets = std::make_shared<std::vector<std::string>>();
   add_spec_flags(app, *flags);
-  return [flags, &g] {
+  app.add_option("--set", *sets, "Override a setting as ppi infer does (BLOCK.NAME=VALUE), to see the spec it runs; repeatable")
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false);
+  return [flags, sets, &g] {
     const auto registry = load_registry(*flags);
-    const lang::Compilation c = compile_spec(*flags, *registry);
+    const lang::Compilation c = compile_spec(*flags, *registry, /*quiet_diagnostics=*/false, /*sweep=*/false, *sets);
     if (!c.ok()) return kExitBadInput;
     const std::string spec_text = lang::format_spec(lang::to_ast(*c.checked));
     const std::vector<std::string> defaulted = c.checked->defaulted();

@@ -129,6 +129,14 @@ TEST_CASE("ppi explain: every default filled in, parses back to the same graph",
   const auto empty = run_ppi("explain " + temp_file("empty.ppl", "").string());
   CHECK(empty.status == 0);
   CHECK_THAT(empty.out, Catch::Contains("statements it leaves out: environment, expert, world, policy, couple, infer, plan, experiment"));
+  // With --set: the spec as ppi infer would run it, and a bad setting is a usage error.
+  const auto set = run_ppi("explain " + example("tiger.ppl") + kProblems +
+                           " --set experiment.trials=2 --set 'experiment.expert_probability=0.5 * n / 2500'");
+  REQUIRE(set.status == 0);
+  CHECK_THAT(set.out, Catch::Contains("trials = 2;") && Catch::Contains("expert_probability = 0.5 * n / 2500;"));
+  const auto bad = run_ppi("explain " + example("tiger.ppl") + kProblems + " --set 'experiment.expert_probability=n / m'");
+  CHECK(bad.status == 2);
+  CHECK_THAT(bad.err, Catch::Contains("unknown name 'm'"));
   const auto j = nlohmann::json::parse(run_ppi("explain --json " + example("tiger.ppl") + kProblems).out);
   CHECK(j["program"]["approach"] == "joint");
   CHECK_THAT(j["spec"].get<std::string>(), Catch::StartsWith("environment tiger = tiger();"));
