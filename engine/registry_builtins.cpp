@@ -527,6 +527,9 @@ const OptionSchema<BpiOptions>& bpi_schema() {
     s.integer("iterations", &BpiOptions::iterations, "improvement sweeps (the paper: one per sampled model)").range(0, 1000000);
     s.integer("nodes", &BpiOptions::max_nodes, "node cap: of the policy graph BPI starts from in a plan chain, and of its escape step")
         .range(1, 100000);
+    s.word("pool_seed", &BpiOptions::pool_seed, pool_seed_names(), [](PoolSeed p) { return to_string(p); }, parse_pool_seed,
+           "columns a node's LP starts from besides each (a, o)'s best successor: its own support when no larger than a "
+           "basic solution (sparse), or its whole support (always: on a controller drawn from a posterior, every column)");
     return s;
   }();
   return schema;

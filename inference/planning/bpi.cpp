@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "runtime/belief.hpp"
+#include "runtime/diagnostic.hpp"
 
 namespace ppi {
 namespace {
@@ -75,6 +76,23 @@ LpProblem build_node_lp(const Pomdp& pomdp, const BpiBackupTerms& terms, const L
   return lp;
 }
 
+// The columns c_{a,o,n'} a node uses: (a, o, n') with ψ(a|n) > 0 and η(n'|n,a,o) > 0.
+std::vector<int> node_support(const Fsc& fsc, const LpLayout& L, int node) {
+  std::vector<int> out;
+  for (int a = 0; a < L.A; ++a) {
+    if (!(fsc.psi()(node, a) > 0)) continue;
+    for (int o = 0; o < L.Z; ++o)
+      for (int m = 0; m < L.N; ++m)
+        if (fsc.eta(node, a, o, m) > 0) out.push_back(((a * L.Z + o) * L.N) + m);
+  }
+  return out;
+}
+
+// A basic solution of LP(n) has at most one positive variable per row.
+bool seeds_pool(PoolSeed seed, const LpLayout& L, std::size_t support) {
+  return seed == PoolSeed::always || support <= static_cast<std::size_t>(L.S + 1 + L.A * L.Z);
+}
+
 std::vector<int> all_columns(const LpLayout& L) {
   std::vector<int> cols(static_cast<std::size_t>(L.A * L.Z * L.N));
   for (std::size_t j = 0; j < cols.size(); ++j) cols[j] = static_cast<int>(j);
@@ -118,20 +136,21 @@ NodeImprovement read_solution(const LpSolution& sol, const LpLayout& L, const st
 }
 
 // Solves LP(node) by column generation over a pool shared by the nodes of a sweep (the LP matrix is
-// the same for every node; only the right-hand side differs). The node's current η support is added
-// first (for the actions it takes), so the LP can always reproduce the node (ε ≥ 0). Then, while some c_{a,o,n'}
+// the same for every node; only the right-hand side differs). The node's current support is added
+// first where PoolSeed allows, so the LP starts from a pool that reproduces the node (ε ≥ 0). Then, while some c_{a,o,n'}
 // outside the pool has reduced cost γ yᵀG(·,j) − μ_{a,o} > price_tol (y, μ: duals of the value and consistency rows),
 // the best such column of every (a, o) enters and the primal simplex resumes. When no column prices
 // out, the pool optimum is the optimum of the full LP.
 class ColumnPool {
  public:
   ColumnPool(const Pomdp& pomdp, const BpiBackupTerms& terms, const LpLayout& L, LpSolver& solver,
-             const Eigen::MatrixXd& V, double price_tol)
+             const Eigen::MatrixXd& V, double price_tol, PoolSeed seed)
       : pomdp_(pomdp),
         terms_(terms),
         L_(L),
         solver_(solver),
         price_tol_(price_tol),
+        seed_(seed),
         in_pool_(static_cast<std::size_t>(L.A * L.Z * L.N), 0) {
     // Seed: for every (a, o), the best successor at the uniform belief.
     const Eigen::RowVectorXd score = Eigen::RowVectorXd::Ones(L.S) * terms.G;
@@ -150,12 +169,9 @@ class ColumnPool {
 
   LpSolution solve(const Fsc& fsc, const Eigen::MatrixXd& V, int node) {
     std::vector<LpColumn> fresh;
-    for (int a = 0; a < L_.A; ++a) {
-      if (!(fsc.psi()(node, a) > 0)) continue;
-      for (int o = 0; o < L_.Z; ++o)
-        for (int m = 0; m < L_.N; ++m)
-          if (fsc.eta(node, a, o, m) > 0) add(((a * L_.Z + o) * L_.N) + m, fresh);
-    }
+    const std::vector<int> support = node_support(fsc, L_, node);
+    if (seeds_pool(seed_, L_, support.size()))
+      for (int j : support) add(j, fresh);
     if (!fresh.empty()) solver_.add_loaded_columns(fresh);
     for (int s = 0; s < L_.S; ++s) upper_[static_cast<std::size_t>(L_.value_row(s))] = -V(node, s);
     LpSolution sol = solver_.solve_loaded(lp_.row_lower, upper_);
@@ -194,6 +210,7 @@ class ColumnPool {
   LpLayout L_;
   LpSolver& solver_;
   double price_tol_;
+  PoolSeed seed_;
   std::vector<char> in_pool_;
   std::vector<int> cols_;
   LpProblem lp_;
@@ -285,6 +302,25 @@ std::vector<Candidate> escape_candidates(const Pomdp& pomdp, const Eigen::Matrix
 
 }  // namespace
 
+const char* to_string(PoolSeed s) {
+  switch (s) {
+    case PoolSeed::sparse: return "sparse";
+    case PoolSeed::always: return "always";
+  }
+  return "?";
+}
+
+const std::vector<std::string>& pool_seed_names() {
+  static const std::vector<std::string> names = {"sparse", "always"};
+  return names;
+}
+
+PoolSeed parse_pool_seed(std::string_view name) {
+  if (name == "sparse") return PoolSeed::sparse;
+  if (name == "always") return PoolSeed::always;
+  throw UsageError(fmt::format("unknown pool seed '{}' (choose sparse or always)", name));
+}
+
 std::vector<double> BpiResult::value_trace() const {
   std::vector<double> out{initial_value};
   for (const auto& it : trace) out.push_back(it.value);
@@ -369,8 +405,12 @@ BpiResult bounded_policy_iteration(const Pomdp& pomdp, Fsc initial, const BpiOpt
     std::vector<int> full_cols;
     LpProblem full_lp;
     std::vector<double> upper;
+    bool pool_per_node = false;
     if (options.column_generation) {
-      pool = std::make_unique<ColumnPool>(pomdp, terms, L, *solver, out.V, options.pricing_tolerance);
+      if (N > options.shared_pool_max_nodes)
+        for (int n = 0; n < N && !pool_per_node; ++n)
+          pool_per_node = seeds_pool(options.pool_seed, L, node_support(out.fsc, L, n).size());
+      pool = std::make_unique<ColumnPool>(pomdp, terms, L, *solver, out.V, options.pricing_tolerance, options.pool_seed);
     } else {
       full_cols = all_columns(L);
       full_lp = build_node_lp(pomdp, terms, L, out.V.row(0).transpose(), full_cols);
@@ -386,8 +426,8 @@ BpiResult bounded_policy_iteration(const Pomdp& pomdp, Fsc initial, const BpiOpt
     for (int n = 0; n < N; ++n) {
       LpSolution sol;
       if (pool) {
-        if (n > 0 && N > options.shared_pool_max_nodes)
-          pool = std::make_unique<ColumnPool>(pomdp, terms, L, *solver, out.V, options.pricing_tolerance);
+        if (n > 0 && pool_per_node)
+          pool = std::make_unique<ColumnPool>(pomdp, terms, L, *solver, out.V, options.pricing_tolerance, options.pool_seed);
         sol = pool->solve(out.fsc, out.V, n);
       } else {
         for (int s = 0; s < S; ++s) upper[static_cast<std::size_t>(L.value_row(s))] = -out.V(n, s);

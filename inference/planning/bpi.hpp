@@ -22,6 +22,8 @@
 // Does not: prune dominated nodes, or optimise the start distribution beyond picking the best node
 // at b0 (reselect_start).
 #include <Eigen/Core>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include "inference/planning/fsc_evaluation.hpp"
@@ -30,6 +32,25 @@
 #include "runtime/pomdp.hpp"
 
 namespace ppi {
+
+/// Which of a node's own columns c_{a,o,n'} its LP's column pool starts with, besides every (a, o)'s
+/// best successor at the uniform belief. Either way column generation ends at the full LP's optimum;
+/// they differ in time, and where the optimum is not unique, in which optimal (ψ, η) it returns.
+enum class PoolSeed {
+  /// The node's support when it is no larger than a basic solution of its LP (|S| + 1 + |A||Z|
+  /// columns), as deterministic nodes and BPI's own nodes are; none for a denser node. A controller
+  /// drawn from a Dirichlet posterior has every successor positive, and seeding all A·Z·N of its
+  /// columns would turn column generation back into the full LP.
+  sparse,
+  always,  ///< the node's whole support, however dense
+};
+
+/// "sparse" | "always".
+const char* to_string(PoolSeed s);
+/// The names of to_string, in enum order.
+const std::vector<std::string>& pool_seed_names();
+/// Parses a name of pool_seed_names(); throws ppi::UsageError naming the choices otherwise.
+PoolSeed parse_pool_seed(std::string_view name);
 
 struct BpiOptions {
   int iterations = 1;                    ///< improvement sweeps (the paper: one per sampled model)
@@ -48,7 +69,10 @@ struct BpiOptions {
   /// next) while the controller has at most this many nodes; above it every node's LP starts from
   /// its own pool. A shared pool grows with N, and every simplex iteration prices all of it: one
   /// sweep over hallway's 150-node policy graph takes about 4× longer shared than per node.
+  /// Dense nodes that bring no columns of their own (PoolSeed::sparse) share one pool at any size:
+  /// it then holds only the columns that priced in.
   int shared_pool_max_nodes = 64;
+  PoolSeed pool_seed = PoolSeed::sparse;
   /// Evaluate the controller the last sweep produced. false: where the last sweep changed the
   /// controller, the result's V stay those of the controller before it and `evaluated` is false (for
   /// callers that need only the controller; its value is evaluate_fsc with those V as warm start).

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "inference/planning/fsc_evaluation.hpp"
+#include "runtime/diagnostic.hpp"
 #include "runtime/evaluation.hpp"
 #include "stdlib/domains/tiger.hpp"
 #include "tests/runtime/random_fsc.hpp"
@@ -173,6 +174,45 @@ TEST_CASE("BPI: column generation reaches the full LP's optimum", "[bpi]") {
   // Both sweeps improve; the values they reach can differ only where the LP optimum is not unique.
   CHECK(a.trace[0].value > a.initial_value);
   CHECK(b.trace[0].value > b.initial_value);
+}
+
+TEST_CASE("BPI: a dense controller's LPs start from the best successors alone and reach the same optimum", "[bpi]") {
+  // Every successor of a random controller is positive: its support is all A·Z·N columns, far more
+  // than a basic solution of the node's LP (|S| + 1 + |A||Z| = 16 here).
+  const Pomdp p = random_pomdp(11, 6, 3, 3);
+  const Fsc dense = random_fsc(12, 12, 3, 3);
+  BpiOptions sparse, always;
+  sparse.reselect_start = always.reselect_start = false;
+  always.pool_seed = PoolSeed::always;
+  REQUIRE(sparse.pool_seed == PoolSeed::sparse);  // the default
+  const BpiResult a = bounded_policy_iteration(p, dense, sparse), b = bounded_policy_iteration(p, dense, always);
+  CHECK(b.trace[0].lp_columns == 3 * 3 * 12);  // seeded with every column: the full LP
+  CHECK(a.trace[0].lp_columns < b.trace[0].lp_columns);
+  CHECK(a.trace[0].max_improvement == Approx(b.trace[0].max_improvement).margin(1e-7));
+  CHECK(a.trace[0].improved_nodes == b.trace[0].improved_nodes);
+  CHECK(a.trace[0].value > a.initial_value);
+  CHECK(a.trace[0].value == Approx(b.trace[0].value).margin(1e-6));
+  for (int limit : {64, 0}) {  // one pool for the sweep, and the rule for large controllers
+    BpiOptions o = sparse;
+    o.shared_pool_max_nodes = limit;
+    const BpiResult c = bounded_policy_iteration(p, dense, o);
+    CHECK(c.trace[0].max_improvement == Approx(b.trace[0].max_improvement).margin(1e-7));
+  }
+
+  // A deterministic controller's nodes are sparse: both seeds build the same pools, LP by LP.
+  const Fsc det = Fsc::deterministic(3, {0, 1, 2, 1}, {{1, 2, 3}, {0, 0, 2}, {3, 1, 0}, {2, 3, 1}});
+  for (int limit : {64, 2}) {
+    BpiOptions s2 = sparse, a2 = always;
+    s2.shared_pool_max_nodes = a2.shared_pool_max_nodes = limit;
+    s2.iterations = a2.iterations = 3;
+    const BpiResult x = bounded_policy_iteration(p, det, s2), y = bounded_policy_iteration(p, det, a2);
+    CHECK(x.fsc == y.fsc);
+    CHECK(x.V == y.V);
+    REQUIRE(x.trace.size() == y.trace.size());
+    for (std::size_t i = 0; i < x.trace.size(); ++i) CHECK(x.trace[i].lp_columns == y.trace[i].lp_columns);
+  }
+  CHECK(parse_pool_seed(to_string(PoolSeed::always)) == PoolSeed::always);
+  CHECK_THROWS_AS(parse_pool_seed("dense"), UsageError);
 }
 
 TEST_CASE("BPI: zero iterations, the paper's one iteration, and averaging over actions", "[bpi]") {
