@@ -213,6 +213,32 @@ void bench_pool_crossover(const Pomdp& p, const std::string& name) {
   }
 }
 
+// A controller drawn from a posterior is dense: every ψ and η entry positive. One BPI sweep from
+// dense random controllers, each node's LP seeded with its whole support (pool_seed = always: every
+// A·Z·N column) against the default, where such nodes start from each (a, o)'s best successor and
+// share one pool that holds only the columns that priced in.
+void bench_dense_seed(const Pomdp& p, const std::string& name) {
+  fmt::print("\n== BPI from dense controllers on {}: each node's whole support seeded against the default (1 sweep) ==\n",
+             name);
+  fmt::print("{:>6} {:>10} {:>12} {:>9} {:>12} {:>9} {:>9} {:>14}\n", "nodes", "A*Z*N", "support ms", "columns",
+             "default ms", "columns", "ratio", "max eps diff");
+  for (int nodes : {10, 25, 50, 100}) {
+    const Fsc f = random_controller(7, nodes, p.num_actions(), p.num_observations(), 0, p.num_actions());
+    BpiOptions seeded;
+    seeded.pool_seed = PoolSeed::always;
+    seeded.reselect_start = false;
+    BpiOptions by_price = seeded;
+    by_price.pool_seed = PoolSeed::sparse;
+    BpiResult a, b;
+    const double t_seeded = best_of(1, [&] { a = bounded_policy_iteration(p, f, seeded); });
+    const double t_default = best_of(2, [&] { b = bounded_policy_iteration(p, f, by_price); });
+    fmt::print("{:>6} {:>10} {:>12.1f} {:>9} {:>12.1f} {:>9} {:>9.3f} {:>14.2e}\n", nodes,
+               p.num_actions() * p.num_observations() * nodes, t_seeded * 1e3, a.trace.at(0).lp_columns, t_default * 1e3,
+               b.trace.at(0).lp_columns, t_default / t_seeded,
+               std::abs(a.trace.at(0).max_improvement - b.trace.at(0).max_improvement));
+  }
+}
+
 void bench_bpi_tiger() {
   const Pomdp p = domains::tiger();
   fmt::print("\n== BPI on tiger.95 from one uniform node (optimum V*(b0) = 19.3714) ==\n");
@@ -252,6 +278,7 @@ int main(int argc, char** argv) {
   bench_evaluation(p, name);
   bench_bpi(p, name, 50, 3);
   bench_pool_crossover(p, name);
+  bench_dense_seed(p, name);
   bench_bpi_tiger();
   return 0;
 }

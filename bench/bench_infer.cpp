@@ -119,7 +119,7 @@ Dataset make_data(const World& world, const Expert& expert, long long steps, std
 int main(int argc, char** argv) {
   bool quick = false, whole_chain = false;
   std::vector<long long> sizes;
-  std::vector<std::string> problems, approaches;
+  std::vector<std::string> problems, approaches, settings;
   CLI::App app{"One update of ppi infer at the paper's settings, per problem and approach, against the iPOMDP's update measured in the same run"};
   app.add_flag("--quick", quick, "50 burn-in sweeps, 10 samples 5 apart, PBVI 100 x 10: a smoke run, not the paper's settings");
   app.add_flag("--whole-chain", whole_chain, "solve every sample with the whole plan chain, BPI included, as --save-samples does");
@@ -129,6 +129,8 @@ int main(int argc, char** argv) {
       ->type_name("N[,N...]")
       ->allow_extra_args(false);
   app.add_option("--approach", approaches, "only this approach (repeatable; default all five)")->allow_extra_args(false);
+  app.add_option("--set", settings, "override a setting as ppi infer --set does (repeatable), e.g. --set bpi.pool_seed=always")
+      ->allow_extra_args(false);
   app.add_option("problems", problems, "built-in problem names (default the ten of Table 1)");
   CLI11_PARSE(app, argc, argv);
   if (sizes.empty()) sizes = {1000};
@@ -150,6 +152,7 @@ int main(int argc, char** argv) {
         for (const char* s : {"infer.burnin=50", "infer.samples=10", "infer.thin=5", "pbvi.beliefs=100", "pbvi.backups=10"})
           if (approach != "em" || std::string(s).rfind("infer.", 0) != 0) options.overrides.emplace_back(s);
       if (quick && approach == "joint") options.overrides.emplace_back("infer.pool=10");
+      for (const std::string& s : settings) options.overrides.push_back(s);
       const lang::Compilation c = lang::compile_text(fmt::format("bench_{}.ppl", problem), spec_for(problem, approach), registry, options);
       if (!c.ok()) {
         std::fprintf(stderr, "%s", lang::render(c.sources, c.diagnostics).c_str());
