@@ -76,21 +76,32 @@ LpProblem build_node_lp(const Pomdp& pomdp, const BpiBackupTerms& terms, const L
   return lp;
 }
 
-// The columns c_{a,o,n'} a node uses: (a, o, n') with ψ(a|n) > 0 and η(n'|n,a,o) > 0.
-std::vector<int> node_support(const Fsc& fsc, const LpLayout& L, int node) {
+// The columns c_{a,o,n'} a node uses: (a, o, n') with ψ(a|n) > 0 and η(n'|n,a,o) > 0, in column
+// order, stopping after `limit` + 1 of them (enough to tell that there are more than `limit`).
+std::vector<int> node_support(const Fsc& fsc, const LpLayout& L, int node, std::size_t limit = std::numeric_limits<std::size_t>::max()) {
   std::vector<int> out;
   for (int a = 0; a < L.A; ++a) {
     if (!(fsc.psi()(node, a) > 0)) continue;
     for (int o = 0; o < L.Z; ++o)
       for (int m = 0; m < L.N; ++m)
-        if (fsc.eta(node, a, o, m) > 0) out.push_back(((a * L.Z + o) * L.N) + m);
+        if (fsc.eta(node, a, o, m) > 0) {
+          out.push_back(((a * L.Z + o) * L.N) + m);
+          if (out.size() > limit) return out;
+        }
   }
   return out;
 }
 
 // A basic solution of LP(n) has at most one positive variable per row.
-bool seeds_pool(PoolSeed seed, const LpLayout& L, std::size_t support) {
-  return seed == PoolSeed::always || support <= static_cast<std::size_t>(L.S + 1 + L.A * L.Z);
+std::size_t basic_solution_size(const LpLayout& L) { return static_cast<std::size_t>(L.S + 1 + L.A * L.Z); }
+
+// The support that seeds node n's pool: all of it (always), or all of it when it is no larger
+// than a basic solution (sparse); empty otherwise.
+std::vector<int> pool_seed_columns(PoolSeed seed, const Fsc& fsc, const LpLayout& L, int node) {
+  if (seed == PoolSeed::always) return node_support(fsc, L, node);
+  std::vector<int> support = node_support(fsc, L, node, basic_solution_size(L));
+  if (support.size() > basic_solution_size(L)) support.clear();
+  return support;
 }
 
 std::vector<int> all_columns(const LpLayout& L) {
@@ -169,9 +180,7 @@ class ColumnPool {
 
   LpSolution solve(const Fsc& fsc, const Eigen::MatrixXd& V, int node) {
     std::vector<LpColumn> fresh;
-    const std::vector<int> support = node_support(fsc, L_, node);
-    if (seeds_pool(seed_, L_, support.size()))
-      for (int j : support) add(j, fresh);
+    for (int j : pool_seed_columns(seed_, fsc, L_, node)) add(j, fresh);
     if (!fresh.empty()) solver_.add_loaded_columns(fresh);
     for (int s = 0; s < L_.S; ++s) upper_[static_cast<std::size_t>(L_.value_row(s))] = -V(node, s);
     LpSolution sol = solver_.solve_loaded(lp_.row_lower, upper_);
@@ -409,7 +418,7 @@ BpiResult bounded_policy_iteration(const Pomdp& pomdp, Fsc initial, const BpiOpt
     if (options.column_generation) {
       if (N > options.shared_pool_max_nodes)
         for (int n = 0; n < N && !pool_per_node; ++n)
-          pool_per_node = seeds_pool(options.pool_seed, L, node_support(out.fsc, L, n).size());
+          pool_per_node = !pool_seed_columns(options.pool_seed, out.fsc, L, n).empty();
       pool = std::make_unique<ColumnPool>(pomdp, terms, L, *solver, out.V, options.pricing_tolerance, options.pool_seed);
     } else {
       full_cols = all_columns(L);
