@@ -196,6 +196,8 @@ void Fsc::validate(double tol) const {
       if (m.rows() != N || m.cols() != N)
         throw std::invalid_argument(fmt::format("FSC β for action {}, observation {} is {}x{}, expected {}x{}", a, o,
                                                 m.rows(), m.cols(), N, N));
+      // Whole-matrix checks first (contiguous in memory); the row-by-row diagnosis only on a fault.
+      if (m.allFinite() && (m.array() >= 0).all() && ((m.rowwise().sum().array() - 1.0).abs() <= tol).all()) continue;
       for (int n = 0; n < N; ++n)
         if (auto p = distribution_problem(m.row(n), tol); !p.empty())
           throw std::invalid_argument(fmt::format("FSC β(·|n={}, a={}, o={}) (node transition) {}", n, a, o, p));

@@ -53,6 +53,9 @@ TEST_CASE("invalid FSCs are rejected with messages naming the broken invariant",
   f.eta(0, 1)(1, 1) = std::nan("");
   CHECK(throws_with([&] { f.validate(); }, "non-finite entry"));
   f = Fsc(2, 2, 2);
+  f.eta(1, 1)(1, 0) += 0.25;  // the last node's row sums to 1.25
+  CHECK(throws_with([&] { f.validate(); }, "FSC β(·|n=1, a=1, o=1) (node transition) sums to 1.25, not 1"));
+  f = Fsc(2, 2, 2);
   f.start() = Eigen::Vector2d(0.2, 0.2);
   CHECK(throws_with([&] { f.validate(); }, "FSC start distribution sums to 0.4"));
   f = Fsc(2, 2, 2);
