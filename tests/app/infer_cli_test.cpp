@@ -542,6 +542,36 @@ TEST_CASE("ppi infer --resume DIR alone takes the spec, overrides and seed from 
   fs::remove_all(dir);
 }
 
+TEST_CASE("ppi infer --resume warns when this build compiles the recorded spec to another graph", "[cli][infer]") {
+  const fs::path dir = fresh("resume_graph");
+  const std::string spec = example("tiger.ppl");
+  // Long enough that each sitting below stops at its time limit.
+  const std::string settings = " --set experiment.trials=2 --set experiment.iterations=5000 --set experiment.update_every=50"
+                               " --set experiment.episode_cap=20 --set experiment.test_episodes=4 --set infer.burnin=30"
+                               " --set infer.samples=4 --set infer.thin=2 --set pbvi.beliefs=30 --set pbvi.backups=5 -q";
+  REQUIRE(run_ppi("infer " + spec + " --out " + dir.string() + settings + " --time-limit 1").status == 0);
+  REQUIRE(nlohmann::json::parse(slurp(dir / "run.json"))["status"] == "time_limit");
+  const auto same = run_ppi("infer --resume " + dir.string() + " --time-limit 1");
+  REQUIRE(same.status == 0);
+  CHECK_THAT(same.err, !Catch::Contains("warning"));
+  // What run.json holds after a build whose bpi had one setting fewer started the run.
+  auto run = nlohmann::json::parse(slurp(dir / "run.json"));
+  REQUIRE(run["status"] == "time_limit");
+  std::string bpi = run["graph"]["planners"][1];
+  const std::string seed_setting = ", pool_seed = sparse";
+  REQUIRE(bpi.find(seed_setting) != std::string::npos);
+  bpi.erase(bpi.find(seed_setting), seed_setting.size());
+  run["graph"]["planners"][1] = bpi;
+  std::ofstream(dir / "run.json") << run.dump(2);
+  const auto other = run_ppi("infer --resume " + dir.string() + " --time-limit 1");
+  INFO(other.err);
+  CHECK(other.status == 0);
+  CHECK_THAT(other.err, Catch::Contains("warning: " + dir.string() + " was started by a build that compiles its spec to another graph") &&
+                            Catch::Contains("/planners/1: \"" + bpi + "\" in run.json") &&
+                            Catch::Contains("resume with the build that started it"));
+  fs::remove_all(dir);
+}
+
 TEST_CASE("ppi infer on a problem file names its Table 1 row by the spec's declaration", "[cli][infer]") {
   const fs::path dir = fresh("file_row"), spec = fresh("file_row_spec.ppl");
   const std::string problem = std::string(PPI_PROBLEMS_DIR) + "/cheese.95.POMDP";
