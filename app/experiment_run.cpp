@@ -105,10 +105,11 @@ std::string graph_difference(const std::filesystem::path& dir, const nlohmann::j
   const nlohmann::json& recorded = j["graph"];
   std::vector<std::string> parts;
   for (const nlohmann::json& op : nlohmann::json::diff(recorded, graph)) {
-    const nlohmann::json::json_pointer at(op["path"].get<std::string>());
-    const std::string was = recorded.contains(at) ? recorded.at(at).dump() : "nothing";
-    const std::string is = graph.contains(at) ? graph.at(at).dump() : "nothing";
-    parts.push_back(fmt::format("{}: {} in run.json, {} in this build", at.to_string(), was, is));
+    // diff's operations turn run.json's graph into this build's: "add", "remove" or "replace".
+    const std::string path = op["path"].get<std::string>(), kind = op["op"].get<std::string>();
+    const std::string was = kind == "add" ? "nothing" : recorded.at(nlohmann::json::json_pointer(path)).dump();
+    const std::string is = kind == "remove" ? "nothing" : op["value"].dump();
+    parts.push_back(fmt::format("{}: {} in run.json, {} in this build", path, was, is));
     if (parts.size() == 3) break;
   }
   return fmt::format("{}", fmt::join(parts, "; "));
