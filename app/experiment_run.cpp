@@ -1,7 +1,6 @@
 #include "app/experiment_run.hpp"
 
 #include <fmt/format.h>
-#include <fmt/ranges.h>
 
 #include <unistd.h>
 
@@ -95,26 +94,6 @@ bool complete_already(const RunRequest& rq, const GlobalOptions& g) {
   return true;
 }
 
-/// How the graph this build compiles a resumed run's recorded spec to differs from the graph in
-/// its run.json (a build whose defaults differ from the one that started the run); empty when
-/// they agree or run.json records none.
-std::string graph_difference(const std::filesystem::path& dir, const nlohmann::json& graph) {
-  const auto text = read_file(dir / "run.json");
-  const nlohmann::json j = text ? nlohmann::json::parse(*text, nullptr, false) : nlohmann::json();
-  if (!j.is_object() || !j.contains("graph")) return "";
-  const nlohmann::json& recorded = j["graph"];
-  std::vector<std::string> parts;
-  for (const nlohmann::json& op : nlohmann::json::diff(recorded, graph)) {
-    // diff's operations turn run.json's graph into this build's: "add", "remove" or "replace".
-    const std::string path = op["path"].get<std::string>(), kind = op["op"].get<std::string>();
-    const std::string was = kind == "add" ? "nothing" : recorded.at(nlohmann::json::json_pointer(path)).dump();
-    const std::string is = kind == "remove" ? "nothing" : op["value"].dump();
-    parts.push_back(fmt::format("{}: {} in run.json, {} in this build", path, was, is));
-    if (parts.size() == 3) break;
-  }
-  return fmt::format("{}", fmt::join(parts, "; "));
-}
-
 /// Rank 0's side of one run from opening its directory to its end: the directory, the progress
 /// display, the observer of this rank's trials and the sink of the other ranks'.
 class OpenRun {
@@ -123,16 +102,15 @@ class OpenRun {
   OpenRun(const RunRequest& rq, const RunPlan& plan, const GlobalOptions& g, bool live)
       : rq_(rq), g_(g), protocol_(plan.protocol), who_(who_of(rq)) {
     const RunInfo info = run_info(rq, plan, g);
-    if (rq.mode == RunRequest::Mode::resume && !g.quiet)
-      if (const std::string diff = graph_difference(rq.dir, info.graph); !diff.empty())
-        std::cerr << fmt::format(
-            "{}: warning: {} was started by a build that compiles its spec to another graph ({}); the trials run from "
-            "here are not those of a run never stopped: to keep them alike, resume with the build that started it\n",
-            who_, rq.dir.string(), diff);
     if (rq.mode == RunRequest::Mode::resume)
       run_.emplace(rq.dir, info, RunDirectory::Resume{});
     else
       run_.emplace(rq.dir, info, rq.mode == RunRequest::Mode::force);
+    if (!g.quiet && !run_->graph_difference().empty())
+      std::cerr << fmt::format(
+          "{}: warning: {} was started by a build that compiles its spec to another graph ({}); the trials run from "
+          "here are not those of a run never stopped: to keep them alike, resume with the build that started it\n",
+          who_, rq.dir.string(), run_->graph_difference());
     progress_ = !g.quiet && !g.json;
     if (rq.mode == RunRequest::Mode::resume && !g.json)
       for (const std::string& why : run_->not_rebuilt()) std::cerr << fmt::format("{}: {}: {}\n", who_, rq.dir.string(), why);

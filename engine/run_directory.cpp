@@ -1,6 +1,7 @@
 #include "engine/run_directory.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <chrono>
@@ -184,6 +185,18 @@ RunDirectory::RunDirectory(fs::path dir, RunInfo info, Resume) : dir_(std::move(
                                  dir_.string()));
   if (old.value("status", "") == "complete")
     throw UsageError(fmt::format("'{}' holds a complete run: there is nothing to resume", dir_.string()));
+  if (old.contains("graph")) {
+    std::vector<std::string> parts;
+    // diff's operations turn run.json's graph into this build's: "add", "remove" or "replace".
+    for (const nlohmann::json& op : nlohmann::json::diff(old["graph"], info_.graph)) {
+      const std::string path = op["path"].get<std::string>(), kind = op["op"].get<std::string>();
+      const std::string was = kind == "add" ? "nothing" : old["graph"].at(nlohmann::json::json_pointer(path)).dump();
+      const std::string is = kind == "remove" ? "nothing" : op["value"].dump();
+      parts.push_back(fmt::format("{}: {} in run.json, {} in this build", path, was, is));
+      if (parts.size() == 3) break;
+    }
+    graph_difference_ = fmt::format("{}", fmt::join(parts, "; "));
+  }
   started_ = old.value("started", now_iso());
   resumes_ = old.value("resumes", 0) + 1;
   std::error_code ec;

@@ -85,6 +85,10 @@ class RunDirectory {
   /// The trials of checkpoints() rebuilt from the results, and sentences on those that could not be.
   const std::set<int>& rebuilt_trials() const { return rebuilt_; }
   const std::vector<std::string>& not_rebuilt() const { return not_rebuilt_; }
+  /// Resume: how the graph this build compiles the spec to differs from the graph run.json records
+  /// (a build whose defaults differ from the one that started the run: up to three entries, each
+  /// with both values); empty when they agree or run.json records none.
+  const std::string& graph_difference() const { return graph_difference_; }
   /// After every update and every trial: checkpoint/trial-T.json (with the traces' sizes).
   void checkpoint(TrialCheckpoint c);
 
@@ -141,6 +145,7 @@ class RunDirectory {
   std::set<int> rebuilt_;
   std::map<int, PhaseSeconds> rebuilt_seconds_;
   std::vector<std::string> not_rebuilt_;
+  std::string graph_difference_;
   int resumes_ = 0;
   double seconds_inference_ = 0, seconds_planning_ = 0, seconds_test_ = 0;
   std::string finished_;
