@@ -498,15 +498,16 @@ CurveEnds tiger_curve_ends(const std::string& example) {
 // the gap between approach 3's two seedings being five trials that dip at update 9 against none,
 // while updates 6-8 hold four such dips against nine. At this test's seed: iPOMDP 1.23 +- 1.67,
 // approach 1 3.63 +- 0.63, approach 3 1.96 +- 1.40. Tolerances: "above random" means by 20 reward
-// units (random scores near -90 over its 50-step test episodes, a learned tiger policy near +3); "above the baseline" means a higher
-// mean over the 10 trials, no slack. If this fails, the numbers are the finding: do not loosen it.
+// units (random scores near -90 over its 50-step test episodes, a learned tiger policy near +3);
+// "above the baseline" means a higher mean over the 10 trials, no slack. If this fails, the
+// numbers are the finding: do not loosen it.
 TEST_CASE("experiment: on tiger, approaches 1 and 3 end above the iPOMDP baseline and random", "[experiment][slow][paper]") {
   const CurveEnds ipomdp = tiger_curve_ends("ipomdp_tiger.ppl");
   const CurveEnds app1 = tiger_curve_ends("weighted_plan_tiger.ppl");
   const CurveEnds app3 = tiger_curve_ends("tiger.ppl");
   const auto report = [](const char* name, const CurveEnds& f) {
-    return fmt::format("{}: last three updates {:.2f} +- {:.2f} (s.e.), random {:.2f}", name, CurveEnds::mean(f.agent), CurveEnds::std_error(f.agent),
-                       CurveEnds::mean(f.random));
+    return fmt::format("{}: last three updates {:.2f} +- {:.2f} (s.e.), random {:.2f}", name, CurveEnds::mean(f.agent),
+                       CurveEnds::std_error(f.agent), CurveEnds::mean(f.random));
   };
   INFO(report("iPOMDP", ipomdp));
   INFO(report("approach 1", app1));
